@@ -1,0 +1,103 @@
+# timpanist — top-level build.
+#
+#   make deps    install the Debian packages the project needs (when missing)
+#   make         build server/timpanistd and the Pd externals
+#   make test    build and run every test suite (unit, Pd, integration)
+#   make demo    render data/scores/demo.score into out/
+#   make run     start the daemon and open patches/timpanist.pd with audio
+#   make bench   benchmarks (physics, synthesis, OSC); never part of make test
+#   make data    regenerate the synthetic gesture database in data/gestures/
+
+SHELL := /bin/bash
+CC ?= cc
+CXX ?= c++
+PREFIX ?= /usr/local
+DESTDIR ?=
+
+WARN := -Wall -Wextra
+CFLAGS ?= -O2 -g
+CXXFLAGS ?= -O2 -g
+ALL_CFLAGS := -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(CFLAGS)
+ALL_CXXFLAGS := -std=c++14 $(WARN) $(CXXFLAGS)
+CPPFLAGS_ALL := -Iserver -Ipd-externals/synth $(shell pkg-config --cflags ode liblo sndfile 2>/dev/null) $(CPPFLAGS)
+LIBS := -lode -llo -lsndfile -lpthread -lm
+
+# Debian 12 packages (DESIGN.md) and what the tests and tools use besides.
+DEB_PACKAGES := libode-dev liblo-dev liblo-tools puredata-core puredata-dev \
+	libsndfile1-dev catch2 pd-lib-builder gnuplot-nox fluidsynth fluid-soundfont-gm \
+	pkg-config
+
+# ---------------------------------------------------------------------------
+# The engine (a library with no I/O in its loop), the synthesis library, and
+# the shells around them.
+SHELL_SRC := $(filter $(wildcard server/*.c),server/main.c server/render.c server/osc.c)
+ENGINE_SRC := $(filter-out $(SHELL_SRC),$(wildcard server/*.c))
+ENGINE_OBJ := $(ENGINE_SRC:.c=.o)
+SHELL_OBJ := $(SHELL_SRC:.c=.o)
+SYNTH_SRC := $(wildcard pd-externals/synth/*.c)
+SYNTH_OBJ := $(SYNTH_SRC:.c=.o)
+SYNTH_CFLAGS := -O3 -ffast-math -fno-finite-math-only
+
+ENGINE_LIB := server/libtimpanist.a
+SYNTH_LIB := pd-externals/synth/libtpsynth.a
+DAEMON := server/timpanistd
+
+UNIT_SRC := $(wildcard tests/unit/*.cpp)
+UNIT_OBJ := $(UNIT_SRC:.cpp=.o)
+UNIT_BIN := tests/unit/unit-tests
+
+.PHONY: all deps test demo run bench data figures samples clean install externals
+
+all: $(DAEMON) externals
+
+deps:
+	@missing=""; for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  sudo=""; [ "$$(id -u)" -eq 0 ] || sudo=sudo; \
+	  echo "installing:$$missing"; \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  $$sudo apt-get install -y -q $$missing || { $$sudo apt-get update -q && $$sudo apt-get install -y -q $$missing; }; \
+	fi
+
+server/%.o: server/%.c $(wildcard server/*.h) | deps
+	$(CC) $(CPPFLAGS_ALL) $(ALL_CFLAGS) -c $< -o $@
+
+pd-externals/synth/%.o: pd-externals/synth/%.c $(wildcard pd-externals/synth/*.h) | deps
+	$(CC) $(CPPFLAGS_ALL) $(ALL_CFLAGS) $(SYNTH_CFLAGS) -c $< -o $@
+
+$(ENGINE_LIB): $(ENGINE_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(SYNTH_LIB): $(SYNTH_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(DAEMON): $(SHELL_OBJ) $(ENGINE_LIB) $(SYNTH_LIB)
+	$(CC) $(ALL_CFLAGS) -o $@ $(SHELL_OBJ) $(ENGINE_LIB) $(SYNTH_LIB) $(LIBS)
+
+externals: | deps
+	@if [ -f pd-externals/Makefile ]; then $(MAKE) -C pd-externals; fi
+
+tests/unit/%.o: tests/unit/%.cpp $(wildcard tests/unit/*.hpp) $(wildcard server/*.h) | deps
+	$(CXX) $(CPPFLAGS_ALL) $(ALL_CXXFLAGS) -c $< -o $@
+
+$(UNIT_BIN): $(UNIT_OBJ) $(ENGINE_LIB) $(SYNTH_LIB)
+	$(CXX) $(ALL_CXXFLAGS) -o $@ $(UNIT_OBJ) $(ENGINE_LIB) $(SYNTH_LIB) $(LIBS)
+
+# ---------------------------------------------------------------------------
+test: all $(UNIT_BIN)
+	@tests/run-all
+
+data: $(DAEMON)
+	@$(MAKE) -C data/tools
+
+demo run bench figures samples install:
+	@echo "make $@: not built yet" >&2; exit 1
+
+clean:
+	rm -f server/*.o server/*.a $(DAEMON) pd-externals/synth/*.o pd-externals/synth/*.a
+	rm -f tests/unit/*.o $(UNIT_BIN)
+	rm -rf out tests/out
+	@if [ -f pd-externals/Makefile ]; then $(MAKE) -C pd-externals clean; fi
+	@if [ -f data/tools/Makefile ]; then $(MAKE) -C data/tools clean; fi

@@ -1,0 +1,86 @@
+/* planner.h — from a gesture score to joint targets (the paper's section 3.2:
+ * the score "derived into angular motion trajectories at the articulation
+ * level").
+ *
+ * In: strokes (a unit of the gesture database, the hand, when the impact is
+ * due, its dynamic, tempo and aimed location), one at a time or a whole score.
+ * Out: for each hand and each physics step, the target angle and the desired
+ * velocity of every joint degree of freedom (skeleton.h). A hand with nothing
+ * to play holds its ready pose.
+ *
+ * Each stroke's unit is time-warped so that its impact frame lands at the
+ * impact time minus the stroke's lead time (the lag of the physical tracking,
+ * calibrated by the physics stage; 0 for a kinematic plan), its preparation
+ * scaled with dynamic and tempo, and consecutive strokes of a hand are blended
+ * with no jump in angle or velocity.
+ */
+#ifndef TP_PLANNER_H
+#define TP_PLANNER_H
+
+#include "error.h"
+#include "gesture_db.h"
+#include "score.h"
+#include "skeleton.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct tp_arm_target {
+    double angle_rad[TP_ARM_DOF];
+    double velocity_rps[TP_ARM_DOF];
+};
+
+struct tp_stroke {
+    enum tp_hand hand;
+    const struct tp_gesture_unit *unit;
+    double impact_s;         /* when the stick must meet the head */
+    double lead_s;           /* plan the unit's impact frame this much earlier */
+    double tempo_bpm;
+    enum tp_dynamic dynamic;
+    double target_r;         /* aimed normalised radius r/a */
+    int note;                /* score note number, -1 for a live hit */
+};
+
+struct tp_planner;
+
+/* A planner for one performer and grip, with the database it draws units
+ * from. head_radius_m is the drum's (for aiming). */
+struct tp_planner *tp_planner_new(const struct tp_gesture_db *db, int performer,
+                                  enum tp_grip grip, double head_radius_m);
+void tp_planner_free(struct tp_planner *planner);
+
+/* Adds every note of a score as a stroke. lead_s may be NULL (no lead) or
+ * give a lead time per note. Returns 0, or -1 with err (a unit is missing). */
+int tp_planner_add_score(struct tp_planner *planner, const struct tp_score *score,
+                         const double *lead_s, struct tp_error *err);
+
+/* Adds one stroke. Returns 0, or -1 with err when it cannot be planned. */
+int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *stroke,
+                          struct tp_error *err);
+
+/* Forgets strokes whose motion ended before t_s (keeps memory bounded in a
+ * long live session) or all strokes (t_s = INFINITY). */
+void tp_planner_forget(struct tp_planner *planner, double t_s);
+
+/* The targets of one hand at time t_s. */
+void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, double t_s,
+                       struct tp_arm_target *out);
+
+/* When the unit's motion starts before its impact, s (warped at this tempo):
+ * the earliest a stroke can be planned after it is asked for. */
+double tp_planner_preparation_s(const struct tp_planner *planner,
+                                const struct tp_gesture_unit *unit, double tempo_bpm,
+                                enum tp_dynamic dynamic);
+
+/* The last time any planned motion is still moving, s. */
+double tp_planner_end_s(const struct tp_planner *planner);
+
+/* The skeleton the planner plans for. */
+const struct tp_skeleton *tp_planner_skeleton(const struct tp_planner *planner);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,67 @@
+/* score.h — the gesture score (the paper's Figure 2: a score edited at the
+ * gesture level), in the text format of DESIGN.md.
+ *
+ * In: UTF-8 text. Out: the notes with their onsets in seconds, computed by the
+ * contract's timing rule (tempo, ramp, rests, fractional beats), or an error
+ * with file, line and column.
+ */
+#ifndef TP_SCORE_H
+#define TP_SCORE_H
+
+#include "error.h"
+#include "typology.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TP_PERFORMER_NAME_MAX 32
+
+struct tp_score_note {
+    int index;               /* 0-based note number in file order (rests not counted) */
+    int line;                /* the line of the score that wrote it */
+    double onset_s;          /* when the impact is due, s */
+    double beats;            /* the note's length, beats */
+    double duration_s;       /* the note's length, s (until the next event) */
+    double tempo_bpm;        /* the tempo in force at the onset */
+    enum tp_hand hand;
+    enum tp_grip grip;
+    enum tp_variation variation;
+    enum tp_location location;
+    enum tp_dynamic dynamic;
+    int performer;           /* index into the performer list given to the parser */
+};
+
+struct tp_score {
+    struct tp_score_note *notes;
+    int note_count;
+    int rest_count;
+    double start_s;          /* onset of the first event */
+    double end_s;            /* when the last event ends */
+};
+
+/* The performers a score may name (from the gesture database). The first is
+ * the default. With count 0 any name is refused except none at all. */
+struct tp_performer_names {
+    const char *const *names;
+    int count;
+};
+
+/* Parses a score from text. filename is used in error messages only.
+ * On success fills *score (free with tp_score_free) and returns 0; on error
+ * returns -1 with err set to the first malformed line, and *score is empty. */
+int tp_score_parse(const char *text, const char *filename,
+                   const struct tp_performer_names *performers,
+                   struct tp_score *score, struct tp_error *err);
+
+/* Reads and parses a score file. */
+int tp_score_load(const char *path, const struct tp_performer_names *performers,
+                  struct tp_score *score, struct tp_error *err);
+
+void tp_score_free(struct tp_score *score);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

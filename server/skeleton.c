@@ -1,0 +1,340 @@
+/* skeleton.c — the player's kinematic model; see skeleton.h. */
+#include "skeleton.h"
+
+#include <math.h>
+#include <string.h>
+
+#define DEG (M_PI / 180.0)
+
+/* de Leva (1996), male, reference subject 73 kg, 1.741 m (FACTS.md). */
+#define DE_LEVA_HEIGHT_M 1.741
+static const struct {
+    double mass_fraction, length_m, com_fraction, gyration[3]; /* sag, trans, long */
+} de_leva[3] = {
+    {0.0271, 0.2817, 0.5772, {0.285, 0.269, 0.158}}, /* upper arm */
+    {0.0162, 0.2689, 0.4574, {0.276, 0.265, 0.121}}, /* forearm */
+    {0.0061, 0.0862, 0.7900, {0.628, 0.513, 0.401}}, /* hand */
+};
+
+/* The fulcrum sits in the palm, about three quarters of de Leva's hand length
+ * from the wrist; the shaft extends 9 cm behind it (estimate). */
+#define FULCRUM_FRACTION_OF_HAND 0.75
+#define STICK_BEHIND_FULCRUM_M 0.09
+
+/* Where the player stands: shoulder joint centres at 0.80 of body height
+ * above the floor, 0.105 of body height either side of the midline, 0.62 m
+ * from the head's centre towards the player (a 0.33 m head: the beating spot
+ * one third in from the rim is then ~0.4 m in front of the shoulders). */
+#define SHOULDER_HEIGHT_FRACTION 0.80
+#define SHOULDER_HALF_WIDTH_FRACTION 0.105
+#define SHOULDER_X_M 0.62
+
+static const char *const dof_names[TP_ARM_DOF] = {
+    "shoulder_z", "shoulder_y", "shoulder_x", "elbow_flex", "forearm_roll",
+    "wrist_flex", "wrist_dev",  "grip_y",     "grip_z"};
+static const char *const segment_names[TP_SEGMENT_COUNT] = {"upper_arm", "forearm",
+                                                             "hand", "stick"};
+
+const char *tp_arm_dof_name(enum tp_arm_dof dof)
+{
+    return dof >= 0 && dof < TP_ARM_DOF ? dof_names[dof] : "?";
+}
+
+const char *tp_segment_name(enum tp_segment segment)
+{
+    return segment >= 0 && segment < TP_SEGMENT_COUNT ? segment_names[segment] : "?";
+}
+
+void tp_rot_axis(int axis, double angle_rad, double out[9])
+{
+    double c = cos(angle_rad), s = sin(angle_rad);
+    static const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(out, identity, sizeof identity);
+    int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    out[i * 3 + i] = c;
+    out[i * 3 + j] = -s;
+    out[j * 3 + i] = s;
+    out[j * 3 + j] = c;
+}
+
+void tp_rot_mul(const double a[9], const double b[9], double out[9])
+{
+    double r[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            r[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
+    memcpy(out, r, sizeof r);
+}
+
+void tp_rot_apply(const double r[9], const double v[3], double out[3])
+{
+    double x = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
+    double y = r[3] * v[0] + r[4] * v[1] + r[5] * v[2];
+    double z = r[6] * v[0] + r[7] * v[1] + r[8] * v[2];
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+}
+
+static void set_limits(struct tp_skeleton *sk)
+{
+    /* Right-arm ranges of motion, deg (generous joint-range estimates). */
+    static const double lo[TP_ARM_DOF] = {-70, -100, -90, -3, -170, -70, -45, -45, -45};
+    static const double hi[TP_ARM_DOF] = {70, 40, 90, 150, 35, 70, 45, 45, 45};
+    for (int i = 0; i < TP_ARM_DOF; i++) {
+        sk->dof_min[i] = lo[i] * DEG;
+        sk->dof_max[i] = hi[i] * DEG;
+    }
+}
+
+void tp_skeleton_build(struct tp_skeleton *sk, double height_m, double mass_kg,
+                       enum tp_grip grip)
+{
+    memset(sk, 0, sizeof *sk);
+    sk->height_m = height_m;
+    sk->mass_kg = mass_kg;
+    sk->grip = grip;
+    double scale = height_m / DE_LEVA_HEIGHT_M;
+
+    for (int s = 0; s < 3; s++) {
+        struct tp_segment_geometry *g = &sk->segment[s];
+        g->length_m = de_leva[s].length_m * scale;
+        g->mass_kg = de_leva[s].mass_fraction * mass_kg;
+        g->com_m = de_leva[s].com_fraction * g->length_m;
+        g->gyration_m[0] = de_leva[s].gyration[2] * g->length_m; /* long axis */
+        g->gyration_m[1] = de_leva[s].gyration[0] * g->length_m;
+        g->gyration_m[2] = de_leva[s].gyration[1] * g->length_m;
+    }
+    sk->segment[TP_HAND].length_m *= FULCRUM_FRACTION_OF_HAND;
+    if (sk->segment[TP_HAND].com_m > sk->segment[TP_HAND].length_m)
+        sk->segment[TP_HAND].com_m = sk->segment[TP_HAND].length_m;
+
+    /* The mallet: a uniform shaft with the felt ball at its end. */
+    struct tp_segment_geometry *stick = &sk->segment[TP_STICK];
+    sk->stick_back_m = STICK_BEHIND_FULCRUM_M;
+    stick->length_m = TP_STICK_LENGTH_M - STICK_BEHIND_FULCRUM_M;
+    stick->mass_kg = TP_MALLET_MASS_KG;
+    stick->com_m = 0.5 * TP_STICK_LENGTH_M - STICK_BEHIND_FULCRUM_M + 0.03;
+    stick->gyration_m[0] = 0.006;
+    stick->gyration_m[1] = stick->gyration_m[2] = TP_STICK_LENGTH_M / sqrt(12.0);
+
+    /* German grip: palm down, the stick turned ~35 deg inwards from the
+     * forearm's line, so that forearm rotation swings the tip up and down
+     * (FACTS.md, Bouenard ENACTIVE 2008). French grip: thumbs up, the stick
+     * nearly in line with the forearm, 10 deg inwards. */
+    double inward = (grip == TP_GERMAN ? 35.0 : 10.0) * DEG;
+    if (grip == TP_GERMAN) {
+        sk->stick_dir[0] = -cos(inward);
+        sk->stick_dir[1] = -sin(inward);
+        sk->stick_dir[2] = 0.0;
+    } else {
+        /* thumbs up is a forearm roll of about -90 deg, which turns the hand's
+         * -z into the player's inward direction */
+        sk->stick_dir[0] = -cos(inward);
+        sk->stick_dir[1] = 0.0;
+        sk->stick_dir[2] = -sin(inward);
+    }
+
+    double shoulder_z = SHOULDER_HEIGHT_FRACTION * height_m - TP_HEAD_HEIGHT_M;
+    double half_width = SHOULDER_HALF_WIDTH_FRACTION * height_m;
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        sk->shoulder_m[h][0] = SHOULDER_X_M;
+        sk->shoulder_m[h][1] = h == TP_RIGHT ? half_width : -half_width;
+        sk->shoulder_m[h][2] = shoulder_z;
+    }
+    sk->torso_m[0] = SHOULDER_X_M + 0.02;
+    sk->torso_m[1] = 0.0;
+    sk->torso_m[2] = shoulder_z - 0.03;
+    set_limits(sk);
+}
+
+/* Reflection in y = 0 keeps rotations about Y and negates those about X, Z. */
+static const double mirror_sign[TP_ARM_DOF] = {-1, 1, -1, 1, -1, 1, -1, 1, -1};
+
+void tp_arm_mirror(const double in[TP_ARM_DOF], double out[TP_ARM_DOF])
+{
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        out[i] = mirror_sign[i] * in[i];
+}
+
+static void advance(const double from[3], const double rotation[9],
+                    const double local[3], double out[3])
+{
+    double v[3];
+    tp_rot_apply(rotation, local, v);
+    for (int k = 0; k < 3; k++)
+        out[k] = from[k] + v[k];
+}
+
+static void turn(double rotation[9], int axis, double angle_rad)
+{
+    double r[9];
+    tp_rot_axis(axis, angle_rad, r);
+    tp_rot_mul(rotation, r, rotation);
+}
+
+/* Forward kinematics of a right arm whose shoulder is at shoulder_m. */
+static void right_arm_fk(const struct tp_skeleton *sk, const double shoulder_m[3],
+                         const double q[TP_ARM_DOF], struct tp_arm_pose *pose)
+{
+    double r[9];
+    tp_rot_axis(2, q[TP_SHOULDER_Z], r);
+    turn(r, 1, q[TP_SHOULDER_Y]);
+    turn(r, 0, q[TP_SHOULDER_X]);
+    memcpy(pose->rotation[TP_UPPER_ARM], r, sizeof r);
+    memcpy(pose->shoulder_m, shoulder_m, 3 * sizeof(double));
+    double upper[3] = {-sk->segment[TP_UPPER_ARM].length_m, 0, 0};
+    advance(pose->shoulder_m, r, upper, pose->elbow_m);
+
+    turn(r, 1, q[TP_ELBOW_FLEX]);
+    turn(r, 0, q[TP_FOREARM_ROLL]);
+    memcpy(pose->rotation[TP_FOREARM], r, sizeof r);
+    double fore[3] = {-sk->segment[TP_FOREARM].length_m, 0, 0};
+    advance(pose->elbow_m, r, fore, pose->wrist_m);
+
+    turn(r, 1, q[TP_WRIST_FLEX]);
+    turn(r, 2, q[TP_WRIST_DEV]);
+    memcpy(pose->rotation[TP_HAND], r, sizeof r);
+    double hand[3] = {-sk->segment[TP_HAND].length_m, 0, 0};
+    advance(pose->wrist_m, r, hand, pose->fulcrum_m);
+
+    turn(r, 1, q[TP_GRIP_Y]);
+    turn(r, 2, q[TP_GRIP_Z]);
+    memcpy(pose->rotation[TP_STICK], r, sizeof r);
+    double length = sk->segment[TP_STICK].length_m;
+    double stick[3] = {sk->stick_dir[0] * length, sk->stick_dir[1] * length,
+                       sk->stick_dir[2] * length};
+    advance(pose->fulcrum_m, r, stick, pose->tip_m);
+}
+
+void tp_arm_fk(const struct tp_skeleton *sk, enum tp_hand hand,
+               const double q[TP_ARM_DOF], struct tp_arm_pose *pose)
+{
+    if (hand == TP_RIGHT) {
+        right_arm_fk(sk, sk->shoulder_m[TP_RIGHT], q, pose);
+        return;
+    }
+    /* The left arm is the right arm reflected in y = 0 (S = diag(1,-1,1)):
+     * positions are reflected, rotations conjugated (S R S). */
+    double mirrored[TP_ARM_DOF];
+    tp_arm_mirror(q, mirrored);
+    const double *left = sk->shoulder_m[TP_LEFT];
+    double shoulder[3] = {left[0], -left[1], left[2]};
+    right_arm_fk(sk, shoulder, mirrored, pose);
+    double *points[5] = {pose->shoulder_m, pose->elbow_m, pose->wrist_m,
+                         pose->fulcrum_m, pose->tip_m};
+    for (int p = 0; p < 5; p++)
+        points[p][1] = -points[p][1];
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        double *r = pose->rotation[s];
+        r[1] = -r[1];
+        r[3] = -r[3];
+        r[5] = -r[5];
+        r[7] = -r[7];
+    }
+}
+
+/* Solves the n x n system a x = b in place (Gaussian elimination with
+ * partial pivoting). Returns -1 when singular. */
+static int solve(int n, double a[TP_ARM_DOF][TP_ARM_DOF], double b[TP_ARM_DOF])
+{
+    for (int c = 0; c < n; c++) {
+        int pivot = c;
+        for (int r = c + 1; r < n; r++)
+            if (fabs(a[r][c]) > fabs(a[pivot][c]))
+                pivot = r;
+        if (fabs(a[pivot][c]) < 1e-15)
+            return -1;
+        if (pivot != c) {
+            for (int k = 0; k < n; k++) {
+                double t = a[c][k];
+                a[c][k] = a[pivot][k];
+                a[pivot][k] = t;
+            }
+            double t = b[c];
+            b[c] = b[pivot];
+            b[pivot] = t;
+        }
+        for (int r = c + 1; r < n; r++) {
+            double f = a[r][c] / a[c][c];
+            for (int k = c; k < n; k++)
+                a[r][k] -= f * a[c][k];
+            b[r] -= f * b[c];
+        }
+    }
+    for (int c = n - 1; c >= 0; c--) {
+        for (int k = c + 1; k < n; k++)
+            b[c] -= a[c][k] * b[k];
+        b[c] /= a[c][c];
+    }
+    return 0;
+}
+
+static double clamp(double x, double lo, double hi)
+{
+    return x < lo ? lo : x > hi ? hi : x;
+}
+
+double tp_arm_ik_tip(const struct tp_skeleton *sk, enum tp_hand hand,
+                     const double target_m[3], const double mobility[TP_ARM_DOF],
+                     const double rest[TP_ARM_DOF], double rest_pull,
+                     double q[TP_ARM_DOF], int iterations)
+{
+    /* Minimises |J dq - e|^2 + sum_i (damping + pull) dq_i^2 / w_i
+     *           + pull * sum_i (q_i + dq_i - rest_i)^2 / w_i
+     * over the free joints (w_i > 0): weighted damped least squares with a
+     * pull towards the rest posture. */
+    const double damping = 1e-4; /* (0.01 m per rad)^2 */
+    const double delta = 1e-6;
+    int free_index[TP_ARM_DOF], n = 0;
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        if (mobility[i] > 0)
+            free_index[n++] = i;
+
+    struct tp_arm_pose pose;
+    double error = 0;
+    for (int it = 0; it <= iterations; it++) {
+        tp_arm_fk(sk, hand, q, &pose);
+        double e[3];
+        for (int k = 0; k < 3; k++)
+            e[k] = target_m[k] - pose.tip_m[k];
+        error = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        if (it == iterations || n == 0 || (error < 1e-7 && rest_pull == 0))
+            break;
+
+        double jac[3][TP_ARM_DOF];
+        for (int c = 0; c < n; c++) {
+            int i = free_index[c];
+            double saved = q[i];
+            struct tp_arm_pose moved;
+            q[i] = saved + delta;
+            tp_arm_fk(sk, hand, q, &moved);
+            q[i] = saved;
+            for (int k = 0; k < 3; k++)
+                jac[k][c] = (moved.tip_m[k] - pose.tip_m[k]) / delta;
+        }
+        double a[TP_ARM_DOF][TP_ARM_DOF], b[TP_ARM_DOF];
+        for (int r = 0; r < n; r++) {
+            int i = free_index[r];
+            double w = mobility[i];
+            for (int c = 0; c < n; c++)
+                a[r][c] = jac[0][r] * jac[0][c] + jac[1][r] * jac[1][c] +
+                          jac[2][r] * jac[2][c];
+            a[r][r] += (damping + rest_pull) / w;
+            b[r] = jac[0][r] * e[0] + jac[1][r] * e[1] + jac[2][r] * e[2] +
+                   rest_pull / w * (rest[i] - q[i]);
+        }
+        if (solve(n, a, b) != 0)
+            break;
+        for (int c = 0; c < n; c++) {
+            int i = free_index[c];
+            double lo = sk->dof_min[i], hi = sk->dof_max[i];
+            if (hand == TP_LEFT && mirror_sign[i] < 0) {
+                lo = -sk->dof_max[i];
+                hi = -sk->dof_min[i];
+            }
+            q[i] = clamp(q[i] + b[c], lo, hi);
+        }
+    }
+    return error;
+}

@@ -1,0 +1,128 @@
+/* skeleton.h — the player's kinematic model: segment lengths and masses from
+ * anthropometry, the joints of each arm, forward and inverse kinematics.
+ *
+ * One model shared by the gesture-database generator (data/tools), the BVH
+ * files, the planner and the physics body, so that a joint angle means the
+ * same thing everywhere (the paper's Figure 3: biomechanical properties B
+ * initialised from the performer's data).
+ *
+ * World frame (metres): origin at the centre of the drum head, z up (height
+ * above the head's plane), +x towards the player, +y to the player's right.
+ * The player stands at +x facing -x.
+ *
+ * Rest pose (all joint angles 0): every segment of the arm points forward
+ * (-x), palm down, stick continuing the hand, bent inwards by the grip's
+ * angle. Each segment's local frame is parallel to the world frame at rest.
+ *
+ * Joints of one arm, in chain order, each a rotation about an axis of the
+ * parent-rotated local frame (the same axes as the BVH channels):
+ *   shoulder  Z, Y, X   (ball joint: yaw, elevation, humeral roll)
+ *   elbow     Y         (flexion; positive raises the forearm)
+ *   forearm   X         (pronation/supination about the forearm's long axis)
+ *   wrist     Y, Z      (flexion, deviation)
+ *   grip      Y, Z      (the stick in the hand: the fulcrum turns about Y for
+ *                        the German grip, about Z for the French grip)
+ * The left arm is the mirror image of the right in the plane y = 0: its
+ * angles about X and Z have the opposite sign (tp_arm_mirror).
+ */
+#ifndef TP_SKELETON_H
+#define TP_SKELETON_H
+
+#include "typology.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum tp_arm_dof {
+    TP_SHOULDER_Z = 0,
+    TP_SHOULDER_Y,
+    TP_SHOULDER_X,
+    TP_ELBOW_FLEX,
+    TP_FOREARM_ROLL,
+    TP_WRIST_FLEX,
+    TP_WRIST_DEV,
+    TP_GRIP_Y,
+    TP_GRIP_Z,
+    TP_ARM_DOF
+};
+
+/* The four moving segments of an arm, proximal to distal. */
+enum tp_segment { TP_UPPER_ARM = 0, TP_FOREARM, TP_HAND, TP_STICK, TP_SEGMENT_COUNT };
+
+/* Names of the joint axes ("shoulder_z", ..., "grip_z") and of the segments
+ * ("upper_arm", "forearm", "hand", "stick"). */
+const char *tp_arm_dof_name(enum tp_arm_dof dof);
+const char *tp_segment_name(enum tp_segment segment);
+
+/* Height of the drum head above the floor, m (playing height; FACTS.md tip
+ * heights of ~0.9-1.1 m above the floor sit a few cm to a few dm above it). */
+#define TP_HEAD_HEIGHT_M 0.85
+/* Radius of the felt ball of the mallet, m (felt head 2.5-4.5 cm, FACTS.md). */
+#define TP_MALLET_RADIUS_M 0.017
+/* Mass of one mallet, kg (40-60 g estimate, FACTS.md). */
+#define TP_MALLET_MASS_KG 0.05
+/* Length of the mallet shaft, m (30-35 cm, FACTS.md). */
+#define TP_STICK_LENGTH_M 0.34
+
+struct tp_segment_geometry {
+    double length_m;      /* proximal joint to distal joint (stick: fulcrum to tip) */
+    double mass_kg;
+    double com_m;         /* centre of mass from the proximal joint along the axis */
+    double gyration_m[3]; /* radii of gyration about local x (long), y, z */
+};
+
+struct tp_skeleton {
+    double height_m, mass_kg;
+    enum tp_grip grip;
+    double torso_m[3];            /* the torso's root (sternum) in world */
+    double shoulder_m[2][3];      /* shoulder joint centres in world, by tp_hand */
+    struct tp_segment_geometry segment[TP_SEGMENT_COUNT];
+    double stick_dir[3];          /* the stick's direction in the hand frame (right arm) */
+    double stick_back_m;          /* shaft behind the fulcrum (butt end), m */
+    double dof_min[TP_ARM_DOF];   /* joint limits, rad */
+    double dof_max[TP_ARM_DOF];
+};
+
+/* Builds the skeleton of a performer of the given height (m) and mass (kg)
+ * from de Leva (1996) segment tables scaled by height (lengths) and mass
+ * (masses), for the given grip (which sets the stick's angle in the hand). */
+void tp_skeleton_build(struct tp_skeleton *sk, double height_m, double mass_kg,
+                       enum tp_grip grip);
+
+/* World pose of one arm. */
+struct tp_arm_pose {
+    double shoulder_m[3], elbow_m[3], wrist_m[3], fulcrum_m[3], tip_m[3];
+    /* world rotation (row-major 3x3, local-to-world) of each segment */
+    double rotation[TP_SEGMENT_COUNT][9];
+};
+
+/* Forward kinematics: joint angles (rad) of one arm to its world pose. The
+ * tip is the centre of the mallet's felt ball. */
+void tp_arm_fk(const struct tp_skeleton *sk, enum tp_hand hand,
+               const double q[TP_ARM_DOF], struct tp_arm_pose *pose);
+
+/* Mirrors right-arm angles into left-arm angles (and back): negates the
+ * rotations about X and Z. in and out may be the same array. */
+void tp_arm_mirror(const double in[TP_ARM_DOF], double out[TP_ARM_DOF]);
+
+/* Inverse kinematics on the mallet tip: moves q (in/out, rad) so that the tip
+ * reaches target_m, by weighted damped least squares. mobility[i] >= 0 says
+ * how freely joint i moves (0: held); rest[i] is the posture the solution is
+ * drawn to (the player's style), with strength rest_pull >= 0. Joint limits
+ * are respected. Returns the remaining tip error, m. */
+double tp_arm_ik_tip(const struct tp_skeleton *sk, enum tp_hand hand,
+                     const double target_m[3], const double mobility[TP_ARM_DOF],
+                     const double rest[TP_ARM_DOF], double rest_pull,
+                     double q[TP_ARM_DOF], int iterations);
+
+/* 3x3 row-major rotation helpers used by the kinematic model. */
+void tp_rot_axis(int axis, double angle_rad, double out[9]); /* axis 0 x, 1 y, 2 z */
+void tp_rot_mul(const double a[9], const double b[9], double out[9]);
+void tp_rot_apply(const double r[9], const double v[3], double out[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
