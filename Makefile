@@ -92,7 +92,14 @@ test: all $(UNIT_BIN)
 data: $(DAEMON)
 	@$(MAKE) -C data/tools
 
-demo run bench figures samples install:
+# Each benchmark is a script in tests/bench/ that prints its figures.
+bench: all $(UNIT_BIN)
+	@tests/bench/run
+
+samples: | deps
+	@$(MAKE) -C data/samples
+
+demo run figures install:
 	@echo "make $@: not built yet" >&2; exit 1
 
 clean:

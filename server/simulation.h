@@ -1,0 +1,154 @@
+/* simulation.h — the virtual percussionist: planner, controller, physics and
+ * contacts behind one clocked interface (the paper's Figure 1 from the score to
+ * the impact features). No I/O: the daemon, the renderer and the tests are
+ * shells around it.
+ *
+ * In: a score, or live hits, and calls to tp_simulation_step() at the fixed
+ * physics rate. Out: impact events (in the step in which they happen), the
+ * stick tips, the body's pose.
+ *
+ * Nothing here allocates after tp_simulation_new() except when a score is
+ * loaded or the body is rebuilt (grip or performer change), so that the step
+ * is real-time safe.
+ */
+#ifndef TP_SIMULATION_H
+#define TP_SIMULATION_H
+
+#include "error.h"
+#include "gesture_db.h"
+#include "score.h"
+#include "skeleton.h"
+#include "typology.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One stick-head contact (the events CSV of DESIGN.md, one row). */
+struct tp_impact {
+    double time_s;        /* contact onset */
+    enum tp_hand hand;
+    int note;             /* the score note it belongs to, -1 for none */
+    int primary;          /* 1 for the first contact of a note, 0 for a rebound */
+    double x_m, y_m;      /* from the head's centre in its plane, +x towards the player */
+    double r;             /* distance / head radius */
+    double theta_rad;     /* atan2(y, x) */
+    double velocity_mps;  /* the tip's approach speed along the head's normal at onset */
+    double force_n;       /* peak normal contact force */
+    double contact_ms;    /* duration of the contact */
+    double impulse_ns;    /* integral of the normal force over the contact */
+};
+
+enum tp_event_kind {
+    TP_EVENT_IMPACT,      /* the contact's peak force is known (a few ms after onset) */
+    TP_EVENT_CONTACT_END, /* the contact ended: contact_ms and impulse_ns are final */
+    TP_EVENT_WATCHDOG     /* the body was reset to a safe pose: message says why */
+};
+
+struct tp_event {
+    enum tp_event_kind kind;
+    struct tp_impact impact;
+    char message[120];
+};
+
+struct tp_simulation_config {
+    double rate_hz;            /* physics rate (default 1000) */
+    double head_radius_m;      /* default 0.33 */
+    const struct tp_gesture_db *db;
+    int performer;             /* index into db->performers */
+    enum tp_grip grip;
+    unsigned seed;             /* for anything random (none by default) */
+    int kinematic;             /* 1: no physics, the plan's forward kinematics */
+};
+
+/* Fills a config with the defaults. */
+void tp_simulation_config_default(struct tp_simulation_config *config,
+                                  const struct tp_gesture_db *db);
+
+struct tp_simulation;
+
+struct tp_simulation *tp_simulation_new(const struct tp_simulation_config *config,
+                                        struct tp_error *err);
+void tp_simulation_free(struct tp_simulation *sim);
+
+/* Simulated time, s, and the step length, s. */
+double tp_simulation_time_s(const struct tp_simulation *sim);
+double tp_simulation_step_s(const struct tp_simulation *sim);
+
+/* Advances by one step. */
+void tp_simulation_step(struct tp_simulation *sim);
+
+/* Takes the next pending event; returns 0 when none. Events are kept in a
+ * bounded queue between steps; take them after every step. */
+int tp_simulation_next_event(struct tp_simulation *sim, struct tp_event *out);
+
+/* Plays a score with its time 0 at simulated time offset_s (its first onset
+ * is then offset_s + score->start_s). Replaces a score already playing.
+ * Returns 0, or -1 with err. */
+int tp_simulation_play_score(struct tp_simulation *sim, const struct tp_score *score,
+                             double offset_s, struct tp_error *err);
+
+/* Stops the score: the hands finish no new strokes and return to ready. */
+void tp_simulation_stop_score(struct tp_simulation *sim);
+
+/* When the score being played ends (its last motion), s; <0 when none. */
+double tp_simulation_score_end_s(const struct tp_simulation *sim);
+
+struct tp_hit {
+    enum tp_hand hand;
+    enum tp_variation variation;
+    enum tp_location location;
+    enum tp_dynamic dynamic;
+    double tempo_bpm;
+    double impact_s;       /* when the impact is wanted; < 0: as soon as possible */
+};
+
+/* Plans a live stroke. *planned_impact_s receives when its impact is due
+ * (later than asked when there is not enough preparation time). Returns 0, or
+ * -1 with err. */
+int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
+                      double *planned_impact_s, struct tp_error *err);
+
+/* The preparation time of a live stroke: from the call to its impact, s. */
+double tp_simulation_hit_latency_s(const struct tp_simulation *sim,
+                                   enum tp_variation variation,
+                                   enum tp_dynamic dynamic, double tempo_bpm);
+
+/* The grip for strokes from the next one on (rebuilds the body when idle). */
+int tp_simulation_set_grip(struct tp_simulation *sim, enum tp_grip grip,
+                           struct tp_error *err);
+
+/* Overrides the servo gains of one joint degree of freedom (by the names of
+ * tp_arm_dof_name, both arms) or restores the automatic ones. */
+int tp_simulation_set_gains(struct tp_simulation *sim, const char *joint, double ks,
+                            double kd, struct tp_error *err);
+void tp_simulation_auto_gains(struct tp_simulation *sim);
+
+/* The mallet tips (centre of the felt ball) in world coordinates, m. */
+void tp_simulation_tips(const struct tp_simulation *sim, double left_m[3],
+                        double right_m[3]);
+
+/* The joint angles of both arms (as simulated), rad, for motion export. */
+void tp_simulation_angles(const struct tp_simulation *sim,
+                          double angles_rad[TP_HAND_COUNT][TP_ARM_DOF]);
+
+/* The body segments' world poses, for 3-D views. */
+void tp_simulation_pose(const struct tp_simulation *sim,
+                        struct tp_arm_pose pose[TP_HAND_COUNT]);
+
+/* Step statistics for benchmarks: time spent in ODE vs. the rest, s. */
+struct tp_simulation_stats {
+    long steps;
+    double physics_s, control_s;
+    long watchdog_resets;
+};
+void tp_simulation_stats(const struct tp_simulation *sim, struct tp_simulation_stats *out);
+
+/* The skeleton being simulated. */
+const struct tp_skeleton *tp_simulation_skeleton(const struct tp_simulation *sim);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
