@@ -1,0 +1,416 @@
+/* The planner (server/planner.h): strokes of gesture units turned into joint
+ * targets. In: a small synthetic unit built here, and the shipped database
+ * and scores. Out: checks on timing, aiming, continuity, preparation and the
+ * ready pose of the plan (the paper's section 3.2). */
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "planner.h"
+}
+
+namespace {
+
+const double head_radius_m = 0.33;
+const double contact_z_m = TP_MALLET_RADIUS_M;
+
+/* The synthetic unit's lift profile over normalised unit time x (0..1):
+ * ready at 0.5, up to 1 at x = 0.1, down through the head at x = 0.5 (the
+ * impact, at full speed), a dip below it, and back up to ready. */
+double lift_profile(double x)
+{
+    if (x <= 0.1)
+        return 0.5 + 0.25 * (1 - std::cos(M_PI * x / 0.1));
+    if (x <= 0.5)
+        return std::cos(0.5 * M_PI * (x - 0.1) / 0.4);
+    if (x <= 0.7)
+        return -0.25 * std::sin(M_PI * (x - 0.5) / 0.2);
+    return 0.5 * std::sin(0.5 * M_PI * (x - 0.7) / 0.3);
+}
+
+/* A database of one performer and one right-hand unit per location for one
+ * grip, made on the spot: an impact pose solved by IK on the model, lifted
+ * along a joint direction that raises the tip by ~0.3 m. */
+struct synthetic_db {
+    tp_gesture_db db{};
+    tp_performer performer{};
+    std::vector<tp_gesture_unit> units;
+    std::vector<std::vector<double>> angles;
+
+    explicit synthetic_db(tp_grip grip, double tempo_bpm = 90.0)
+    {
+        std::snprintf(performer.name, sizeof performer.name, "synthetic");
+        performer.height_m = 1.78;
+        performer.mass_kg = 76.0;
+        tp_skeleton sk;
+        tp_skeleton_build(&sk, performer.height_m, performer.mass_kg, grip);
+        for (int loc = 0; loc < TP_LOCATION_COUNT; loc++)
+            for (int var = 0; var < TP_VARIATION_COUNT; var++)
+                add_unit(sk, grip, (tp_variation)var, (tp_location)loc, tempo_bpm);
+        db.performers = &performer;
+        db.performer_count = 1;
+        for (size_t i = 0; i < units.size(); i++)
+            units[i].angles_rad = angles[i].data();
+        db.units = units.data();
+        db.unit_count = (int)units.size();
+    }
+
+    /* The unit's geometry is aimed 3 cm off the contract's spot, so the
+     * planner has to correct it. */
+    void add_unit(const tp_skeleton &sk, tp_grip grip, tp_variation var, tp_location loc,
+                  double tempo_bpm)
+    {
+        const double mobility[TP_ARM_DOF] = {0.3, 0.3, 0.3, 1, 1, 1, 0.5, 0.5, 0.5};
+        double q_impact[TP_ARM_DOF] = {0, -1.0, 0, 1.0, 0, 0, 0, 0, 0};
+        double r_m = tp_location_radius(loc) * head_radius_m + 0.03;
+        double spot[3] = {r_m * std::cos(0.2) + 0.1, r_m * std::sin(0.2), contact_z_m};
+        double rest[TP_ARM_DOF];
+        std::copy(q_impact, q_impact + TP_ARM_DOF, rest);
+        tp_arm_ik_tip(&sk, TP_RIGHT, spot, mobility, rest, 0.0, q_impact, 100);
+        double q_top[TP_ARM_DOF];
+        std::copy(q_impact, q_impact + TP_ARM_DOF, q_top);
+        const double lift_mobility[TP_ARM_DOF] = {0, 0, 0, 1, 0, 1, 0, 0, 0};
+        double above[3] = {spot[0], spot[1], spot[2] + 0.3};
+        tp_arm_ik_tip(&sk, TP_RIGHT, above, lift_mobility, q_impact, 0.0, q_top, 100);
+
+        const double rate_hz = 120.0;
+        int frames = (int)std::lround(60.0 / tempo_bpm * rate_hz) + 1;
+        std::vector<double> a(frames * TP_ARM_DOF);
+        for (int f = 0; f < frames; f++) {
+            double p = lift_profile((double)f / (frames - 1));
+            for (int j = 0; j < TP_ARM_DOF; j++)
+                a[f * TP_ARM_DOF + j] = q_impact[j] + p * (q_top[j] - q_impact[j]);
+        }
+        tp_gesture_unit unit{};
+        std::snprintf(unit.file, sizeof unit.file, "synthetic.bvh");
+        unit.grip = grip;
+        unit.variation = var;
+        unit.location = loc;
+        unit.performer = 0;
+        unit.frame_rate_hz = rate_hz;
+        unit.frame_count = frames;
+        unit.impact_frame = (frames - 1) / 2;
+        unit.tempo_bpm = tempo_bpm;
+        units.push_back(unit);
+        angles.push_back(a);
+    }
+
+    const tp_gesture_unit *unit(tp_location loc) const
+    {
+        return tp_gesture_db_find(&db, units[0].grip, TP_LEGATO, loc, 0);
+    }
+};
+
+tp_stroke make_stroke(const tp_gesture_unit *unit, tp_hand hand, double impact_s,
+                      double tempo_bpm = 90.0, tp_dynamic dynamic = TP_MF)
+{
+    tp_stroke s{};
+    s.hand = hand;
+    s.unit = unit;
+    s.impact_s = impact_s;
+    s.lead_s = 0.0;
+    s.tempo_bpm = tempo_bpm;
+    s.dynamic = dynamic;
+    s.target_r = tp_location_radius(unit->location);
+    s.note = -1;
+    return s;
+}
+
+void tip_at(const tp_planner *planner, tp_hand hand, double t_s, double tip_m[3])
+{
+    tp_arm_target target;
+    tp_planner_sample(planner, hand, t_s, &target);
+    tp_arm_pose pose;
+    tp_arm_fk(tp_planner_skeleton(planner), hand, target.angle_rad, &pose);
+    std::copy(pose.tip_m, pose.tip_m + 3, tip_m);
+}
+
+double tip_z(const tp_planner *planner, tp_hand hand, double t_s)
+{
+    double tip[3];
+    tip_at(planner, hand, t_s, tip);
+    return tip[2];
+}
+
+/* Largest change of angle and of velocity between samples step_s apart. */
+struct jumps {
+    double angle_rad = 0, velocity_rps = 0;
+};
+
+jumps largest_jumps(const tp_planner *planner, tp_hand hand, double from_s, double to_s,
+                    double step_s)
+{
+    jumps out;
+    tp_arm_target previous, current;
+    tp_planner_sample(planner, hand, from_s, &previous);
+    long steps = std::lround((to_s - from_s) / step_s);
+    for (long i = 1; i <= steps; i++) {
+        tp_planner_sample(planner, hand, from_s + i * step_s, &current);
+        for (int j = 0; j < TP_ARM_DOF; j++) {
+            out.angle_rad = std::max(out.angle_rad,
+                                     std::fabs(current.angle_rad[j] - previous.angle_rad[j]));
+            out.velocity_rps =
+                std::max(out.velocity_rps,
+                         std::fabs(current.velocity_rps[j] - previous.velocity_rps[j]));
+        }
+        previous = current;
+    }
+    return out;
+}
+
+/* Highest tip between the previous impact (or the unit's start) and this one. */
+double preparation_peak_m(const tp_planner *planner, tp_hand hand, double from_s,
+                          double impact_s)
+{
+    double peak = -1;
+    for (double t = from_s; t <= impact_s; t += 0.001)
+        peak = std::max(peak, tip_z(planner, hand, t));
+    return peak;
+}
+
+} // namespace
+
+TEST_CASE("a stroke's impact frame is played at its impact time minus its lead")
+{
+    synthetic_db data(TP_GERMAN);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+    REQUIRE(planner);
+    tp_stroke s = make_stroke(data.unit(TP_ONE_THIRD), TP_RIGHT, 1.0);
+    tp_error err;
+    REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+    s.hand = TP_LEFT;
+    s.impact_s = 1.5;
+    s.lead_s = 0.012;
+    REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+
+    CHECK(tip_z(planner, TP_RIGHT, 1.0) == Approx(contact_z_m).margin(1e-4));
+    CHECK(tip_z(planner, TP_RIGHT, 0.999) > contact_z_m);
+    CHECK(tip_z(planner, TP_RIGHT, 1.001) < contact_z_m);
+    CHECK(tip_z(planner, TP_LEFT, 1.488) == Approx(contact_z_m).margin(1e-4));
+    CHECK(tip_z(planner, TP_LEFT, 1.487) > contact_z_m);
+    CHECK(tip_z(planner, TP_LEFT, 1.489) < contact_z_m);
+    tp_planner_free(planner);
+}
+
+TEST_CASE("the tip at impact lands on the scored radius on the player's side of each hand")
+{
+    synthetic_db data(TP_GERMAN);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+    REQUIRE(planner);
+    tp_error err;
+    double t = 1.0;
+    std::vector<std::pair<double, tp_location>> impacts;
+    for (int loc = 0; loc < TP_LOCATION_COUNT; loc++)
+        for (int h = 0; h < TP_HAND_COUNT; h++, t += 0.8) {
+            tp_stroke s = make_stroke(data.unit((tp_location)loc), (tp_hand)h, t);
+            REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+            impacts.push_back({t, (tp_location)loc});
+        }
+    for (size_t i = 0; i < impacts.size(); i++) {
+        tp_hand hand = (tp_hand)(i % 2);
+        double tip[3];
+        tip_at(planner, hand, impacts[i].first, tip);
+        double r = std::hypot(tip[0], tip[1]) / head_radius_m;
+        INFO("stroke " << i << " hand " << tp_hand_name(hand));
+        CHECK(r == Approx(tp_location_radius(impacts[i].second)).margin(0.02));
+        if (impacts[i].second != TP_CENTRE) {
+            CHECK(tip[0] > 0);
+            CHECK((hand == TP_RIGHT ? tip[1] > 0 : tip[1] < 0));
+        }
+    }
+    tp_planner_free(planner);
+}
+
+TEST_CASE("a fast single-hand passage is blended with no jump in angle or velocity")
+{
+    synthetic_db data(TP_FRENCH);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_FRENCH, head_radius_m);
+    REQUIRE(planner);
+    tp_error err;
+    /* sixteenth notes at 120 bpm, changing location: 0.125 s between impacts */
+    std::vector<double> onsets;
+    for (int i = 0; i < 16; i++) {
+        double t = 1.0 + 0.125 * i;
+        tp_stroke s = make_stroke(data.unit((tp_location)(i % 3)), TP_RIGHT, t, 120.0);
+        REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+        onsets.push_back(t);
+    }
+    double end_s = tp_planner_end_s(planner);
+    jumps coarse = largest_jumps(planner, TP_RIGHT, 0.0, end_s + 0.1, 0.001);
+    jumps fine = largest_jumps(planner, TP_RIGHT, 0.0, end_s + 0.1, 0.0001);
+
+    /* the same unit alone, played as fast as the passage plays it */
+    const tp_gesture_unit *unit = data.unit(TP_RIM);
+    double preparation_s = tp_planner_preparation_s(planner, unit, 120.0, TP_MF);
+    double fastest_bpm = 120.0 * preparation_s / (0.85 * 0.125);
+    tp_planner *alone = tp_planner_new(&data.db, 0, TP_FRENCH, head_radius_m);
+    tp_stroke single = make_stroke(unit, TP_RIGHT, 1.0, fastest_bpm);
+    REQUIRE(tp_planner_add_stroke(alone, &single, &err) == 0);
+    jumps own = largest_jumps(alone, TP_RIGHT, 0.0, tp_planner_end_s(alone), 0.001);
+    tp_planner_free(alone);
+
+    INFO("passage per 1 ms: " << coarse.angle_rad << " rad, " << coarse.velocity_rps
+                              << " rad/s; per 0.1 ms: " << fine.angle_rad << " rad, "
+                              << fine.velocity_rps << " rad/s; the unit alone per 1 ms: "
+                              << own.angle_rad << " rad, " << own.velocity_rps << " rad/s");
+    CHECK(coarse.angle_rad < 0.05);
+    CHECK(coarse.angle_rad < 1.5 * own.angle_rad);
+    CHECK(coarse.velocity_rps < 1.5 * own.velocity_rps);
+    /* continuous: ten times shorter steps give (nearly) ten times smaller changes */
+    CHECK(fine.angle_rad < 0.15 * coarse.angle_rad);
+    CHECK(fine.velocity_rps < 0.15 * coarse.velocity_rps);
+    for (double onset : onsets)
+        CHECK(tip_z(planner, TP_RIGHT, onset) == Approx(contact_z_m).margin(1e-3));
+    tp_planner_free(planner);
+}
+
+TEST_CASE("the desired velocity is the time derivative of the planned angle")
+{
+    synthetic_db data(TP_GERMAN);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+    REQUIRE(planner);
+    tp_error err;
+    for (int i = 0; i < 6; i++) {
+        tp_stroke s = make_stroke(data.unit((tp_location)(i % 3)), (tp_hand)(i % 2),
+                                  1.0 + 0.3 * i, 100.0, (tp_dynamic)(i % TP_DYNAMIC_COUNT));
+        REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+    }
+    const double h = 1e-6;
+    double worst = 0;
+    for (double t = 0.2; t < tp_planner_end_s(planner); t += 0.0037)
+        for (int hand = 0; hand < TP_HAND_COUNT; hand++) {
+            tp_arm_target before, at, after;
+            tp_planner_sample(planner, (tp_hand)hand, t - h, &before);
+            tp_planner_sample(planner, (tp_hand)hand, t, &at);
+            tp_planner_sample(planner, (tp_hand)hand, t + h, &after);
+            for (int j = 0; j < TP_ARM_DOF; j++) {
+                double numeric = (after.angle_rad[j] - before.angle_rad[j]) / (2 * h);
+                worst = std::max(worst, std::fabs(numeric - at.velocity_rps[j]));
+            }
+        }
+    CHECK(worst < 1e-3);
+    tp_planner_free(planner);
+}
+
+TEST_CASE("preparation grows with the dynamic and shrinks with the tempo")
+{
+    synthetic_db data(TP_GERMAN);
+    const tp_gesture_unit *unit = data.unit(TP_ONE_THIRD);
+    auto peak = [&](tp_dynamic dynamic, double tempo_bpm) {
+        tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+        tp_stroke s = make_stroke(unit, TP_RIGHT, 2.0, tempo_bpm, dynamic);
+        tp_error err;
+        REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+        double height = preparation_peak_m(planner, TP_RIGHT, 0.5, 2.0);
+        tp_planner_free(planner);
+        return height;
+    };
+    double pp = peak(TP_PP, 90), mf = peak(TP_MF, 90), ff = peak(TP_FF, 90);
+    double slow = peak(TP_MF, 60), fast = peak(TP_MF, 150);
+    INFO("pp " << pp << " mf " << mf << " ff " << ff << " m; 60 bpm " << slow
+               << " 150 bpm " << fast << " m");
+    CHECK(pp < mf);
+    CHECK(mf < ff);
+    CHECK(fast < mf);
+    CHECK(mf < slow);
+}
+
+TEST_CASE("a hand with nothing to play holds the ready pose")
+{
+    synthetic_db data(TP_GERMAN);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+    REQUIRE(planner);
+    tp_stroke s = make_stroke(data.unit(TP_RIM), TP_RIGHT, 1.0);
+    tp_error err;
+    REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+    const tp_gesture_unit *ready = data.unit(TP_ONE_THIRD);
+    double ready_left[TP_ARM_DOF];
+    tp_arm_mirror(ready->angles_rad, ready_left);
+    double end_s = tp_planner_end_s(planner);
+    REQUIRE(end_s > 1.0);
+    for (double t : {0.0, 1.0, 3.0, end_s + 0.5}) {
+        tp_arm_target left;
+        tp_planner_sample(planner, TP_LEFT, t, &left);
+        for (int j = 0; j < TP_ARM_DOF; j++) {
+            CHECK(left.angle_rad[j] == Approx(ready_left[j]));
+            CHECK(left.velocity_rps[j] == 0.0);
+        }
+    }
+    tp_arm_target right;
+    tp_planner_sample(planner, TP_RIGHT, end_s + 0.5, &right);
+    for (int j = 0; j < TP_ARM_DOF; j++) {
+        CHECK(right.angle_rad[j] == Approx(ready->angles_rad[j]));
+        CHECK(right.velocity_rps[j] == 0.0);
+    }
+    tp_planner_free(planner);
+}
+
+TEST_CASE("forgetting finished strokes leaves the motion still to come unchanged")
+{
+    synthetic_db data(TP_GERMAN);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+    REQUIRE(planner);
+    tp_error err;
+    for (int i = 0; i < 8; i++) {
+        tp_stroke s = make_stroke(data.unit(TP_ONE_THIRD), TP_RIGHT, 1.0 + 0.4 * i);
+        REQUIRE(tp_planner_add_stroke(planner, &s, &err) == 0);
+    }
+    std::vector<tp_arm_target> before;
+    for (double t = 2.4; t < 5.0; t += 0.01) {
+        tp_arm_target target;
+        tp_planner_sample(planner, TP_RIGHT, t, &target);
+        before.push_back(target);
+    }
+    tp_planner_forget(planner, 2.4);
+    size_t i = 0;
+    for (double t = 2.4; t < 5.0; t += 0.01, i++) {
+        tp_arm_target target;
+        tp_planner_sample(planner, TP_RIGHT, t, &target);
+        for (int j = 0; j < TP_ARM_DOF; j++)
+            REQUIRE(target.angle_rad[j] == before[i].angle_rad[j]);
+    }
+    tp_planner_forget(planner, INFINITY);
+    CHECK(tp_planner_end_s(planner) == 0.0);
+    tp_planner_free(planner);
+}
+
+TEST_CASE("the preparation time of a unit shrinks with tempo")
+{
+    synthetic_db data(TP_GERMAN, 90.0);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+    REQUIRE(planner);
+    const tp_gesture_unit *unit = data.unit(TP_CENTRE);
+    double at_capture = unit->impact_frame / unit->frame_rate_hz;
+    CHECK(tp_planner_preparation_s(planner, unit, 90.0, TP_MF) == Approx(at_capture));
+    CHECK(tp_planner_preparation_s(planner, unit, 180.0, TP_MF) == Approx(at_capture / 2));
+    tp_planner_free(planner);
+}
+
+TEST_CASE("a score note whose unit the database lacks is refused with its line")
+{
+    synthetic_db data(TP_GERMAN);
+    tp_planner *planner = tp_planner_new(&data.db, 0, TP_GERMAN, head_radius_m);
+    REQUIRE(planner);
+    tp_score_note note{};
+    note.index = 0;
+    note.line = 7;
+    note.onset_s = 1.0;
+    note.tempo_bpm = 90;
+    note.hand = TP_RIGHT;
+    note.grip = TP_FRENCH; /* the synthetic database is German only */
+    note.variation = TP_LEGATO;
+    note.location = TP_RIM;
+    note.dynamic = TP_MF;
+    tp_score score{};
+    score.notes = &note;
+    score.note_count = 1;
+    tp_error err;
+    CHECK(tp_planner_add_score(planner, &score, nullptr, &err) == -1);
+    CHECK(err.line == 7);
+    CHECK(std::string(err.msg).find("french") != std::string::npos);
+    tp_planner_free(planner);
+}
