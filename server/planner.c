@@ -34,7 +34,7 @@
 /* The next stroke's preparation may fill at most this share of the time
  * since the previous impact of the same hand (preparation is shortened,
  * never the onset moved). */
-#define PREPARATION_SHARE_OF_GAP 0.85
+#define PREPARATION_SHARE_OF_GAP 1.0
 /* Cross-fades keep clear of both impacts by this share of their gap, and
  * last at least MIN_BLEND_SHARE of it. */
 #define IMPACT_GUARD_SHARE 0.08
@@ -45,9 +45,6 @@
 /* Aimed point: on the player's side, this angle off the x axis per hand
  * (right +, left -), rad. */
 #define AIM_ANGLE_RAD 0.2
-/* At the impact frame the felt ball touches the head: its centre is one
- * mallet radius above the head's plane. */
-#define CONTACT_HEIGHT_M TP_MALLET_RADIUS_M
 #define AIM_IK_ITERATIONS 60
 
 struct planned_stroke {
@@ -166,17 +163,34 @@ static double tempo_warp(const struct tp_gesture_unit *unit, double tempo_bpm)
     return clamp(unit->tempo_bpm / tempo_bpm, WARP_MIN, WARP_MAX);
 }
 
+/* Where the unit's tip was at its impact frame, on the skeleton of the
+ * performer it was captured from. */
+static void captured_impact_tip(const struct tp_planner *planner,
+                                const struct tp_gesture_unit *unit, const double q[TP_ARM_DOF],
+                                double tip_m[3])
+{
+    struct tp_skeleton captured;
+    const struct tp_performer *who = &planner->db->performers[unit->performer];
+    tp_skeleton_build(&captured, who->height_m, who->mass_kg, unit->grip);
+    struct tp_arm_pose pose;
+    tp_arm_fk(&captured, TP_RIGHT, q, &pose);
+    memcpy(tip_m, pose.tip_m, sizeof pose.tip_m);
+}
+
 /* The joint offset that moves the tip of the impact pose onto the aimed
- * point, for the right arm (the left plays its mirror image). */
+ * point (at the height the unit was captured striking at), for the right
+ * arm; the left plays its mirror image. */
 static void solve_location_offset(const struct tp_planner *planner,
                                   struct planned_stroke *ps)
 {
     /* Aiming is done by the shoulder and the elbow, with a little wrist:
      * the joints that carry the stroke itself are left to the unit. */
     static const double mobility[TP_ARM_DOF] = {1.0, 1.0, 0.0, 1.0, 0.0, 0.3, 0.3, 0.0, 0.0};
+    double target[3];
+    captured_impact_tip(planner, ps->stroke.unit, ps->impact_q, target);
     double r_m = ps->stroke.target_r * planner->head_radius_m;
-    double target[3] = {r_m * cos(AIM_ANGLE_RAD), r_m * sin(AIM_ANGLE_RAD),
-                        CONTACT_HEIGHT_M};
+    target[0] = r_m * cos(AIM_ANGLE_RAD);
+    target[1] = r_m * sin(AIM_ANGLE_RAD);
     double q[TP_ARM_DOF];
     memcpy(q, ps->impact_q, sizeof q);
     tp_arm_ik_tip(&planner->skeleton, TP_RIGHT, target, mobility, ps->impact_q, 0.0, q,
@@ -276,10 +290,11 @@ int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *st
     if (stroke->hand != TP_LEFT && stroke->hand != TP_RIGHT)
         return tp_error_set(err, "", 0, 0, "stroke of note %d: no such hand", stroke->note);
     if (!unit || unit->frame_count < 2 || !(unit->frame_rate_hz > 0) ||
-        unit->impact_frame < 0 || unit->impact_frame >= unit->frame_count)
+        unit->impact_frame < 0 || unit->impact_frame >= unit->frame_count ||
+        unit->performer < 0 || unit->performer >= planner->db->performer_count)
         return tp_error_set(err, "", 0, 0,
-                            "stroke of note %d: expected a unit with at least 2 frames "
-                            "and its impact frame inside them", stroke->note);
+                            "stroke of note %d: expected a unit of a known performer "
+                            "with at least 2 frames and its impact frame inside them", stroke->note);
     if (!isfinite(stroke->impact_s) || !isfinite(stroke->lead_s))
         return tp_error_set(err, "", 0, 0, "stroke of note %d: impact time is not finite",
                             stroke->note);

@@ -246,7 +246,7 @@ TEST_CASE("a fast single-hand passage is blended with no jump in angle or veloci
     /* the same unit alone, played as fast as the passage plays it */
     const tp_gesture_unit *unit = data.unit(TP_RIM);
     double preparation_s = tp_planner_preparation_s(planner, unit, 120.0, TP_MF);
-    double fastest_bpm = 120.0 * preparation_s / (0.85 * 0.125);
+    double fastest_bpm = 120.0 * preparation_s / 0.125;
     tp_planner *alone = tp_planner_new(&data.db, 0, TP_FRENCH, head_radius_m);
     tp_stroke single = make_stroke(unit, TP_RIGHT, 1.0, fastest_bpm);
     REQUIRE(tp_planner_add_stroke(alone, &single, &err) == 0);
