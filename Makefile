@@ -71,6 +71,7 @@ $(ENGINE_LIB): $(ENGINE_OBJ)
 	rm -f $@ && ar rcs $@ $^
 
 $(SYNTH_LIB): $(SYNTH_OBJ)
+	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
 $(DAEMON): $(SHELL_OBJ) $(ENGINE_LIB) $(SYNTH_LIB)
