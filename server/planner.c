@@ -332,7 +332,7 @@ int tp_planner_add_score(struct tp_planner *planner, const struct tp_score *scor
             tp_gesture_db_find(planner->db, note->grip, note->variation, note->location,
                                note->performer);
         if (!unit)
-            return tp_error_set(err, "", note->line, 0,
+            return tp_error_set(err, "", note->line, 1,
                                 "note %d: the gesture database has no %s %s %s unit "
                                 "for performer %d", note->index, tp_grip_name(note->grip),
                                 tp_variation_name(note->variation),
@@ -348,8 +348,10 @@ int tp_planner_add_score(struct tp_planner *planner, const struct tp_score *scor
             .note = note->index,
         };
         if (tp_planner_add_stroke(planner, &stroke, err) != 0) {
-            if (err)
+            if (err) {
                 err->line = note->line;
+                err->col = 1;
+            }
             return -1;
         }
     }

@@ -1,13 +1,526 @@
-/* render.c — the offline renderer (not built yet). */
+/* render.c — the offline renderer, `timpanistd render` (DESIGN.md): a thin
+ * shell that plays a score through the engine as fast as the machine allows
+ * and writes files (the paper's Figure 1 end to end, without real time).
+ *
+ * In: a score file, the gesture database of the data directory, options.
+ * Out: the events CSV (one row per stick-head contact), the stick-tip
+ * trajectory CSV, the motion as BVH, the audio; each written under a
+ * temporary name and renamed when complete, byte-identical for the same
+ * inputs. With --kinematic the plan alone is rendered (section 3.2: the
+ * planner's targets through forward kinematics, no physics).
+ */
+#include <errno.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
+#include "bvh.h"
+#include "gesture_db.h"
+#include "planner.h"
+#include "score.h"
 #include "shells.h"
+#include "skeleton.h"
+
+/* The trajectory CSV's rate, Hz (DESIGN.md: 100 Hz or more). */
+#define TRAJECTORY_RATE_HZ 200
+/* The motion file's frame rate, Hz (the database's units are at 120 Hz). */
+#define MOTION_RATE_HZ 120
+/* Kept after the last planned motion, s, so the hands are seen at rest. */
+#define TAIL_S 0.25
+#define MAX_GAINS 64
+
+struct gain_override {
+    char joint[32];
+    double ks, kd;
+};
+
+struct render_options {
+    const char *score, *events, *trajectory, *audio, *motion;
+    const char *sound;
+    unsigned seed;
+    int kinematic;
+    double rate_hz;
+    const char *data_dir;
+    struct gain_override gains[MAX_GAINS];
+    int gain_count;
+};
+
+static const char usage[] =
+    "usage: timpanistd render SCORE [--events F.csv] [--trajectory F.csv]\n"
+    "                        [--audio F.wav] [--sound sample|signal|modal]\n"
+    "                        [--motion F.bvh] [--seed N] [--kinematic] [--rate HZ]\n"
+    "                        [--data DIR] [--gains JOINT:KS:KD]...\n"
+    "  --events F.csv      one row per stick-head contact\n"
+    "  --trajectory F.csv  the stick tips at 200 Hz\n"
+    "  --audio F.wav       the impacts rendered by the sound feedback (48 kHz)\n"
+    "  --sound KIND        sample, signal or modal (default modal)\n"
+    "  --motion F.bvh      the motion as BVH\n"
+    "  --seed N            seed for anything random (default 0)\n"
+    "  --kinematic         the plan alone (forward kinematics, no physics)\n"
+    "  --rate HZ           physics rate (default 1000)\n"
+    "  --data DIR          the data directory (gesture database)\n"
+    "  --gains J:KS:KD     servo gains of joint J (N m/rad, N m s/rad), repeatable\n";
+
+/* ---- options ------------------------------------------------------------ */
+
+static int parse_number(const char *text, double *out)
+{
+    char *end;
+    errno = 0;
+    double value = strtod(text, &end);
+    if (errno != 0 || end == text || *end != '\0' || !isfinite(value))
+        return -1;
+    *out = value;
+    return 0;
+}
+
+static int known_joint(const char *name)
+{
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        if (strcmp(tp_arm_dof_name((enum tp_arm_dof)i), name) == 0)
+            return 1;
+    return 0;
+}
+
+/* "JOINT:KS:KD" with a joint of skeleton.h and non-negative gains. */
+static int parse_gains(const char *text, struct gain_override *out)
+{
+    const char *colon = strchr(text, ':');
+    if (!colon || (size_t)(colon - text) >= sizeof out->joint)
+        return -1;
+    memcpy(out->joint, text, colon - text);
+    out->joint[colon - text] = '\0';
+    char ks_text[64], kd_text[64];
+    const char *second = strchr(colon + 1, ':');
+    if (!second || (size_t)(second - colon - 1) >= sizeof ks_text ||
+        strlen(second + 1) >= sizeof kd_text)
+        return -1;
+    memcpy(ks_text, colon + 1, second - colon - 1);
+    ks_text[second - colon - 1] = '\0';
+    strcpy(kd_text, second + 1);
+    if (!known_joint(out->joint) || parse_number(ks_text, &out->ks) != 0 ||
+        parse_number(kd_text, &out->kd) != 0 || out->ks < 0 || out->kd < 0)
+        return -1;
+    return 0;
+}
+
+static int bad_usage(const char *what, const char *word)
+{
+    fprintf(stderr, "timpanistd render: %s%s%s\n%s", what, word ? ": " : "", word ? word : "",
+            usage);
+    return 2;
+}
+
+/* An option with a value: returns the value or NULL (missing). */
+static const char *option_value(int argc, char **argv, int *i)
+{
+    if (*i + 1 >= argc)
+        return NULL;
+    return argv[++*i];
+}
+
+static int parse_valued_option(const char *name, const char *value,
+                               struct render_options *opt)
+{
+    double number;
+    if (strcmp(name, "--events") == 0)
+        opt->events = value;
+    else if (strcmp(name, "--trajectory") == 0)
+        opt->trajectory = value;
+    else if (strcmp(name, "--audio") == 0)
+        opt->audio = value;
+    else if (strcmp(name, "--motion") == 0)
+        opt->motion = value;
+    else if (strcmp(name, "--data") == 0)
+        opt->data_dir = value;
+    else if (strcmp(name, "--sound") == 0) {
+        if (strcmp(value, "sample") && strcmp(value, "signal") && strcmp(value, "modal"))
+            return bad_usage("expected --sound sample, signal or modal, not", value);
+        opt->sound = value;
+    } else if (strcmp(name, "--seed") == 0) {
+        if (parse_number(value, &number) != 0 || number < 0 || number > 4294967295.0 ||
+            number != floor(number))
+            return bad_usage("expected a whole number from 0 to 4294967295 for --seed, not",
+                             value);
+        opt->seed = (unsigned)number;
+    } else if (strcmp(name, "--rate") == 0) {
+        if (parse_number(value, &number) != 0 || number < 250 || number > 20000)
+            return bad_usage("expected a physics rate from 250 to 20000 Hz for --rate, not",
+                             value);
+        opt->rate_hz = number;
+    } else if (strcmp(name, "--gains") == 0) {
+        if (opt->gain_count == MAX_GAINS)
+            return bad_usage("too many --gains", NULL);
+        if (parse_gains(value, &opt->gains[opt->gain_count]) != 0)
+            return bad_usage("expected --gains JOINT:KS:KD with a joint such as elbow_flex "
+                             "and gains >= 0, not", value);
+        opt->gain_count++;
+    } else {
+        return bad_usage("unknown option", name);
+    }
+    return 0;
+}
+
+/* Returns 0 to go on, or the exit code (0 after --help). *done says which. */
+static int parse_options(int argc, char **argv, const struct tp_cli *cli,
+                         struct render_options *opt, int *done)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->sound = "modal";
+    opt->rate_hz = 1000.0;
+    opt->data_dir = cli->data_dir;
+    *done = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
+            fputs(usage, stdout);
+            return 0;
+        }
+        if (strcmp(arg, "--kinematic") == 0) {
+            opt->kinematic = 1;
+        } else if (strncmp(arg, "--", 2) == 0) {
+            const char *value = option_value(argc, argv, &i);
+            if (!value)
+                return bad_usage("missing value after", arg);
+            int status = parse_valued_option(arg, value, opt);
+            if (status != 0)
+                return status;
+        } else if (!opt->score) {
+            opt->score = arg;
+        } else {
+            return bad_usage("more than one score", arg);
+        }
+    }
+    if (!opt->score)
+        return bad_usage("missing the score to render", NULL);
+    *done = 0;
+    return 0;
+}
+
+/* ---- inputs ------------------------------------------------------------- */
+
+static void print_error(const struct tp_error *err)
+{
+    char text[512];
+    fprintf(stderr, "%s\n", tp_error_format(err, text, sizeof text));
+}
+
+/* Loads the database and the score. Returns 0 or the exit code. */
+static int load_inputs(const struct render_options *opt, struct tp_gesture_db *db,
+                       struct tp_score *score)
+{
+    char dir[4200];
+    snprintf(dir, sizeof dir, "%s/gestures", opt->data_dir);
+    struct tp_error err;
+    if (tp_gesture_db_load(dir, db, &err) != 0) {
+        print_error(&err);
+        return 1;
+    }
+    const char **names = calloc(db->performer_count + 1, sizeof *names);
+    if (!names) {
+        tp_gesture_db_free(db);
+        fprintf(stderr, "timpanistd render: out of memory\n");
+        return 1;
+    }
+    tp_gesture_db_performer_names(db, names);
+    struct tp_performer_names performers = {names, db->performer_count};
+    int status = tp_score_load(opt->score, &performers, score, &err);
+    free(names);
+    if (status != 0) {
+        print_error(&err);
+        tp_gesture_db_free(db);
+        return 2;
+    }
+    return 0;
+}
+
+/* ---- output files ------------------------------------------------------- */
+
+/* Opens path's temporary sibling for writing. */
+static FILE *open_partial(const char *path, char *partial, size_t size)
+{
+    snprintf(partial, size, "%s.partial", path);
+    FILE *file = fopen(partial, "w");
+    if (!file)
+        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", partial, strerror(errno));
+    return file;
+}
+
+/* Closes the temporary file and renames it onto path; on any failure
+ * removes it. Returns 0 or 1. */
+static int finish_partial(FILE *file, const char *partial, const char *path)
+{
+    int failed = ferror(file);
+    failed |= fclose(file) != 0;
+    if (!failed && rename(partial, path) == 0)
+        return 0;
+    fprintf(stderr, "timpanistd render: cannot write %s: %s\n", path, strerror(errno));
+    remove(partial);
+    return 1;
+}
+
+/* One trajectory row: time and both tips. */
+static void write_tips_row(FILE *file, double t_s, const double left_m[3],
+                           const double right_m[3])
+{
+    fprintf(file, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t_s, left_m[0], left_m[1],
+            left_m[2], right_m[0], right_m[1], right_m[2]);
+}
+
+static const char trajectory_header[] = "time,left_x,left_y,left_z,right_x,right_y,right_z\n";
+
+/* The planned angles of both hands at t_s. */
+static void plan_angles(const struct tp_planner *planner, double t_s,
+                        double angles_rad[TP_HAND_COUNT][TP_ARM_DOF])
+{
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        struct tp_arm_target target;
+        tp_planner_sample(planner, (enum tp_hand)h, t_s, &target);
+        memcpy(angles_rad[h], target.angle_rad, sizeof target.angle_rad);
+    }
+}
+
+static int write_plan_trajectory(const struct tp_planner *planner, double end_s,
+                                 const char *path)
+{
+    char partial[4200];
+    FILE *file = open_partial(path, partial, sizeof partial);
+    if (!file)
+        return 1;
+    fputs(trajectory_header, file);
+    const struct tp_skeleton *sk = tp_planner_skeleton(planner);
+    long rows = (long)ceil(end_s * TRAJECTORY_RATE_HZ) + 1;
+    for (long i = 0; i < rows; i++) {
+        double t_s = (double)i / TRAJECTORY_RATE_HZ;
+        double q[TP_HAND_COUNT][TP_ARM_DOF];
+        plan_angles(planner, t_s, q);
+        struct tp_arm_pose left, right;
+        tp_arm_fk(sk, TP_LEFT, q[TP_LEFT], &left);
+        tp_arm_fk(sk, TP_RIGHT, q[TP_RIGHT], &right);
+        write_tips_row(file, t_s, left.tip_m, right.tip_m);
+    }
+    return finish_partial(file, partial, path);
+}
+
+/* ---- motion (BVH) ------------------------------------------------------- */
+
+/* Where each joint DOF of an arm sits in the database's BVH hierarchy
+ * (data/tools/gen-gestures.c): joint name after "Right"/"Left", channel. */
+static const struct {
+    const char *joint;
+    enum tp_bvh_channel channel;
+} dof_channel[TP_ARM_DOF] = {
+    [TP_SHOULDER_Z] = {"Shoulder", TP_BVH_ZROTATION},
+    [TP_SHOULDER_Y] = {"Shoulder", TP_BVH_YROTATION},
+    [TP_SHOULDER_X] = {"Shoulder", TP_BVH_XROTATION},
+    [TP_ELBOW_FLEX] = {"Elbow", TP_BVH_YROTATION},
+    [TP_FOREARM_ROLL] = {"Forearm", TP_BVH_XROTATION},
+    [TP_WRIST_FLEX] = {"Wrist", TP_BVH_YROTATION},
+    [TP_WRIST_DEV] = {"Wrist", TP_BVH_ZROTATION},
+    [TP_GRIP_Y] = {"Stick", TP_BVH_YROTATION},
+    [TP_GRIP_Z] = {"Stick", TP_BVH_ZROTATION},
+};
+
+/* The frame-row index of every DOF of both arms; -1 with a message when the
+ * hierarchy lacks one. */
+static int map_channels(const struct tp_bvh *bvh, const char *file,
+                        int column[TP_HAND_COUNT][TP_ARM_DOF])
+{
+    static const char *const side[TP_HAND_COUNT] = {"Left", "Right"};
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int i = 0; i < TP_ARM_DOF; i++) {
+            char name[64];
+            snprintf(name, sizeof name, "%s%s", side[h], dof_channel[i].joint);
+            int joint = tp_bvh_find_joint(bvh, name);
+            int channel = joint < 0 ? -1
+                                    : tp_bvh_joint_channel(&bvh->joints[joint],
+                                                           dof_channel[i].channel);
+            if (channel < 0) {
+                fprintf(stderr, "timpanistd render: %s: expected joint %s with a %s "
+                                "channel for --motion\n", file, name,
+                        tp_bvh_channel_name(dof_channel[i].channel));
+                return -1;
+            }
+            column[h][i] = bvh->joints[joint].first_channel + channel;
+        }
+    return 0;
+}
+
+/* The hierarchy of the database's unit for this performer and grip, with
+ * its first frame (the root's pose). Returns 0 or -1 with a message. */
+static int database_hierarchy(const char *data_dir, const struct tp_gesture_db *db,
+                              int performer, enum tp_grip grip, struct tp_bvh *bvh,
+                              double **root_row)
+{
+    const struct tp_gesture_unit *unit = NULL;
+    for (int i = 0; i < db->unit_count && !unit; i++)
+        if (db->units[i].performer == performer && db->units[i].grip == grip)
+            unit = &db->units[i];
+    if (!unit) {
+        fprintf(stderr, "timpanistd render: no unit of performer %d with the %s grip to "
+                        "take the BVH hierarchy from\n", performer, tp_grip_name(grip));
+        return -1;
+    }
+    char path[4400];
+    snprintf(path, sizeof path, "%s/gestures/%s", data_dir, unit->file);
+    struct tp_error err;
+    if (tp_bvh_read(path, bvh, &err) != 0) {
+        print_error(&err);
+        return -1;
+    }
+    *root_row = malloc((bvh->channel_count + 1) * sizeof **root_row);
+    if (!*root_row || bvh->frame_count < 1) {
+        fprintf(stderr, "timpanistd render: %s: no frame to take the root's pose from\n",
+                path);
+        free(*root_row);
+        tp_bvh_free(bvh);
+        return -1;
+    }
+    memcpy(*root_row, bvh->frames, bvh->channel_count * sizeof **root_row);
+    return 0;
+}
+
+/* Recorded joint angles of both arms, one entry per motion frame. */
+struct motion_take {
+    double (*angles_rad)[TP_HAND_COUNT][TP_ARM_DOF];
+    int frame_count;
+};
+
+/* Fills every frame: the root as in the database, the arms as recorded. */
+static void fill_frames(struct tp_bvh *bvh, const double *root_row,
+                        const int column[TP_HAND_COUNT][TP_ARM_DOF],
+                        const struct motion_take *take)
+{
+    for (int f = 0; f < bvh->frame_count; f++) {
+        double *row = bvh->frames + (size_t)f * bvh->channel_count;
+        memcpy(row, root_row, bvh->channel_count * sizeof *row);
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            for (int i = 0; i < TP_ARM_DOF; i++)
+                row[column[h][i]] = take->angles_rad[f][h][i] * (180.0 / M_PI);
+    }
+}
+
+/* Writes bvh under a temporary name and renames it onto path. */
+static int write_bvh_file(const struct tp_bvh *bvh, const char *path)
+{
+    static const struct tp_bvh_precision precision = {5, 4, 3};
+    char partial[4200];
+    snprintf(partial, sizeof partial, "%s.partial", path);
+    struct tp_error err;
+    if (tp_bvh_write(partial, bvh, &precision, &err) != 0) {
+        print_error(&err);
+        remove(partial);
+        return 1;
+    }
+    if (rename(partial, path) != 0) {
+        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", path, strerror(errno));
+        remove(partial);
+        return 1;
+    }
+    return 0;
+}
+
+/* Writes a take as BVH with the database's hierarchy. Returns 0 or 1. */
+static int write_motion(const struct render_options *opt, const struct tp_gesture_db *db,
+                        int performer, enum tp_grip grip, const struct motion_take *take)
+{
+    struct tp_bvh bvh;
+    double *root_row;
+    if (database_hierarchy(opt->data_dir, db, performer, grip, &bvh, &root_row) != 0)
+        return 1;
+    int column[TP_HAND_COUNT][TP_ARM_DOF];
+    int status = 1;
+    if (map_channels(&bvh, opt->motion, column) == 0 &&
+        tp_bvh_alloc_frames(&bvh, take->frame_count, 1.0 / MOTION_RATE_HZ) == 0) {
+        fill_frames(&bvh, root_row, column, take);
+        status = write_bvh_file(&bvh, opt->motion);
+    }
+    free(root_row);
+    tp_bvh_free(&bvh);
+    return status;
+}
+
+/* The plan's angles at the motion rate from 0 to end_s. */
+static int write_plan_motion(const struct render_options *opt, const struct tp_gesture_db *db,
+                             int performer, const struct tp_planner *planner, double end_s)
+{
+    struct motion_take take;
+    take.frame_count = (int)ceil(end_s * MOTION_RATE_HZ) + 1;
+    take.angles_rad = malloc(take.frame_count * sizeof *take.angles_rad);
+    if (!take.angles_rad) {
+        fprintf(stderr, "timpanistd render: out of memory for --motion\n");
+        return 1;
+    }
+    for (int f = 0; f < take.frame_count; f++)
+        plan_angles(planner, (double)f / MOTION_RATE_HZ, take.angles_rad[f]);
+    int status = write_motion(opt, db, performer, tp_planner_skeleton(planner)->grip, &take);
+    free(take.angles_rad);
+    return status;
+}
+
+/* ---- the kinematic plan -------------------------------------------------- */
+
+/* The performer and grip the score opens with. */
+static void score_player(const struct tp_score *score, int *performer, enum tp_grip *grip)
+{
+    *performer = score->note_count > 0 ? score->notes[0].performer : 0;
+    *grip = score->note_count > 0 ? score->notes[0].grip : TP_GERMAN;
+}
+
+static int render_kinematic(const struct render_options *opt, const struct tp_gesture_db *db,
+                            const struct tp_score *score)
+{
+    if (opt->events || opt->audio) {
+        fprintf(stderr, "timpanistd render: --kinematic renders the plan alone, which has "
+                        "no contacts: --events and --audio need the physics (drop "
+                        "--kinematic)\n");
+        return 2;
+    }
+    int performer;
+    enum tp_grip grip;
+    score_player(score, &performer, &grip);
+    struct tp_planner *planner = tp_planner_new(db, performer, grip, 0.33);
+    if (!planner) {
+        fprintf(stderr, "timpanistd render: cannot plan for performer %d\n", performer);
+        return 1;
+    }
+    struct tp_error err;
+    int status = 0;
+    if (tp_planner_add_score(planner, score, NULL, &err) != 0) {
+        snprintf(err.file, sizeof err.file, "%s", opt->score);
+        print_error(&err);
+        status = 2;
+    }
+    double end_s = fmax(score->end_s, tp_planner_end_s(planner)) + TAIL_S;
+    if (status == 0 && opt->trajectory)
+        status = write_plan_trajectory(planner, end_s, opt->trajectory);
+    if (status == 0 && opt->motion)
+        status = write_plan_motion(opt, db, performer, planner, end_s);
+    tp_planner_free(planner);
+    return status;
+}
 
 int tp_render_command(int argc, char **argv, struct tp_cli *cli)
 {
-    (void)argc;
-    (void)argv;
-    (void)cli;
-    fprintf(stderr, "timpanistd render: not built yet\n");
-    return 1;
+    struct render_options opt;
+    int done;
+    int status = parse_options(argc, argv, cli, &opt, &done);
+    if (done)
+        return status;
+    struct tp_gesture_db db;
+    struct tp_score score;
+    status = load_inputs(&opt, &db, &score);
+    if (status != 0)
+        return status;
+    if (opt.kinematic) {
+        status = render_kinematic(&opt, &db, &score);
+    } else {
+        fprintf(stderr, "timpanistd render: physics not available in this build: "
+                        "render the plan alone with --kinematic\n");
+        status = 1;
+    }
+    tp_score_free(&score);
+    tp_gesture_db_free(&db);
+    return status;
 }

@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# The offline renderer, `timpanistd render` (DESIGN.md): options, exit codes,
+# error messages, the trajectory and motion files of the kinematic plan, and
+# byte-identical output. In: small scores written here and the shipped
+# gesture database. Out: one "ok NAME" / "not ok NAME" line per check.
+set -u
+cd "$(dirname "$0")/../.."
+daemon=server/timpanistd
+work=tests/out/render
+rm -rf "$work" && mkdir -p "$work"
+failures=0
+
+check() { # NAME, then a command that succeeds when the check passes
+    local name=$1
+    shift
+    if "$@"; then echo "ok $name"; else echo "not ok $name"; failures=$((failures + 1)); fi
+}
+
+cat >"$work/two-hands.score" <<'EOF'
+# both hands, a ramp, a rest, a fraction
+tempo 100
+R legato one_third
+L legato one_third
+ramp 140 4
+R accent centre ff
+L staccato rim p 0.5
+rest
+R tenuto one_third
+L vertical_accent one_third f
+EOF
+printf 'tempo 90\nR legato one_third\nR legato sideways\n' >"$work/bad.score"
+
+run() { # exit status of the daemon; stderr in $work/stderr
+    "$daemon" "$@" 2>"$work/stderr" >"$work/stdout"
+}
+
+# --- usage ---------------------------------------------------------------
+run render --help
+check "render --help exits 0 and prints the usage" \
+    test $? -eq 0 -a -n "$(grep -- '--kinematic' "$work/stdout")"
+run render
+check "render without a score is bad usage (exit 2)" test $? -eq 2
+run render "$work/two-hands.score" --kinematic --bogus x
+check "an unknown option is bad usage (exit 2)" test $? -eq 2
+run render "$work/two-hands.score" --kinematic --sound piano --trajectory "$work/t.csv"
+check "an unknown --sound is bad usage (exit 2)" test $? -eq 2
+run render "$work/two-hands.score" --kinematic --gains elbow:1:2 --trajectory "$work/t.csv"
+check "--gains with an unknown joint is bad usage (exit 2)" test $? -eq 2
+run render "$work/two-hands.score" --kinematic --seed -3
+check "a negative --seed is bad usage (exit 2)" test $? -eq 2
+
+# --- bad input -----------------------------------------------------------
+run render "$work/bad.score" --kinematic --trajectory "$work/bad.csv"
+status=$?
+check "a malformed score exits 2" test $status -eq 2
+check "a malformed score is reported as FILE:LINE:COL: error:" \
+    grep -qE "^$work/bad.score:3:[0-9]+: error: " "$work/stderr"
+check "a malformed score writes no file" test ! -e "$work/bad.csv"
+run render "$work/missing.score" --kinematic --trajectory "$work/t.csv"
+check "a missing score exits 2 with a message" test $? -eq 2 -a -s "$work/stderr"
+run render "$work/two-hands.score" --kinematic --data "$work/nowhere" --trajectory "$work/t.csv"
+check "a missing gesture database exits 1 with a message" test $? -eq 1 -a -s "$work/stderr"
+
+# --- the kinematic plan ----------------------------------------------------
+run render "$work/two-hands.score" --kinematic --events "$work/e.csv"
+status=$?
+check "--kinematic refuses --events (the plan has no contacts, exit 2)" \
+    test $status -eq 2 -a ! -e "$work/e.csv"
+check "the refusal of --events says why" grep -q "contacts" "$work/stderr"
+
+traj=$work/plan.csv
+run render "$work/two-hands.score" --kinematic --trajectory "$traj" --motion "$work/plan.bvh"
+check "render --kinematic --trajectory --motion exits 0" test $? -eq 0
+check "the trajectory has the contract's header" \
+    test "$(head -n 1 "$traj")" = "time,left_x,left_y,left_z,right_x,right_y,right_z"
+check "no temporary file is left behind" \
+    test -z "$(find "$work" -name '*.partial')"
+check "every trajectory row has 7 numbers at 200 Hz from time 0" awk -F, '
+    NR == 1 { next }
+    NF != 7 { exit 1 }
+    { for (i = 1; i <= 7; i++) if ($i !~ /^-?[0-9]+\.[0-9]+$/) exit 1 }
+    NR == 2 && $1 != 0 { exit 1 }
+    NR > 2 && ($1 - previous < 0.00499 || $1 - previous > 0.00501) { exit 1 }
+    { previous = $1; rows++ }
+    END { exit rows < 200 }' "$traj"
+# the last note is at 1 + 0.6 + 0.6 + 3 * 0.6 * 100 / 140 ... within 5 s
+check "the trajectory covers the score" awk -F, 'END { exit !($1 > 4.5) }' "$traj"
+check "both sticks reach the head and rise above it" awk -F, '
+    NR > 1 { lmin = (NR == 2 || $4 < lmin) ? $4 : lmin; lmax = ($4 > lmax) ? $4 : lmax
+             rmin = (NR == 2 || $7 < rmin) ? $7 : rmin; rmax = ($7 > rmax) ? $7 : rmax }
+    END { exit !(lmin < 0.02 && rmin < 0.02 && lmax > 0.1 && rmax > 0.1) }' "$traj"
+check "the right stick plays on the right of the head, the left on the left" awk -F, '
+    NR > 1 && ($7 < 0.03) && !($6 > 0 || $5 < 0.05) { bad = 1 }
+    NR > 1 && ($4 < 0.03) && !($3 < 0 || $2 < 0.05) { bad = 1 }
+    END { exit bad }' "$traj"
+
+bvh=$work/plan.bvh
+check "the motion is a BVH file with a hierarchy and motion" \
+    bash -c "head -n 1 '$bvh' | grep -q '^HIERARCHY' && grep -q '^MOTION' '$bvh'"
+frames=$(awk '/^Frames:/ { print $2 }' "$bvh" 2>/dev/null)
+rows=$(awk '/^Frame Time:/ { on = 1; next } on { n++ } END { print n + 0 }' "$bvh" 2>/dev/null)
+check "the BVH has as many rows as it declares frames" test -n "$frames" -a "$frames" = "$rows"
+check "the BVH holds both arms" \
+    bash -c "grep -q 'JOINT RightShoulder' '$bvh' && grep -q 'JOINT LeftShoulder' '$bvh'"
+
+run render "$work/two-hands.score" --kinematic --trajectory "$work/again.csv" \
+    --motion "$work/again.bvh"
+check "two renders of the same score are byte-identical" \
+    bash -c "cmp -s '$traj' '$work/again.csv' && cmp -s '$bvh' '$work/again.bvh'"
+
+exit $((failures > 0))
