@@ -76,8 +76,11 @@ struct tp_planner {
 
 /* ---- interpolation of a unit ------------------------------------------- */
 
-/* Cubic Hermite (Catmull-Rom inside, zero tangent at both ends) of the unit's
- * angles at unit time u_s: angles and their derivative per unit second. */
+/* Cubic Hermite (Catmull-Rom) of the unit's angles at unit time u_s: angles
+ * and their derivative per unit second. The tangent is zero at both ends
+ * (the unit starts and ends at rest) and at the impact frame, the lowest
+ * point of the stroke where the stick stops and turns (stroke_model.h), so
+ * that the interpolated stroke turns exactly there. */
 static void unit_eval(const struct tp_gesture_unit *unit, double u_s,
                       double q[TP_ARM_DOF], double dq[TP_ARM_DOF])
 {
@@ -89,7 +92,7 @@ static void unit_eval(const struct tp_gesture_unit *unit, double u_s,
         memset(dq, 0, sizeof(double) * TP_ARM_DOF);
         return;
     }
-    int i = (int)f;
+    int i = (int)f, turn = unit->impact_frame;
     double x = f - i, x2 = x * x, x3 = x2 * x;
     double h00 = 2 * x3 - 3 * x2 + 1, h10 = x3 - 2 * x2 + x;
     double h01 = -2 * x3 + 3 * x2, h11 = x3 - x2;
@@ -98,8 +101,8 @@ static void unit_eval(const struct tp_gesture_unit *unit, double u_s,
     const double *a = unit->angles_rad;
     for (int j = 0; j < TP_ARM_DOF; j++) {
         double p1 = a[i * TP_ARM_DOF + j], p2 = a[(i + 1) * TP_ARM_DOF + j];
-        double m1 = i == 0 ? 0 : 0.5 * (p2 - a[(i - 1) * TP_ARM_DOF + j]);
-        double m2 = i + 1 == last ? 0 : 0.5 * (a[(i + 2) * TP_ARM_DOF + j] - p1);
+        double m1 = i == 0 || i == turn ? 0 : 0.5 * (p2 - a[(i - 1) * TP_ARM_DOF + j]);
+        double m2 = i + 1 == last || i + 1 == turn ? 0 : 0.5 * (a[(i + 2) * TP_ARM_DOF + j] - p1);
         q[j] = h00 * p1 + h10 * m1 + h01 * p2 + h11 * m2;
         dq[j] = (d00 * p1 + d10 * m1 + d01 * p2 + d11 * m2) * unit->frame_rate_hz;
     }

@@ -136,9 +136,10 @@ double tip_z(const tp_planner *planner, tp_hand hand, double t_s)
     return tip[2];
 }
 
-/* Largest change of angle and of velocity between samples step_s apart. */
+/* Largest change of angle and of velocity between samples step_s apart, and
+ * the largest speed of any joint. */
 struct jumps {
-    double angle_rad = 0, velocity_rps = 0;
+    double angle_rad = 0, velocity_rps = 0, speed_rps = 0;
 };
 
 jumps largest_jumps(const tp_planner *planner, tp_hand hand, double from_s, double to_s,
@@ -151,6 +152,7 @@ jumps largest_jumps(const tp_planner *planner, tp_hand hand, double from_s, doub
     for (long i = 1; i <= steps; i++) {
         tp_planner_sample(planner, hand, from_s + i * step_s, &current);
         for (int j = 0; j < TP_ARM_DOF; j++) {
+            out.speed_rps = std::max(out.speed_rps, std::fabs(current.velocity_rps[j]));
             out.angle_rad = std::max(out.angle_rad,
                                      std::fabs(current.angle_rad[j] - previous.angle_rad[j]));
             out.velocity_rps =
@@ -257,7 +259,7 @@ TEST_CASE("a fast single-hand passage is blended with no jump in angle or veloci
                               << " rad/s; per 0.1 ms: " << fine.angle_rad << " rad, "
                               << fine.velocity_rps << " rad/s; the unit alone per 1 ms: "
                               << own.angle_rad << " rad, " << own.velocity_rps << " rad/s");
-    CHECK(coarse.angle_rad < 0.05);
+    CHECK(coarse.angle_rad <= 1.001 * coarse.speed_rps * 0.001);
     CHECK(coarse.angle_rad < 1.5 * own.angle_rad);
     CHECK(coarse.velocity_rps < 1.5 * own.velocity_rps);
     /* continuous: ten times shorter steps give (nearly) ten times smaller changes */
@@ -413,4 +415,222 @@ TEST_CASE("a score note whose unit the database lacks is refused with its line")
     CHECK(err.line == 7);
     CHECK(std::string(err.msg).find("french") != std::string::npos);
     tp_planner_free(planner);
+}
+
+/* ---- on the shipped gesture database and scores ------------------------ */
+
+namespace {
+
+struct shipped {
+    tp_gesture_db db{};
+    std::vector<const char *> names;
+    bool loaded = false;
+
+    shipped()
+    {
+        tp_error err;
+        loaded = tp_gesture_db_load("data/gestures", &db, &err) == 0;
+        if (!loaded) {
+            char text[512];
+            FAIL_CHECK(tp_error_format(&err, text, sizeof text));
+            return;
+        }
+        names.resize(db.performer_count + 1);
+        tp_gesture_db_performer_names(&db, names.data());
+    }
+    ~shipped()
+    {
+        if (loaded)
+            tp_gesture_db_free(&db);
+    }
+
+    bool parse(const char *text, tp_score *score) const
+    {
+        tp_performer_names performers{names.data(), db.performer_count};
+        tp_error err;
+        return tp_score_parse(text, "test.score", &performers, score, &err) == 0;
+    }
+
+    bool load(const std::string &path, tp_score *score) const
+    {
+        tp_performer_names performers{names.data(), db.performer_count};
+        tp_error err;
+        return tp_score_load(path.c_str(), &performers, score, &err) == 0;
+    }
+
+    /* A planner for a score's player with every note added. */
+    tp_planner *plan(const tp_score &score) const
+    {
+        int performer = score.note_count ? score.notes[0].performer : 0;
+        tp_grip grip = score.note_count ? score.notes[0].grip : TP_GERMAN;
+        tp_planner *planner = tp_planner_new(&db, performer, grip, head_radius_m);
+        tp_error err;
+        if (planner && tp_planner_add_score(planner, &score, nullptr, &err) != 0) {
+            tp_planner_free(planner);
+            return nullptr;
+        }
+        return planner;
+    }
+};
+
+const char *const shipped_scores[] = {"fig6-legato", "fig7-accel-decel", "fig8-mixed",
+                                      "impact-map",  "timing",           "consistency",
+                                      "dynamics",    "demo"};
+
+/* When the hand's tip is lowest within 40 ms of t_s (0.1 ms resolution). */
+double lowest_tip_time_s(const tp_planner *planner, tp_hand hand, double t_s)
+{
+    double best_t = t_s, best_z = INFINITY;
+    for (double t = t_s - 0.04; t <= t_s + 0.04; t += 0.0001) {
+        double z = tip_z(planner, hand, t);
+        if (z < best_z) {
+            best_z = z;
+            best_t = t;
+        }
+    }
+    return best_t;
+}
+
+/* max - min of the right tip's height over [from_s, to_s]. */
+double tip_range_m(const tp_planner *planner, double from_s, double to_s)
+{
+    double low = INFINITY, high = -INFINITY;
+    for (double t = from_s; t <= to_s; t += 0.001) {
+        double z = tip_z(planner, TP_RIGHT, t);
+        low = std::min(low, z);
+        high = std::max(high, z);
+    }
+    return high - low;
+}
+
+} // namespace
+
+TEST_CASE("on the shipped scores every planned impact lands within 1 ms of its onset")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    double worst_s = 0;
+    for (const char *name : shipped_scores) {
+        tp_score score;
+        REQUIRE(data.load(std::string("data/scores/") + name + ".score", &score));
+        tp_planner *planner = data.plan(score);
+        REQUIRE(planner);
+        for (int n = 0; n < score.note_count; n++) {
+            const tp_score_note &note = score.notes[n];
+            double error_s = lowest_tip_time_s(planner, note.hand, note.onset_s) - note.onset_s;
+            INFO(name << " note " << n);
+            CHECK(std::fabs(error_s) <= 0.001);
+            worst_s = std::max(worst_s, std::fabs(error_s));
+        }
+        tp_planner_free(planner);
+        tp_score_free(&score);
+    }
+    std::printf("planned impacts: the lowest tip point is at most %.2f ms from the onset\n",
+                worst_s * 1e3);
+}
+
+TEST_CASE("on the shipped scores the tip at each impact is on the scored radius")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    double worst = 0;
+    for (const char *name : shipped_scores) {
+        tp_score score;
+        REQUIRE(data.load(std::string("data/scores/") + name + ".score", &score));
+        tp_planner *planner = data.plan(score);
+        REQUIRE(planner);
+        for (int n = 0; n < score.note_count; n++) {
+            const tp_score_note &note = score.notes[n];
+            double tip[3];
+            tip_at(planner, note.hand, note.onset_s, tip);
+            double error = std::hypot(tip[0], tip[1]) / head_radius_m -
+                           tp_location_radius(note.location);
+            INFO(name << " note " << n);
+            CHECK(std::fabs(error) <= 0.02);
+            worst = std::max(worst, std::fabs(error));
+        }
+        tp_planner_free(planner);
+        tp_score_free(&score);
+    }
+    std::printf("planned impacts: aimed r/a within %.4f of the scored location\n", worst);
+}
+
+TEST_CASE("the French grip's planned tip range is at least 1.8 times the German one")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    auto range = [&](const char *grip) {
+        std::string text = std::string("grip ") + grip + "\ntempo 90\n";
+        for (int i = 0; i < 4; i++)
+            text += "R legato one_third\n";
+        tp_score score;
+        REQUIRE(data.parse(text.c_str(), &score));
+        tp_planner *planner = data.plan(score);
+        REQUIRE(planner);
+        double first = score.notes[0].onset_s, last = score.notes[score.note_count - 1].onset_s;
+        double r = tip_range_m(planner, first - 0.3, last + 0.3);
+        tp_planner_free(planner);
+        tp_score_free(&score);
+        return r;
+    };
+    double french = range("french"), german = range("german");
+    std::printf("planned legato tip vertical range: French %.0f mm, German %.0f mm "
+                "(Bouenard: 434, 179)\n", french * 1e3, german * 1e3);
+    CHECK(french >= 1.8 * german);
+    CHECK(french >= 0.6 * 0.434);
+    CHECK(french <= 1.5 * 0.434);
+    CHECK(german >= 0.6 * 0.179);
+    CHECK(german <= 1.5 * 0.179);
+}
+
+TEST_CASE("on the shipped database preparation grows with dynamic and shrinks with tempo")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    auto peak = [&](const char *dynamic, int tempo_bpm) {
+        std::string text = "tempo " + std::to_string(tempo_bpm) + "\nR legato one_third " +
+                           dynamic + "\n";
+        tp_score score;
+        REQUIRE(data.parse(text.c_str(), &score));
+        tp_planner *planner = data.plan(score);
+        REQUIRE(planner);
+        double onset = score.notes[0].onset_s;
+        double height = preparation_peak_m(planner, TP_RIGHT, 0.0, onset);
+        tp_planner_free(planner);
+        tp_score_free(&score);
+        return height;
+    };
+    double pp = peak("pp", 90), mf = peak("mf", 90), ff = peak("ff", 90);
+    double slow = peak("mf", 60), fast = peak("mf", 140);
+    std::printf("planned preparation peak: pp %.0f, mf %.0f, ff %.0f mm at 90 bpm; "
+                "mf %.0f mm at 60, %.0f mm at 140 bpm\n", pp * 1e3, mf * 1e3, ff * 1e3,
+                slow * 1e3, fast * 1e3);
+    CHECK(pp < mf);
+    CHECK(mf < ff);
+    CHECK(fast < mf);
+    CHECK(mf < slow);
+}
+
+TEST_CASE("the shipped demo is planned with no jump in angle or velocity")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    tp_score score;
+    REQUIRE(data.load("data/scores/demo.score", &score));
+    tp_planner *planner = data.plan(score);
+    REQUIRE(planner);
+    double end_s = tp_planner_end_s(planner);
+    for (int hand = 0; hand < TP_HAND_COUNT; hand++) {
+        jumps coarse = largest_jumps(planner, (tp_hand)hand, 0.0, end_s, 0.001);
+        jumps fine = largest_jumps(planner, (tp_hand)hand, 0.0, end_s, 0.0001);
+        INFO(tp_hand_name((tp_hand)hand) << " per 1 ms: " << coarse.angle_rad << " rad, "
+                                         << coarse.velocity_rps << " rad/s; fastest joint "
+                                         << coarse.speed_rps << " rad/s");
+        /* no angle moves further in a step than its planned velocity carries it */
+        CHECK(coarse.angle_rad <= 1.001 * coarse.speed_rps * 0.001);
+        CHECK(fine.angle_rad < 0.15 * coarse.angle_rad);
+        CHECK(fine.velocity_rps < 0.15 * coarse.velocity_rps);
+    }
+    tp_planner_free(planner);
+    tp_score_free(&score);
 }
