@@ -1,0 +1,396 @@
+/* gen-gestures.c — generates the synthetic gesture database (the paper's
+ * section 2 motion-capture database of single-beat units, which is not
+ * public).
+ *
+ * In: nothing but the output directory (gen-gestures DIR [-v]). Out: DIR/
+ * index.tsv and one BVH file per unit: 3 performers x 2 grips x 5 variations
+ * x 3 locations = 90 right-hand strokes at 240 Hz, each from about one beat
+ * before its impact to half a beat after, at the performer's tempo, mf.
+ *
+ * A kinematic model of a player: the designed stick-tip path of
+ * stroke_model.h, aimed at the beating spot, solved frame by frame into the
+ * joint angles of skeleton.h by tp_arm_ik_tip, the grip choosing which joints
+ * move (mobility weights and rest posture) and each performer adding style
+ * (preparation scale, timing skew, rest posture). The left arm holds its
+ * ready pose. Deterministic: no randomness, fixed number formatting.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "bvh.h"
+#include "skeleton.h"
+#include "stroke_model.h"
+#include "typology.h"
+
+#define FRAME_RATE_HZ 240.0
+#define DEG (180.0 / M_PI)
+/* Largest tip error the inverse kinematics may leave near the impact (within
+ * IMPACT_WINDOW_S of it) and elsewhere, m. Near the impact the path must be
+ * met (the physics needs the aimed depth); in the preparation a joint limit
+ * may leave the tip a little short of its designed height. */
+#define MAX_IMPACT_ERROR_M 5e-4
+#define MAX_TIP_ERROR_M 0.015
+#define IMPACT_WINDOW_S 0.03
+/* Step and bound of the search for a reachable beating spot, r/a. */
+#define SPOT_STEP 0.02
+
+struct performer_spec {
+    const char *name;
+    double height_m, mass_kg, tempo_bpm;
+    struct tp_stroke_style style;
+    double elbow_rest_rad;    /* added to the grip's rest elbow flexion */
+    double shoulder_rest_rad; /* added to the grip's rest upper-arm yaw (outwards) */
+};
+
+/* Three performers of different build and style (heights and masses chosen
+ * around de Leva's 1.741 m, 73 kg reference; tempi like the paper's "various
+ * tempi"). */
+static const struct performer_spec performers[] = {
+    {"anna", 1.62, 58.0, 72.0, {0.92, 0.00}, 0.10, 0.00},
+    {"boris", 1.76, 74.0, 90.0, {1.00, 0.08}, 0.00, 0.08},
+    {"carl", 1.88, 90.0, 108.0, {1.08, 0.15}, -0.10, 0.15},
+};
+#define PERFORMER_COUNT (int)(sizeof performers / sizeof performers[0])
+
+/* Ready height of the felt ball's bottom above the head, m (estimate). */
+static const double ready_height_m[TP_GRIP_COUNT] = {[TP_GERMAN] = 0.07,
+                                                     [TP_FRENCH] = 0.10};
+
+/* Rest posture of the right arm (rad, skeleton.h order): upper arm down and
+ * forward, elbow bent; German palm down (forearm roll 0: the forearm's inside
+ * facing the head), French thumbs up (roll about -90 deg). */
+static const double rest_posture[TP_GRIP_COUNT][TP_ARM_DOF] = {
+    [TP_GERMAN] = {-0.05, -1.62, -0.05, 1.70, 0.10, -0.65, 0.20, -0.30, 0.08},
+    [TP_FRENCH] = {0.05, -1.62, 0.0, 1.55, -1.45, -0.30, 0.0, -0.05, 0.0},
+};
+
+/* Which joints move (FACTS.md, Bouenard ENACTIVE 2008): the German player
+ * keeps the shoulder still and drives the stroke by forearm roll and wrist;
+ * the French player by elbow and wrist flexion (thumbs up: the wrist's
+ * deviation axis is horizontal) with some shoulder. */
+static const double grip_mobility[TP_GRIP_COUNT][TP_ARM_DOF] = {
+    [TP_GERMAN] = {0.02, 0.02, 0.02, 0.35, 1.0, 0.8, 0.2, 0.5, 0.05},
+    [TP_FRENCH] = {0.25, 0.25, 0.2, 1.0, 0.08, 0.3, 0.8, 0.05, 0.5},
+};
+/* Pull towards the rest posture in the inverse kinematics (m^2 per rad^2). */
+#define REST_PULL 0.02
+
+static void mobility_for(enum tp_grip grip, enum tp_variation variation,
+                         double mobility[TP_ARM_DOF])
+{
+    memcpy(mobility, grip_mobility[grip], sizeof grip_mobility[grip]);
+    if (variation == TP_VERTICAL_ACCENT) {
+        /* the vertical accent descends steeply with more elbow and shoulder */
+        for (int i = TP_SHOULDER_Z; i <= TP_SHOULDER_X; i++)
+            mobility[i] *= 3.0;
+        mobility[TP_ELBOW_FLEX] *= 1.5;
+    }
+}
+
+static void rest_for(const struct performer_spec *p, enum tp_grip grip,
+                     double rest[TP_ARM_DOF])
+{
+    memcpy(rest, rest_posture[grip], sizeof rest_posture[grip]);
+    rest[TP_ELBOW_FLEX] += p->elbow_rest_rad;
+    rest[TP_SHOULDER_Z] -= p->shoulder_rest_rad;
+}
+
+/* Every joint takes at least this share of the final, exact correction. */
+#define MOBILITY_FLOOR 0.1
+
+/* Solves q (in/out) for the tip target: first in the grip's style (its
+ * mobility, pulled towards its rest posture), then exactly, letting every
+ * joint help a little, and where a joint limit still leaves the tip short,
+ * with every joint free. Returns the remaining tip error, m. */
+static double solve_tip(const struct tp_skeleton *sk, const double target[3],
+                        const double mobility[TP_ARM_DOF], const double rest[TP_ARM_DOF],
+                        double q[TP_ARM_DOF])
+{
+    double exact[TP_ARM_DOF];
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        exact[i] = mobility[i] > MOBILITY_FLOOR ? mobility[i] : MOBILITY_FLOOR;
+    static const double all[TP_ARM_DOF] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
+    tp_arm_ik_tip(sk, TP_RIGHT, target, mobility, rest, REST_PULL, q, 30);
+    double error = tp_arm_ik_tip(sk, TP_RIGHT, target, exact, rest, 0.0, q, 30);
+    if (error > 1e-4)
+        error = tp_arm_ik_tip(sk, TP_RIGHT, target, all, rest, 0.0, q, 60);
+    return error;
+}
+
+struct player {
+    const struct performer_spec *spec;
+    enum tp_grip grip;
+    struct tp_skeleton skeleton;
+    double rest[TP_ARM_DOF];
+    double ready_q[TP_ARM_DOF];
+    double ready_xy_m[2];
+};
+
+static int player_make(struct player *pl, const struct performer_spec *spec,
+                       enum tp_grip grip)
+{
+    pl->spec = spec;
+    pl->grip = grip;
+    tp_skeleton_build(&pl->skeleton, spec->height_m, spec->mass_kg, grip);
+    rest_for(spec, grip, pl->rest);
+    tp_stroke_spot(TP_ONE_THIRD, TP_RIGHT, TP_STROKE_HEAD_RADIUS_M, pl->ready_xy_m);
+    double mobility[TP_ARM_DOF];
+    mobility_for(grip, TP_LEGATO, mobility);
+    double h = ready_height_m[grip];
+    double target[3] = {pl->ready_xy_m[0] + 0.0, pl->ready_xy_m[1],
+                        h + TP_MALLET_RADIUS_M};
+    struct tp_stroke_shape probe;
+    struct tp_stroke_style style = spec->style;
+    tp_stroke_shape_make(&probe, grip, TP_LEGATO, TP_MF, spec->tempo_bpm, &style, -1, 1,
+                         h, pl->ready_xy_m, pl->ready_xy_m);
+    target[0] += probe.arc_per_m * h;
+    memcpy(pl->ready_q, pl->rest, sizeof pl->rest);
+    for (int pass = 0; pass < 4; pass++)
+        solve_tip(&pl->skeleton, target, mobility, pl->rest, pl->ready_q);
+    return solve_tip(&pl->skeleton, target, mobility, pl->rest, pl->ready_q) <
+                   MAX_TIP_ERROR_M
+               ? 0
+               : -1;
+}
+
+/* ------------------------------------------------------------- the file */
+
+static const enum tp_bvh_channel root_channels[6] = {
+    TP_BVH_XPOSITION, TP_BVH_YPOSITION, TP_BVH_ZPOSITION,
+    TP_BVH_ZROTATION, TP_BVH_YROTATION, TP_BVH_XROTATION};
+static const enum tp_bvh_channel zyx[3] = {TP_BVH_ZROTATION, TP_BVH_YROTATION,
+                                           TP_BVH_XROTATION};
+static const enum tp_bvh_channel y_only[1] = {TP_BVH_YROTATION};
+static const enum tp_bvh_channel x_only[1] = {TP_BVH_XROTATION};
+static const enum tp_bvh_channel yz[2] = {TP_BVH_YROTATION, TP_BVH_ZROTATION};
+
+/* One arm's chain under the torso (skeleton.h; the roll sits mid-forearm,
+ * kinematically the same as at the elbow). Returns the shoulder's index. */
+static int add_arm(struct tp_bvh *bvh, const struct tp_skeleton *sk, enum tp_hand hand,
+                   int torso)
+{
+    static const char *const names[TP_HAND_COUNT][5] = {
+        {"LeftShoulder", "LeftElbow", "LeftForearm", "LeftWrist", "LeftStick"},
+        {"RightShoulder", "RightElbow", "RightForearm", "RightWrist", "RightStick"}};
+    double side = hand == TP_RIGHT ? 1.0 : -1.0;
+    double half_forearm = -0.5 * sk->segment[TP_FOREARM].length_m;
+    double stick = sk->segment[TP_STICK].length_m;
+    const double *shoulder = sk->shoulder_m[hand];
+    double offsets[6][3] = {
+        {shoulder[0] - sk->torso_m[0], shoulder[1] - sk->torso_m[1],
+         shoulder[2] - sk->torso_m[2]},
+        {-sk->segment[TP_UPPER_ARM].length_m, 0, 0},
+        {half_forearm, 0, 0},
+        {half_forearm, 0, 0},
+        {-sk->segment[TP_HAND].length_m, 0, 0},
+        {sk->stick_dir[0] * stick, side * sk->stick_dir[1] * stick, sk->stick_dir[2] * stick},
+    };
+    const enum tp_bvh_channel *channels[5] = {zyx, y_only, x_only, yz, yz};
+    static const int counts[5] = {3, 1, 1, 2, 2};
+    int parent = torso, first = -1;
+    for (int j = 0; j < 5; j++) {
+        parent = tp_bvh_add_joint(bvh, names[hand][j], parent, offsets[j], counts[j],
+                                  channels[j]);
+        if (j == 0)
+            first = parent;
+    }
+    tp_bvh_add_joint(bvh, NULL, parent, offsets[5], 0, NULL);
+    return first;
+}
+
+/* The hierarchy; *right and *left get the first channel of each arm. */
+static void build_hierarchy(struct tp_bvh *bvh, const struct tp_skeleton *sk, int *right,
+                            int *left)
+{
+    memset(bvh, 0, sizeof *bvh);
+    int torso = tp_bvh_add_joint(bvh, "Torso", -1, sk->torso_m, 6, root_channels);
+    *right = bvh->joints[add_arm(bvh, sk, TP_RIGHT, torso)].first_channel;
+    *left = bvh->joints[add_arm(bvh, sk, TP_LEFT, torso)].first_channel;
+}
+
+/* The arm's 9 channels are in skeleton.h's DOF order. */
+static void put_arm(double *row, int first, const double q[TP_ARM_DOF])
+{
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        row[first + i] = q[i] * DEG;
+}
+
+/* ------------------------------------------------------------ one unit */
+
+struct unit_report {
+    int frame_count, impact_frame;
+    double preparation_height_m, striking_speed_mps, max_error_m, impact_error_m;
+    double tip_range_m, aimed_r;
+};
+
+/* Whether the right arm can put the tip at the spot, with a centimetre to
+ * spare below the aimed depth, with every joint free (from the ready pose). */
+static int spot_reachable(const struct player *pl, const double spot[2])
+{
+    static const double all[TP_ARM_DOF] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
+    double q[TP_ARM_DOF], target[3] = {spot[0], spot[1],
+                                       TP_MALLET_RADIUS_M - TP_STROKE_AIM_DEPTH_M - 0.01};
+    memcpy(q, pl->ready_q, sizeof q);
+    return tp_arm_ik_tip(&pl->skeleton, TP_RIGHT, target, all, pl->rest, 0.0, q, 200) <
+           1e-4;
+}
+
+/* The beating spot of a location, moved towards the one-third spot (by
+ * SPOT_STEP of r/a at a time) while it is out of the performer's reach: a
+ * standing player cannot reach the very centre with a straight arm. */
+static double reachable_spot(const struct player *pl, enum tp_location location,
+                             double spot[2])
+{
+    double r = tp_location_radius(location), goal = tp_location_radius(TP_ONE_THIRD);
+    double direction = r < goal ? 1.0 : -1.0, angle = 0.2;
+    for (;;) {
+        double r_m = r * TP_STROKE_HEAD_RADIUS_M;
+        spot[0] = r_m * cos(angle);
+        spot[1] = r_m * sin(angle);
+        if (spot_reachable(pl, spot) || fabs(r - goal) < SPOT_STEP)
+            return r;
+        r += direction * SPOT_STEP;
+    }
+}
+
+static int generate_unit(const struct player *pl, enum tp_variation variation,
+                         enum tp_location location, struct tp_bvh *bvh,
+                         struct unit_report *report)
+{
+    double beat_s = 60.0 / pl->spec->tempo_bpm;
+    int impact = (int)lround(beat_s * FRAME_RATE_HZ);
+    int frames = impact + (int)lround(0.5 * beat_s * FRAME_RATE_HZ) + 1;
+    int right, left;
+    build_hierarchy(bvh, &pl->skeleton, &right, &left);
+    if (tp_bvh_alloc_frames(bvh, frames, 1.0 / FRAME_RATE_HZ) != 0)
+        return -1;
+
+    double spot[2], mobility[TP_ARM_DOF], q[TP_ARM_DOF], left_q[TP_ARM_DOF];
+    report->aimed_r = reachable_spot(pl, location, spot);
+    mobility_for(pl->grip, variation, mobility);
+    struct tp_stroke_shape shape;
+    tp_stroke_shape_make(&shape, pl->grip, variation, TP_MF, pl->spec->tempo_bpm,
+                         &pl->spec->style, -impact / FRAME_RATE_HZ,
+                         (frames - 1 - impact) / FRAME_RATE_HZ, ready_height_m[pl->grip],
+                         pl->ready_xy_m, spot);
+    memcpy(q, pl->ready_q, sizeof q);
+    tp_arm_mirror(pl->ready_q, left_q);
+    double low = INFINITY, high = -INFINITY;
+    report->max_error_m = report->impact_error_m = 0;
+    for (int f = 0; f < frames; f++) {
+        double target[3], t_s = (f - impact) / FRAME_RATE_HZ;
+        tp_stroke_tip(&shape, t_s, target);
+        double error = solve_tip(&pl->skeleton, target, mobility, pl->rest, q);
+        report->max_error_m = fmax(report->max_error_m, error);
+        if (fabs(t_s) <= IMPACT_WINDOW_S)
+            report->impact_error_m = fmax(report->impact_error_m, error);
+        low = fmin(low, target[2]);
+        high = fmax(high, target[2]);
+        double *row = bvh->frames + (size_t)f * (size_t)bvh->channel_count;
+        put_arm(row, right, q);
+        put_arm(row, left, left_q);
+    }
+    report->frame_count = frames;
+    report->impact_frame = impact;
+    report->preparation_height_m = shape.preparation_height_m;
+    report->striking_speed_mps = shape.striking_speed_mps;
+    report->tip_range_m = high - low;
+    return report->max_error_m < MAX_TIP_ERROR_M &&
+                   report->impact_error_m < MAX_IMPACT_ERROR_M
+               ? 0
+               : -1;
+}
+
+/* -------------------------------------------------------------- main */
+
+static const struct tp_bvh_precision precision = {5, 4, 3};
+
+static void unit_file_name(char *out, size_t size, const struct player *pl,
+                           enum tp_variation variation, enum tp_location location)
+{
+    snprintf(out, size, "%s-%s-%s-%s.bvh", pl->spec->name, tp_grip_name(pl->grip),
+             tp_variation_name(variation), tp_location_name(location));
+}
+
+static int write_unit(FILE *index, const char *dir, const struct player *pl,
+                      enum tp_variation variation, enum tp_location location, int verbose)
+{
+    struct tp_bvh bvh;
+    struct unit_report report = {0};
+    char name[128], path[4096], message[512];
+    unit_file_name(name, sizeof name, pl, variation, location);
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    struct tp_error err;
+    tp_error_clear(&err);
+    int status = generate_unit(pl, variation, location, &bvh, &report);
+    if (status != 0)
+        fprintf(stderr, "%s: error: the tip path is out of reach (%.1f mm off, %.1f mm "
+                        "near the impact)\n",
+                name, report.max_error_m * 1e3, report.impact_error_m * 1e3);
+    else if ((status = tp_bvh_write(path, &bvh, &precision, &err)) != 0)
+        fprintf(stderr, "%s\n", tp_error_format(&err, message, sizeof message));
+    tp_bvh_free(&bvh);
+    if (status != 0)
+        return -1;
+    fprintf(index,
+            "%s\t%s\t%s\t%s\t%s\tright\t%.0f\t%d\t%d\t%.0f\t%.2f\t%.1f\tmf\t%.4f\t%.3f"
+            "\t%.2f\t%.4f\n",
+            name, tp_grip_name(pl->grip), tp_variation_name(variation),
+            tp_location_name(location), pl->spec->name, FRAME_RATE_HZ, report.frame_count,
+            report.impact_frame, pl->spec->tempo_bpm, pl->spec->height_m, pl->spec->mass_kg,
+            report.preparation_height_m, report.striking_speed_mps, report.aimed_r,
+            report.max_error_m);
+    if (verbose)
+        fprintf(stderr, "%-44s r %.2f range %5.1f mm  speed %4.1f m/s  ik %.3f mm\n", name,
+                report.aimed_r, report.tip_range_m * 1e3, report.striking_speed_mps,
+                report.max_error_m * 1e3);
+    return 0;
+}
+
+static int write_performer(FILE *index, const char *dir, const struct performer_spec *spec,
+                           int verbose)
+{
+    int status = 0;
+    for (int g = 0; g < TP_GRIP_COUNT; g++) {
+        struct player pl;
+        if (player_make(&pl, spec, (enum tp_grip)g) != 0) {
+            fprintf(stderr, "%s: error: the %s ready pose is out of reach\n", spec->name,
+                    tp_grip_name((enum tp_grip)g));
+            return -1;
+        }
+        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+            for (int l = 0; l < TP_LOCATION_COUNT; l++)
+                if (write_unit(index, dir, &pl, (enum tp_variation)v, (enum tp_location)l,
+                               verbose) != 0)
+                    status = -1;
+    }
+    return status;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || argc > 3 || (argc == 3 && strcmp(argv[2], "-v") != 0)) {
+        fprintf(stderr, "usage: %s DIR [-v]\n", argv[0]);
+        return 2;
+    }
+    const char *dir = argv[1];
+    char path[4096];
+    snprintf(path, sizeof path, "%s/index.tsv", dir);
+    FILE *index = fopen(path, "w");
+    if (!index) {
+        perror(path);
+        return 1;
+    }
+    fputs("file\tgrip\tvariation\tlocation\tperformer\thand\tframe_rate_hz\tframes\t"
+          "impact_frame\ttempo_bpm\theight_m\tmass_kg\tdynamic\tpreparation_height_m\t"
+          "striking_speed_mps\taimed_r\tik_error_m\n",
+          index);
+    int status = 0;
+    for (int p = 0; p < PERFORMER_COUNT; p++)
+        if (write_performer(index, dir, &performers[p], argc == 3) != 0)
+            status = -1;
+    if (fclose(index) != 0)
+        status = -1;
+    return status == 0 ? 0 : 1;
+}
