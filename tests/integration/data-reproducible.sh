@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The synthetic gesture database is reproducible: regenerating it with
+# data/tools (as `make data` does) gives files byte-identical to the ones
+# committed in data/gestures/. Prints one ok / not ok line per check.
+set -u
+cd "$(dirname "$0")/../.."
+
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+failed=0
+
+check() { # NAME STATUS
+    if [ "$2" -eq 0 ]; then echo "ok $1"; else echo "not ok $1"; failed=1; fi
+}
+
+make -s -C data/tools OUT="$out" >"$out/.log" 2>&1
+check "the generator runs" $?
+
+shipped=$(cd data/gestures && ls index.tsv *.bvh 2>/dev/null | sort)
+fresh=$(cd "$out" && ls index.tsv *.bvh 2>/dev/null | sort)
+[ -n "$shipped" ] && [ "$shipped" = "$fresh" ]
+check "the generator writes the same set of files as data/gestures" $?
+
+bvh_count=$(cd "$out" && ls *.bvh 2>/dev/null | wc -l)
+[ "$bvh_count" -eq 90 ]
+check "the generator writes 90 BVH units" $?
+
+cmp -s data/gestures/index.tsv "$out/index.tsv"
+check "index.tsv is byte-identical" $?
+
+differing=0
+for f in $shipped; do
+    [ "$f" = index.tsv ] && continue
+    cmp -s "data/gestures/$f" "$out/$f" || { echo "# differs: $f"; differing=$((differing + 1)); }
+done
+[ "$differing" -eq 0 ]
+check "every BVH unit is byte-identical" $?
+
+exit $failed
