@@ -1,0 +1,393 @@
+/* osc_protocol.c — see osc_protocol.h. Each row of the table names an
+ * address, the argument kinds it requires and those it may take after them,
+ * and the parser that turns the checked arguments into a command:
+ *   s  a string (OSC s or S)
+ *   n  a number (OSC i, h, f or d)
+ *   i  a whole number (an int, or a float with no fraction)
+ * An address may have several rows (one per accepted form); the first whose
+ * kinds match is used.
+ */
+#include "osc_protocol.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "skeleton.h"
+
+typedef int (*tp_osc_parser)(lo_arg **argv, const char *types, int argc,
+                             struct tp_osc_command *command, struct tp_error *err);
+
+struct tp_osc_row {
+    enum tp_osc_command_kind kind;
+    const char *address;
+    const char *required; /* argument kinds, in order */
+    const char *optional; /* kinds that may follow */
+    tp_osc_parser parse;
+    const char *arguments; /* for the description */
+    const char *effect;
+};
+
+static int is_number_tag(char tag)
+{
+    return tag == 'i' || tag == 'h' || tag == 'f' || tag == 'd';
+}
+
+static double number_value(char tag, const lo_arg *arg)
+{
+    switch (tag) {
+    case 'i': return arg->i;
+    case 'h': return (double)arg->h;
+    case 'f': return arg->f;
+    default: return arg->d;
+    }
+}
+
+static int kind_matches(char kind, char tag, const lo_arg *arg)
+{
+    if (kind == 's')
+        return tag == 's' || tag == 'S';
+    if (!is_number_tag(tag))
+        return 0;
+    double value = number_value(tag, arg);
+    if (!isfinite(value))
+        return 0;
+    return kind == 'n' || (kind == 'i' && value == floor(value));
+}
+
+/* Does the message's argument list fit the row? */
+static int row_matches(const struct tp_osc_row *row, const char *types, lo_arg **argv,
+                       int argc)
+{
+    int required = (int)strlen(row->required);
+    int optional = (int)strlen(row->optional);
+    if (argc < required || argc > required + optional)
+        return 0;
+    for (int i = 0; i < argc; i++) {
+        char kind = i < required ? row->required[i] : row->optional[i - required];
+        if (!kind_matches(kind, types[i], argv[i]))
+            return 0;
+    }
+    return 1;
+}
+
+static double number_arg(lo_arg **argv, const char *types, int index)
+{
+    return number_value(types[index], argv[index]);
+}
+
+static int no_arguments(lo_arg **argv, const char *types, int argc,
+                        struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)argv, (void)types, (void)argc, (void)command, (void)err;
+    return 0;
+}
+
+static int check_port(double port, struct tp_error *err)
+{
+    if (port < 1 || port > 65535)
+        return tp_error_set(err, "", 0, 0, "port %.0f out of range: expected 1..65535",
+                            port);
+    return 0;
+}
+
+/* Host names and numeric addresses: letters, digits, '.', '-', ':'. */
+static int check_host(const char *host, struct tp_error *err)
+{
+    size_t length = strlen(host);
+    if (length == 0 || length >= TP_OSC_HOST_MAX)
+        return tp_error_set(err, "", 0, 0, "host must be 1..%d characters",
+                            TP_OSC_HOST_MAX - 1);
+    for (size_t i = 0; i < length; i++) {
+        unsigned char c = (unsigned char)host[i];
+        if (!isalnum(c) && c != '.' && c != '-' && c != ':')
+            return tp_error_set(err, "", 0, 0,
+                                "host '%s' has a character other than letters, digits, "
+                                "'.', '-', ':'", host);
+    }
+    return 0;
+}
+
+static int parse_port_only(lo_arg **argv, const char *types, int argc,
+                           struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)argc;
+    command->host[0] = '\0';
+    command->port = (int)number_arg(argv, types, 0);
+    return check_port(number_arg(argv, types, 0), err);
+}
+
+static int parse_host_port(lo_arg **argv, const char *types, int argc,
+                           struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)argc;
+    if (check_host(&argv[0]->s, err) != 0)
+        return -1;
+    snprintf(command->host, sizeof command->host, "%s", &argv[0]->s);
+    command->port = (int)number_arg(argv, types, 1);
+    return check_port(number_arg(argv, types, 1), err);
+}
+
+static int parse_grip(lo_arg **argv, const char *types, int argc,
+                      struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types, (void)argc;
+    if (tp_grip_parse(&argv[0]->s, &command->grip) != 0)
+        return tp_error_set(err, "", 0, 0, "unknown grip '%.40s': expected german or french",
+                            &argv[0]->s);
+    return 0;
+}
+
+static int parse_variation_word(const char *word, int *out, struct tp_error *err)
+{
+    enum tp_variation variation;
+    if (tp_variation_parse(word, &variation) != 0)
+        return tp_error_set(err, "", 0, 0,
+                            "unknown variation '%.40s': expected legato, tenuto, accent, "
+                            "vertical_accent or staccato", word);
+    *out = (int)variation;
+    return 0;
+}
+
+static int parse_location_word(const char *word, int *out, struct tp_error *err)
+{
+    enum tp_location location;
+    if (tp_location_parse(word, &location) != 0)
+        return tp_error_set(err, "", 0, 0,
+                            "unknown location '%.40s': expected centre, one_third or rim",
+                            word);
+    *out = (int)location;
+    return 0;
+}
+
+static int parse_dynamic_word(const char *word, int *out, struct tp_error *err)
+{
+    enum tp_dynamic dynamic;
+    if (tp_dynamic_parse(word, &dynamic) != 0)
+        return tp_error_set(err, "", 0, 0,
+                            "unknown dynamic '%.40s': expected pp, p, mp, mf, f or ff",
+                            word);
+    *out = (int)dynamic;
+    return 0;
+}
+
+static int parse_variation(lo_arg **argv, const char *types, int argc,
+                           struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types, (void)argc;
+    int value = 0;
+    if (parse_variation_word(&argv[0]->s, &value, err) != 0)
+        return -1;
+    command->variation = (enum tp_variation)value;
+    return 0;
+}
+
+static int parse_location(lo_arg **argv, const char *types, int argc,
+                          struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types, (void)argc;
+    int value = 0;
+    if (parse_location_word(&argv[0]->s, &value, err) != 0)
+        return -1;
+    command->location = (enum tp_location)value;
+    return 0;
+}
+
+static int parse_dynamic(lo_arg **argv, const char *types, int argc,
+                         struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types, (void)argc;
+    int value = 0;
+    if (parse_dynamic_word(&argv[0]->s, &value, err) != 0)
+        return -1;
+    command->dynamic = (enum tp_dynamic)value;
+    return 0;
+}
+
+static int parse_tempo(lo_arg **argv, const char *types, int argc,
+                       struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)argc;
+    command->tempo_bpm = number_arg(argv, types, 0);
+    if (command->tempo_bpm < TP_OSC_TEMPO_MIN_BPM || command->tempo_bpm > TP_OSC_TEMPO_MAX_BPM)
+        return tp_error_set(err, "", 0, 0, "tempo %g bpm out of range: expected %g..%g",
+                            command->tempo_bpm, TP_OSC_TEMPO_MIN_BPM, TP_OSC_TEMPO_MAX_BPM);
+    return 0;
+}
+
+static int parse_hit(lo_arg **argv, const char *types, int argc,
+                     struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types;
+    struct tp_osc_hit *hit = &command->hit;
+    if (tp_hand_parse(&argv[0]->s, &hit->hand) != 0)
+        return tp_error_set(err, "", 0, 0, "unknown hand '%.40s': expected L, R, left or right",
+                            &argv[0]->s);
+    hit->variation = hit->location = hit->dynamic = -1;
+    if (argc > 1 && parse_variation_word(&argv[1]->s, &hit->variation, err) != 0)
+        return -1;
+    if (argc > 2 && parse_location_word(&argv[2]->s, &hit->location, err) != 0)
+        return -1;
+    if (argc > 3 && parse_dynamic_word(&argv[3]->s, &hit->dynamic, err) != 0)
+        return -1;
+    return 0;
+}
+
+static int parse_score_path(lo_arg **argv, const char *types, int argc,
+                            struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types, (void)argc;
+    size_t length = strlen(&argv[0]->s);
+    if (length == 0 || length >= TP_OSC_PATH_MAX)
+        return tp_error_set(err, "", 0, 0, "score path must be 1..%d bytes",
+                            TP_OSC_PATH_MAX - 1);
+    command->text = &argv[0]->s;
+    return 0;
+}
+
+static int parse_score_text(lo_arg **argv, const char *types, int argc,
+                            struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types, (void)argc;
+    size_t length = strlen(&argv[0]->s);
+    if (length > TP_OSC_SCORE_TEXT_MAX)
+        return tp_error_set(err, "", 0, 0, "score text of %zu bytes exceeds %d bytes",
+                            length, TP_OSC_SCORE_TEXT_MAX);
+    command->text = &argv[0]->s;
+    return 0;
+}
+
+static int parse_on_off(lo_arg **argv, const char *types, int argc,
+                        struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)argc;
+    double value = number_arg(argv, types, 0);
+    if (value != 0 && value != 1)
+        return tp_error_set(err, "", 0, 0, "%g out of range: expected 0 or 1", value);
+    command->on = (int)value;
+    return 0;
+}
+
+static int check_gain(const char *name, double value, struct tp_error *err)
+{
+    if (value < 0 || value > TP_OSC_GAIN_MAX)
+        return tp_error_set(err, "", 0, 0, "%s %g out of range: expected 0..%g", name, value,
+                            TP_OSC_GAIN_MAX);
+    return 0;
+}
+
+static int parse_gains(lo_arg **argv, const char *types, int argc,
+                       struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)argc;
+    const char *joint = &argv[0]->s;
+    char names[160] = "";
+    size_t used = 0;
+    int known = 0;
+    for (int dof = 0; dof < TP_ARM_DOF; dof++) {
+        const char *name = tp_arm_dof_name((enum tp_arm_dof)dof);
+        known |= strcmp(joint, name) == 0;
+        if (used < sizeof names)
+            used += (size_t)snprintf(names + used, sizeof names - used, "%s%s",
+                                     dof ? " " : "", name);
+    }
+    if (!known)
+        return tp_error_set(err, "", 0, 0, "unknown joint '%.24s': expected one of %s",
+                            joint, names);
+    snprintf(command->joint, sizeof command->joint, "%s", joint);
+    command->ks = number_arg(argv, types, 1);
+    command->kd = number_arg(argv, types, 2);
+    if (check_gain("ks", command->ks, err) != 0 || check_gain("kd", command->kd, err) != 0)
+        return -1;
+    return 0;
+}
+
+static const struct tp_osc_row tp_osc_rows[] = {
+    {TP_OSC_PING, "/ping", "", "", no_arguments, "", "replies /pong"},
+    {TP_OSC_SUBSCRIBE, "/subscribe", "i", "", parse_port_only, "i port",
+     "events go to the sender's host at port"},
+    {TP_OSC_SUBSCRIBE, "/subscribe", "si", "", parse_host_port, "s host i port",
+     "events go to host:port"},
+    {TP_OSC_UNSUBSCRIBE, "/unsubscribe", "i", "", parse_port_only, "i port",
+     "stops a subscription"},
+    {TP_OSC_UNSUBSCRIBE, "/unsubscribe", "si", "", parse_host_port, "s host i port",
+     "stops a subscription"},
+    {TP_OSC_GRIP, "/grip", "s", "", parse_grip, "s german|french", "grip from the next stroke"},
+    {TP_OSC_VARIATION, "/variation", "s", "", parse_variation, "s variation",
+     "default for live hits"},
+    {TP_OSC_LOCATION, "/location", "s", "", parse_location, "s location",
+     "default for live hits"},
+    {TP_OSC_DYNAMIC, "/dynamic", "s", "", parse_dynamic, "s pp..ff", "default for live hits"},
+    {TP_OSC_TEMPO, "/tempo", "n", "", parse_tempo, "f bpm", "tempo of live strokes, 30..300"},
+    {TP_OSC_HIT, "/hit", "s", "sss", parse_hit, "s hand [s variation] [s location] [s dynamic]",
+     "strikes now, or at a bundle's timetag; replies /hit/planned"},
+    {TP_OSC_SCORE_LOAD, "/score/load", "s", "", parse_score_path, "s path",
+     "loads a score file below the scores directory"},
+    {TP_OSC_SCORE_TEXT, "/score/text", "s", "", parse_score_text, "s text",
+     "loads a score from its text"},
+    {TP_OSC_SCORE_PLAY, "/score/play", "", "", no_arguments, "", "plays the loaded score"},
+    {TP_OSC_SCORE_STOP, "/score/stop", "", "", no_arguments, "", "stops the score"},
+    {TP_OSC_SCORE_LOOP, "/score/loop", "i", "", parse_on_off, "i 0|1", "loops the score"},
+    {TP_OSC_GAINS, "/gains", "snn", "", parse_gains, "s joint f ks f kd",
+     "overrides a joint's servo gains (both arms)"},
+    {TP_OSC_GAINS_AUTO, "/gains/auto", "", "", no_arguments, "", "restores the automatic gains"},
+    {TP_OSC_TIPS, "/tips", "i", "", parse_on_off, "i 0|1", "streams /tip at 100 Hz"},
+    {TP_OSC_STATUS, "/status", "", "", no_arguments, "", "replies /status with the state"},
+    {TP_OSC_POSE, "/pose", "", "", no_arguments, "", "replies /pose, one message per arm"},
+};
+
+#define TP_OSC_ROW_COUNT ((int)(sizeof tp_osc_rows / sizeof tp_osc_rows[0]))
+
+/* "expected i port or s host i port" for every row of the address. */
+static int type_error(const char *address, const char *types, struct tp_error *err)
+{
+    char forms[160] = "";
+    size_t used = 0;
+    for (int r = 0; r < TP_OSC_ROW_COUNT; r++) {
+        const struct tp_osc_row *row = &tp_osc_rows[r];
+        if (strcmp(row->address, address) != 0 || used >= sizeof forms)
+            continue;
+        used += (size_t)snprintf(forms + used, sizeof forms - used, "%s%s",
+                                 used ? " or " : "",
+                                 row->arguments[0] ? row->arguments : "no arguments");
+    }
+    return tp_error_set(err, "", 0, 0, "%s: wrong arguments '%.20s': expected %s", address,
+                        types, forms);
+}
+
+int tp_osc_parse(const char *address, const char *types, lo_arg **argv, int argc,
+                 struct tp_osc_command *command, struct tp_error *err)
+{
+    tp_error_clear(err);
+    memset(command, 0, sizeof *command);
+    int known = 0;
+    for (int r = 0; r < TP_OSC_ROW_COUNT; r++) {
+        const struct tp_osc_row *row = &tp_osc_rows[r];
+        if (strcmp(row->address, address) != 0)
+            continue;
+        known = 1;
+        if (!row_matches(row, types, argv, argc))
+            continue;
+        command->kind = row->kind;
+        if (row->parse(argv, types, argc, command, err) == 0)
+            return 0;
+        char reason[sizeof err->msg];
+        snprintf(reason, sizeof reason, "%s", err->msg);
+        return tp_error_set(err, "", 0, 0, "%s: %s", address, reason);
+    }
+    if (!known)
+        return tp_error_set(err, "", 0, 0, "unknown address %.100s", address);
+    return type_error(address, types, err);
+}
+
+void tp_osc_describe(char *buf, size_t size)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int r = 0; r < TP_OSC_ROW_COUNT && used < size; r++) {
+        const struct tp_osc_row *row = &tp_osc_rows[r];
+        used += (size_t)snprintf(buf + used, size - used, "  %-13s %-46s %s\n", row->address,
+                                 row->arguments, row->effect);
+    }
+}

@@ -1,0 +1,90 @@
+/* osc_protocol.h — the daemon's OSC address space (DESIGN.md, "OSC address
+ * space"), as a table of {address, argument types, parser} rows.
+ *
+ * In: one OSC message as liblo hands it over (address, type tags, arguments).
+ * Out: a plain command for the step loop, or an error saying what was
+ * expected (the daemon answers it with /error and changes nothing).
+ * Wherever a number is expected an int or a float is accepted (Pd's
+ * [oscformat] sends floats); an integer given as a float must be whole.
+ * This is the mapping stage of the paper's Figure 1, seen from the network.
+ */
+#ifndef TP_OSC_PROTOCOL_H
+#define TP_OSC_PROTOCOL_H
+
+#include <lo/lo.h>
+
+#include "error.h"
+#include "typology.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TP_OSC_HOST_MAX 64          /* bytes of a /subscribe host, with the NUL */
+#define TP_OSC_JOINT_MAX 32         /* bytes of a /gains joint name, with the NUL */
+#define TP_OSC_PATH_MAX 256         /* bytes of a /score/load path, with the NUL */
+#define TP_OSC_SCORE_TEXT_MAX 32768 /* bytes of a /score/text score */
+#define TP_OSC_MESSAGE_MAX 40000    /* bytes of one OSC message */
+#define TP_OSC_TEMPO_MIN_BPM 30.0
+#define TP_OSC_TEMPO_MAX_BPM 300.0
+#define TP_OSC_GAIN_MAX 1.0e6       /* N·m/rad (ks) and N·m·s/rad (kd) */
+
+enum tp_osc_command_kind {
+    TP_OSC_PING,
+    TP_OSC_SUBSCRIBE,
+    TP_OSC_UNSUBSCRIBE,
+    TP_OSC_GRIP,
+    TP_OSC_VARIATION,
+    TP_OSC_LOCATION,
+    TP_OSC_DYNAMIC,
+    TP_OSC_TEMPO,
+    TP_OSC_HIT,
+    TP_OSC_SCORE_LOAD,
+    TP_OSC_SCORE_TEXT,
+    TP_OSC_SCORE_PLAY,
+    TP_OSC_SCORE_STOP,
+    TP_OSC_SCORE_LOOP,
+    TP_OSC_GAINS,
+    TP_OSC_GAINS_AUTO,
+    TP_OSC_TIPS,
+    TP_OSC_STATUS,
+    TP_OSC_POSE
+};
+
+/* A /hit: the hand, and the variation, location and dynamic when given
+ * (-1: the live default set by /variation, /location, /dynamic). */
+struct tp_osc_hit {
+    enum tp_hand hand;
+    int variation, location, dynamic;
+};
+
+struct tp_osc_command {
+    enum tp_osc_command_kind kind;
+    char host[TP_OSC_HOST_MAX]; /* /subscribe, /unsubscribe: "" for the sender's */
+    int port;                   /* /subscribe, /unsubscribe */
+    int on;                     /* /score/loop, /tips: 0 or 1 */
+    enum tp_grip grip;
+    enum tp_variation variation;
+    enum tp_location location;
+    enum tp_dynamic dynamic;
+    double tempo_bpm;
+    struct tp_osc_hit hit;
+    char joint[TP_OSC_JOINT_MAX]; /* /gains: a name of tp_arm_dof_name */
+    double ks, kd;                /* /gains: N·m/rad, N·m·s/rad */
+    const char *text; /* /score/load path, /score/text score: points into the message */
+};
+
+/* Parses one message. Returns 0 with *command filled, or -1 with err->msg
+ * saying what was wrong and what was expected (file "", line and col 0). */
+int tp_osc_parse(const char *address, const char *types, lo_arg **argv, int argc,
+                 struct tp_osc_command *command, struct tp_error *err);
+
+/* The address space as text, one row per line ("/hit s [s] [s] [s]  ..."),
+ * for --help and the man page. */
+void tp_osc_describe(char *buf, size_t size);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
