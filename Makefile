@@ -100,7 +100,15 @@ bench: all $(UNIT_BIN)
 samples: | deps
 	@$(MAKE) -C data/samples
 
-demo run figures install:
+# The demo piece and the paper's figures, rendered with the physics and
+# plotted with gnuplot into out/.
+demo: $(DAEMON)
+	@data/tools/figures/render-figures.sh demo $(DAEMON) data out
+
+figures: $(DAEMON)
+	@data/tools/figures/render-figures.sh figures $(DAEMON) data out
+
+run install:
 	@echo "make $@: not built yet" >&2; exit 1
 
 clean:

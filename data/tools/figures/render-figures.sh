@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# render-figures.sh — `make demo` and `make figures`: renders scores of
+# data/scores/ with `timpanistd render` (the physics) and plots them with
+# gnuplot into PNG files.
+#
+# usage: render-figures.sh demo|figures DAEMON DATA_DIR OUT_DIR
+#   demo     DATA_DIR/scores/demo.score -> OUT_DIR/demo.wav, demo-events.csv,
+#            demo-trajectory.csv, demo.bvh, demo-tips.png, demo-impact-map.png
+#   figures  the paper's Figure 6 (automatic against bad gains), Figure 7
+#            (accelerando-decelerando), Figure 8 (legato and accents at a
+#            changing tempo) and an impact map like Figure 9(c), as
+#            OUT_DIR/fig6-gains.png, fig7-accel-decel.png, fig8-mixed.png,
+#            fig9c-impact-map.png (their data in OUT_DIR/figures/)
+set -euo pipefail
+mode=$1 daemon=$2 data=$3 out=$4
+here=$(dirname "$0")
+scores=$data/scores
+mkdir -p "$out"
+
+# Servo gains that are deliberately wrong for Figure 6: a wrist and elbow
+# far too stiff for their damping, the hand-tuning failure the paper shows.
+bad_gains=(--gains wrist_flex:40:0.02 --gains elbow_flex:400:0.05)
+bad_label="wrist 40 N m/rad, 0.02 N m s/rad; elbow 400, 0.05"
+
+render() { # SCORE PREFIX [OPTIONS...]: events and trajectory of one render
+    local score=$1 prefix=$2
+    shift 2
+    "$daemon" render "$scores/$score.score" --data "$data" \
+        --events "$prefix-events.csv" --trajectory "$prefix-trajectory.csv" "$@"
+}
+
+plot_tips() { # PREFIX TITLE PANELS PNG
+    gnuplot -e "traj='$1-trajectory.csv'; events='$1-events.csv'; title='$2'; panels='$3'; out='$4'" \
+        "$here/tip-height.gp"
+}
+
+plot_map() { # PREFIX PNG
+    gnuplot -e "events='$1-events.csv'; radius=0.33; out='$2'" "$here/impact-map.gp"
+}
+
+demo() {
+    render demo "$out/demo" --audio "$out/demo.wav" --motion "$out/demo.bvh"
+    plot_tips "$out/demo" "demo.score: stick-tip heights" split "$out/demo-tips.png"
+    plot_map "$out/demo" "$out/demo-impact-map.png"
+    echo "wrote $out/demo.wav, $out/demo-events.csv, $out/demo-trajectory.csv," \
+        "$out/demo.bvh, $out/demo-tips.png, $out/demo-impact-map.png"
+}
+
+figures() {
+    local work=$out/figures
+    mkdir -p "$work"
+    render fig6-legato "$work/fig6-auto"
+    render fig6-legato "$work/fig6-bad" "${bad_gains[@]}"
+    gnuplot -e "auto_traj='$work/fig6-auto-trajectory.csv'; auto_events='$work/fig6-auto-events.csv'; bad_traj='$work/fig6-bad-trajectory.csv'; bad_events='$work/fig6-bad-events.csv'; bad_label='$bad_label'; out='$out/fig6-gains.png'" \
+        "$here/fig6.gp"
+    render fig7-accel-decel "$work/fig7"
+    plot_tips "$work/fig7" "Legato strokes under accelerando and decelerando, 60-120-60 bpm (Figure 7)" \
+        both "$out/fig7-accel-decel.png"
+    render fig8-mixed "$work/fig8"
+    plot_tips "$work/fig8" "Legato and accents at a changing tempo (Figure 8)" split \
+        "$out/fig8-mixed.png"
+    render impact-map "$work/impact-map"
+    plot_map "$work/impact-map" "$out/fig9c-impact-map.png"
+    echo "wrote $out/fig6-gains.png, $out/fig7-accel-decel.png, $out/fig8-mixed.png," \
+        "$out/fig9c-impact-map.png"
+}
+
+case $mode in
+demo) demo ;;
+figures) figures ;;
+*)
+    echo "usage: $0 demo|figures DAEMON DATA_DIR OUT_DIR" >&2
+    exit 2
+    ;;
+esac
