@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# cli.sh — the timpanistd command line (DESIGN.md, "The daemon's command
+# line"): --help and --version, `check` on every shipped score and on broken
+# ones, the FILE:LINE:COL error format, exit codes and the data directory
+# lookup. Drives the built server/timpanistd; prints "ok NAME" or
+# "not ok NAME" per check and exits non-zero when any check failed.
+set -u
+cd "$(dirname "$0")/../.."
+unset TIMPANIST_DATA
+
+bin=server/timpanistd
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+
+report() { # NAME STATUS
+    if [ "$2" -eq 0 ]; then
+        echo "ok $1"
+    else
+        echo "not ok $1"
+        failures=$((failures + 1))
+    fi
+}
+
+# Runs the daemon, keeping stdout, stderr and the exit code.
+run() {
+    "$bin" "$@" >"$tmp/out" 2>"$tmp/err"
+    status=$?
+}
+
+# ---- help and version ------------------------------------------------------
+run --help
+missing=""
+for word in serve render check --port --bind --data --scores --rate --verbose \
+    --events --trajectory --audio --sound sample signal modal --motion --seed \
+    --kinematic --version 9000 127.0.0.1 TIMPANIST_DATA /impact /hit /subscribe \
+    'FILE:LINE:COL' '0 success' '1 runtime failure' '2 bad usage'; do
+    grep -qF -- "$word" "$tmp/out" || missing="$missing $word"
+done
+[ -n "$missing" ] && echo "# --help does not mention:$missing"
+report "--help exits 0 and names every command, option, default and exit code" \
+    $([ $status -eq 0 ] && [ -z "$missing" ]; echo $?)
+
+run -h
+cp "$tmp/out" "$tmp/short-help"
+run --help
+report "-h prints the same help as --help" \
+    $([ $status -eq 0 ] && cmp -s "$tmp/out" "$tmp/short-help"; echo $?)
+
+version=$(sed -n 's/^#define TP_VERSION "\(.*\)"/\1/p' server/version.h)
+run --version
+report "--version prints timpanistd $version" \
+    $([ $status -eq 0 ] && [ "$(cat "$tmp/out")" = "timpanistd $version" ]; echo $?)
+
+# ---- check on the shipped scores -------------------------------------------
+for score in data/scores/*.score; do
+    name=$(basename "$score")
+    run check "$score"
+    notes=$(sed -n 's/^  notes *\([0-9]*\).*/\1/p' "$tmp/out")
+    closest=$(sed -n 's/^  closest *\([0-9.]*\) s.*/\1/p' "$tmp/out")
+    [ $status -eq 0 ] || cat "$tmp/err"
+    report "check $name exits 0 with notes in it" \
+        $([ $status -eq 0 ] && [ "${notes:-0}" -gt 0 ]; echo $?)
+    report "$name keeps each hand's impacts 0.35 s apart or more" \
+        $(awk -v c="${closest:-0}" 'BEGIN { exit !(c >= 0.35) }'; echo $?)
+done
+
+printf 'tempo 60\nramp 120 4\nR legato rim\nL accent centre ff\nrest\nR staccato one_third pp 0.5\n' \
+    >"$tmp/ramp.score"
+run check --verbose "$tmp/ramp.score"
+onsets=$(awk '$1 ~ /^[0-9]+$/ && NF == 8 { printf "%s %s %s %s;", $1, $2, $3, $8 }' "$tmp/out")
+report "check --verbose lists each note's index, onset, hand and tempo" \
+    $([ $status -eq 0 ] && \
+      [ "$onsets" = "0 1.0000 right 60.00;1 2.0000 left 75.00;2 3.4667 right 105.00;" ]; echo $?)
+report "check summarises notes per hand, rests, end and tempo range" \
+    $(grep -q 'notes *3 (left 1, right 2)' "$tmp/out" && grep -q 'rests *1' "$tmp/out" &&
+      grep -q 'end *3.7524 s' "$tmp/out" && grep -q 'tempo *60.0 to 105.0 bpm' "$tmp/out"
+      echo $?)
+
+# ---- check on broken scores: exit 2 and FILE:LINE:COL ----------------------
+expect_error() { # NAME TEXT LINE COL
+    printf '%b' "$2" >"$tmp/$1.score"
+    run check "$tmp/$1.score"
+    grep -q "^$tmp/$1.score:$3:$4: error: " "$tmp/err"
+    local format=$?
+    [ $format -eq 0 ] || { echo "# stderr:"; cat "$tmp/err"; }
+    report "check on a score with $1 exits 2 with FILE:$3:$4: error:" \
+        $([ $status -eq 2 ] && [ $format -eq 0 ]; echo $?)
+}
+expect_error "an unknown word" 'tempo 90\nR legato rim\nroll 4\n' 3 1
+expect_error "a bad number" 'tempo 9O\n' 1 7
+expect_error "an unknown location" 'R legato middle\n' 1 10
+expect_error "a missing field" '# note\n\nL accent\n' 3 9
+expect_error "an extra field" 'L accent rim ff 1 2\n' 1 19
+expect_error "zero beats" 'R legato rim mf 0\n' 1 17
+expect_error "an absurd tempo" 'tempo 1000\n' 1 7
+expect_error "a ramp of zero beats" 'ramp 120 0\n' 1 10
+expect_error "an unknown performer" 'performer nobody\n' 1 11
+expect_error "start after the first note" 'R legato rim\nstart 2\n' 2 1
+expect_error "CRLF lines and a BOM" '\xef\xbb\xbftempo 90\r\nR legato rimm\r\n' 2 10
+expect_error "invalid UTF-8" '# caf\xe9\n' 1 6
+
+run check "$tmp/no-such.score"
+report "check on a missing file exits 2 naming the file" \
+    $([ $status -eq 2 ] && grep -qF "$tmp/no-such.score" "$tmp/err"; echo $?)
+
+# ---- bad usage: exit 2 -------------------------------------------------------
+usage_case() { # NAME ARGS...
+    local name=$1
+    shift
+    run "$@"
+    report "$name exits 2 with an error" \
+        $([ $status -eq 2 ] && grep -q 'error:' "$tmp/err"; echo $?)
+}
+usage_case "an unknown option to check" check --bogus data/scores/demo.score
+usage_case "check without a score" check
+usage_case "check with two scores" check data/scores/demo.score data/scores/demo.score
+usage_case "an unknown command" play data/scores/demo.score
+usage_case "--version with an argument" --version now
+usage_case "--data without a directory" check data/scores/demo.score --data
+
+# ---- the data directory ------------------------------------------------------
+run check --data "$tmp" data/scores/fig6-legato.score
+report "check with a data directory lacking the database exits 1" \
+    $([ $status -eq 1 ] && grep -q 'error' "$tmp/err"; echo $?)
+TIMPANIST_DATA=$tmp "$bin" check data/scores/fig6-legato.score >/dev/null 2>&1
+env_status=$?
+TIMPANIST_DATA=$tmp "$bin" --data data check data/scores/fig6-legato.score >/dev/null 2>&1
+option_status=$?
+report "TIMPANIST_DATA is used, and --data before the command word overrides it" \
+    $([ $env_status -eq 1 ] && [ $option_status -eq 0 ]; echo $?)
+run -v check data/scores/fig6-legato.score --data=data
+report "-v and --data=DIR are read on either side of the command word" \
+    $([ $status -eq 0 ] && grep -q '^ *3 ' "$tmp/out"; echo $?)
+
+[ $failures -eq 0 ]
