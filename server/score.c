@@ -143,7 +143,8 @@ static int fail_limit(struct parser *p, const struct word *w, const char *form,
     return fail(p, w->col, fmt, w->text);
 }
 
-/* Splits one line (NUL-terminated, comment included) into words, in place. */
+/* Splits one line (NUL-terminated, comment included) into words, in place.
+ * Stops after MAX_WORDS words: no statement needs to look further. */
 static void split_words(char *line, struct statement *st)
 {
     char *hash = strchr(line, '#');
@@ -151,8 +152,8 @@ static void split_words(char *line, struct statement *st)
         *hash = '\0';
     st->count = 0;
     st->end_col = 1;
-    char *s = line;
-    while (*s) {
+    char *s = line, *counted_up_to = line; /* columns are known up to here */
+    while (*s && st->count < MAX_WORDS) {
         while (is_blank(*s))
             s++;
         if (!*s)
@@ -160,11 +161,11 @@ static void split_words(char *line, struct statement *st)
         char *begin = s;
         while (*s && !is_blank(*s))
             s++;
-        int col = count_chars(line, (size_t)(begin - line)) + 1;
+        int col = st->end_col + count_chars(counted_up_to, (size_t)(begin - counted_up_to));
         int chars = count_chars(begin, (size_t)(s - begin));
+        st->words[st->count++] = (struct word){begin, col, chars};
         st->end_col = col + chars;
-        if (st->count < MAX_WORDS)
-            st->words[st->count++] = (struct word){begin, col, chars};
+        counted_up_to = s;
         if (*s)
             *s++ = '\0';
     }

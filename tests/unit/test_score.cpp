@@ -206,6 +206,10 @@ TEST_CASE("very long lines and words are handled and quoted short")
     REQUIRE(spaced.status == 0);
     CHECK(spaced.score.note_count == 1);
     check_error(std::string(70000, ' ') + "R legato middle\n", 1, 70010, "unknown location");
+    std::string many_words = "R legato rim mf 1";
+    for (int i = 0; i < 500000; i++)
+        many_words += " x";
+    check_error(many_words + "\n", 1, 19, "extra field 'x'");
 }
 
 /* ---- onsets ---------------------------------------------------------------- */
