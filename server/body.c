@@ -1,0 +1,638 @@
+/* body.c — the arms and mallets as ODE rigid bodies; see body.h.
+ *
+ * In: the skeleton (segment masses, lengths, radii of gyration: de Leva 1996
+ * via skeleton.c) and joint angles. Out: joint states and tips; in: joint
+ * torques. Paper section 3.1 (the biomechanical model B).
+ *
+ * Every body's frame is its segment's frame of skeleton.h, with the origin
+ * moved to the centre of mass (ODE requires it). Joint angles are recovered
+ * from the bodies' rotations by the same Euler decomposition as tp_arm_fk, so
+ * that a planned angle and a simulated one mean the same thing. The left arm
+ * is read and driven in its mirror image (the right arm's space, reflection
+ * S = diag(1, -1, 1)): positions p -> S p, rotations R -> S R S, angular
+ * vectors w -> -S w, and generalized quantities by tp_arm_mirror.
+ */
+#include "body.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define GRAVITY_MPS2 9.81
+
+struct arm {
+    dBodyID segment[TP_SEGMENT_COUNT];
+    dJointID shoulder_ball, shoulder_motor, elbow, wrist, grip;
+    double proximal_local_m[TP_SEGMENT_COUNT][3]; /* proximal joint, body frame */
+    double tip_local_m[3];                        /* mallet tip, stick frame */
+    double inertia_local[TP_SEGMENT_COUNT][9];    /* kg m^2, body frame */
+};
+
+struct tp_body {
+    dWorldID world;
+    dBodyID torso;
+    struct arm arm[TP_HAND_COUNT];
+    int free_mallet;
+    struct tp_skeleton sk;
+};
+
+/* One segment's frame in the right arm's space. */
+struct frame {
+    double rotation[9];      /* local to world */
+    double position_m[3];    /* centre of mass */
+    double angular_rps[3];
+    double proximal_m[3];    /* the proximal joint's centre */
+    double inertia[9];       /* world-frame inertia tensor, kg m^2 */
+    double mass_kg;
+};
+
+static void copy3(double out[3], const double in[3])
+{
+    memcpy(out, in, 3 * sizeof(double));
+}
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void cross3(const double a[3], const double b[3], double out[3])
+{
+    double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2],
+           z = a[0] * b[1] - a[1] * b[0];
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+}
+
+static void from_ode_rotation(const dReal *r, double out[9])
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            out[i * 3 + j] = r[i * 4 + j];
+}
+
+static void to_ode_rotation(const double r[9], dMatrix3 out)
+{
+    memset(out, 0, sizeof(dMatrix3));
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            out[i * 4 + j] = r[i * 3 + j];
+}
+
+/* The column `axis` of a rotation: that local axis in world. */
+static void column(const double r[9], int axis, double out[3])
+{
+    out[0] = r[axis];
+    out[1] = r[3 + axis];
+    out[2] = r[6 + axis];
+}
+
+/* R I R^T for a body-frame tensor I. */
+static void rotate_tensor(const double r[9], const double local[9], double out[9])
+{
+    double tmp[9], rt[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            rt[i * 3 + j] = r[j * 3 + i];
+    tp_rot_mul(r, local, tmp);
+    tp_rot_mul(tmp, rt, out);
+}
+
+/* The reflection S in y = 0, for points and for tensors/rotations. */
+static void mirror_point(double p[3])
+{
+    p[1] = -p[1];
+}
+
+static void mirror_matrix(double m[9])
+{
+    m[1] = -m[1];
+    m[3] = -m[3];
+    m[5] = -m[5];
+    m[7] = -m[7];
+}
+
+static void mirror_pseudovector(double w[3])
+{
+    w[0] = -w[0];
+    w[2] = -w[2];
+}
+
+/* A segment's centre of mass from its proximal joint, segment frame (right arm). */
+static void com_local(const struct tp_skeleton *sk, int s, double out[3])
+{
+    double com = sk->segment[s].com_m;
+    if (s == TP_STICK) {
+        for (int k = 0; k < 3; k++)
+            out[k] = sk->stick_dir[k] * com;
+    } else {
+        out[0] = -com;
+        out[1] = out[2] = 0.0;
+    }
+}
+
+static void segment_inertia(const struct tp_skeleton *sk, int s, double out[9])
+{
+    const struct tp_segment_geometry *g = &sk->segment[s];
+    memset(out, 0, 9 * sizeof(double));
+    if (s != TP_STICK) {
+        for (int k = 0; k < 3; k++)
+            out[k * 4] = g->mass_kg * g->gyration_m[k] * g->gyration_m[k];
+        return;
+    }
+    /* a slender shaft along stick_dir: long and transverse radii of gyration */
+    double along = g->mass_kg * g->gyration_m[0] * g->gyration_m[0];
+    double across = g->mass_kg * g->gyration_m[1] * g->gyration_m[1];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double dd = sk->stick_dir[i] * sk->stick_dir[j];
+            out[i * 3 + j] = along * dd + across * ((i == j) - dd);
+        }
+}
+
+static void describe_arm(struct tp_body *body, enum tp_hand hand)
+{
+    struct arm *arm = &body->arm[hand];
+    const struct tp_skeleton *sk = &body->sk;
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        double com[3];
+        com_local(sk, s, com);
+        segment_inertia(sk, s, arm->inertia_local[s]);
+        if (hand == TP_LEFT) {
+            mirror_point(com);
+            mirror_matrix(arm->inertia_local[s]);
+        }
+        for (int k = 0; k < 3; k++)
+            arm->proximal_local_m[s][k] = -com[k];
+    }
+    double length = sk->segment[TP_STICK].length_m;
+    for (int k = 0; k < 3; k++)
+        arm->tip_local_m[k] = sk->stick_dir[k] * length;
+    if (hand == TP_LEFT)
+        mirror_point(arm->tip_local_m);
+    for (int k = 0; k < 3; k++)
+        arm->tip_local_m[k] += arm->proximal_local_m[TP_STICK][k];
+}
+
+static const double *joint_point(const struct tp_arm_pose *pose, int s)
+{
+    const double *points[TP_SEGMENT_COUNT] = {pose->shoulder_m, pose->elbow_m,
+                                              pose->wrist_m, pose->fulcrum_m};
+    return points[s];
+}
+
+/* Places the bodies of one arm in the pose q, at rest. */
+static void place_arm(struct tp_body *body, enum tp_hand hand, const double q[TP_ARM_DOF])
+{
+    struct arm *arm = &body->arm[hand];
+    struct tp_arm_pose pose;
+    tp_arm_fk(&body->sk, hand, q, &pose);
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        double offset[3], com[3];
+        tp_rot_apply(pose.rotation[s], arm->proximal_local_m[s], offset);
+        const double *joint = joint_point(&pose, s);
+        for (int k = 0; k < 3; k++)
+            com[k] = joint[k] - offset[k];
+        dMatrix3 r;
+        to_ode_rotation(pose.rotation[s], r);
+        dBodySetPosition(arm->segment[s], com[0], com[1], com[2]);
+        dBodySetRotation(arm->segment[s], r);
+        dBodySetLinearVel(arm->segment[s], 0, 0, 0);
+        dBodySetAngularVel(arm->segment[s], 0, 0, 0);
+    }
+}
+
+static dJointID universal(dWorldID world, dBodyID child, dBodyID parent,
+                          const double anchor[3], const double child_axis[3],
+                          const double parent_axis[3])
+{
+    dJointID j = dJointCreateUniversal(world, 0);
+    dJointAttach(j, child, parent);
+    dJointSetUniversalAnchor(j, anchor[0], anchor[1], anchor[2]);
+    dJointSetUniversalAxis1(j, child_axis[0], child_axis[1], child_axis[2]);
+    dJointSetUniversalAxis2(j, parent_axis[0], parent_axis[1], parent_axis[2]);
+    return j;
+}
+
+static void connect_arm(struct tp_body *body, enum tp_hand hand, const double q[TP_ARM_DOF])
+{
+    struct arm *arm = &body->arm[hand];
+    struct tp_arm_pose pose;
+    tp_arm_fk(&body->sk, hand, q, &pose);
+    dBodyID *seg = arm->segment;
+    double axis[TP_SEGMENT_COUNT][3][3];
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+        for (int k = 0; k < 3; k++)
+            column(pose.rotation[s], k, axis[s][k]);
+
+    arm->shoulder_ball = dJointCreateBall(body->world, 0);
+    dJointAttach(arm->shoulder_ball, seg[TP_UPPER_ARM], body->torso);
+    dJointSetBallAnchor(arm->shoulder_ball, pose.shoulder_m[0], pose.shoulder_m[1],
+                        pose.shoulder_m[2]);
+    /* The shoulder's torques go through an AMotor on the world axes; its
+     * Z, Y, X angles are read by decompose() below. */
+    arm->shoulder_motor = dJointCreateAMotor(body->world, 0);
+    dJointAttach(arm->shoulder_motor, seg[TP_UPPER_ARM], body->torso);
+    dJointSetAMotorMode(arm->shoulder_motor, dAMotorUser);
+    dJointSetAMotorNumAxes(arm->shoulder_motor, 3);
+    dJointSetAMotorAxis(arm->shoulder_motor, 0, 0, 1, 0, 0);
+    dJointSetAMotorAxis(arm->shoulder_motor, 1, 0, 0, 1, 0);
+    dJointSetAMotorAxis(arm->shoulder_motor, 2, 0, 0, 0, 1);
+
+    arm->elbow = universal(body->world, seg[TP_FOREARM], seg[TP_UPPER_ARM], pose.elbow_m,
+                           axis[TP_FOREARM][0], axis[TP_UPPER_ARM][1]);
+    arm->wrist = universal(body->world, seg[TP_HAND], seg[TP_FOREARM], pose.wrist_m,
+                           axis[TP_HAND][2], axis[TP_FOREARM][1]);
+    arm->grip = universal(body->world, seg[TP_STICK], seg[TP_HAND], pose.fulcrum_m,
+                          axis[TP_STICK][2], axis[TP_HAND][1]);
+}
+
+static dBodyID create_segment(struct tp_body *body, const struct arm *arm, int s)
+{
+    dBodyID b = dBodyCreate(body->world);
+    const double *i = arm->inertia_local[s];
+    dMass mass;
+    dMassSetParameters(&mass, body->sk.segment[s].mass_kg, 0, 0, 0, i[0], i[4], i[8],
+                       i[1], i[2], i[5]);
+    dBodySetMass(b, &mass);
+    return b;
+}
+
+static struct tp_body *create_world(const struct tp_skeleton *sk)
+{
+    struct tp_body *body = calloc(1, sizeof *body);
+    if (!body)
+        return NULL;
+    dInitODE2(0);
+    body->sk = *sk;
+    body->world = dWorldCreate();
+    dWorldSetGravity(body->world, 0, 0, -GRAVITY_MPS2);
+    return body;
+}
+
+struct tp_body *tp_body_new(const struct tp_skeleton *sk,
+                            const double q[TP_HAND_COUNT][TP_ARM_DOF])
+{
+    struct tp_body *body = create_world(sk);
+    if (!body)
+        return NULL;
+    body->torso = dBodyCreate(body->world);
+    dBodySetPosition(body->torso, sk->torso_m[0], sk->torso_m[1], sk->torso_m[2]);
+    dBodySetKinematic(body->torso);
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        describe_arm(body, (enum tp_hand)h);
+        for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+            body->arm[h].segment[s] = create_segment(body, &body->arm[h], s);
+        place_arm(body, (enum tp_hand)h, q[h]);
+        connect_arm(body, (enum tp_hand)h, q[h]);
+    }
+    return body;
+}
+
+struct tp_body *tp_body_new_free_mallet(const struct tp_skeleton *sk,
+                                        const double tip_m[3])
+{
+    struct tp_body *body = create_world(sk);
+    if (!body)
+        return NULL;
+    body->free_mallet = 1;
+    describe_arm(body, TP_RIGHT);
+    struct arm *arm = &body->arm[TP_RIGHT];
+    dBodyID stick = create_segment(body, arm, TP_STICK);
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+        arm->segment[s] = stick;
+    dBodySetPosition(stick, tip_m[0] - arm->tip_local_m[0], tip_m[1] - arm->tip_local_m[1],
+                     tip_m[2] - arm->tip_local_m[2]);
+    body->arm[TP_LEFT] = *arm;
+    return body;
+}
+
+void tp_body_free(struct tp_body *body)
+{
+    if (!body)
+        return;
+    dWorldDestroy(body->world);
+    dCloseODE();
+    free(body);
+}
+
+void tp_body_reset(struct tp_body *body, const double q[TP_HAND_COUNT][TP_ARM_DOF])
+{
+    if (body->free_mallet)
+        return;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        place_arm(body, (enum tp_hand)h, q[h]);
+}
+
+/* The segments of one arm in the right arm's space. */
+static void read_frames(const struct tp_body *body, enum tp_hand hand,
+                        struct frame f[TP_SEGMENT_COUNT])
+{
+    const struct arm *arm = &body->arm[hand];
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        dBodyID b = arm->segment[s];
+        from_ode_rotation(dBodyGetRotation(b), f[s].rotation);
+        copy3(f[s].position_m, dBodyGetPosition(b));
+        copy3(f[s].angular_rps, dBodyGetAngularVel(b));
+        double offset[3];
+        tp_rot_apply(f[s].rotation, arm->proximal_local_m[s], offset);
+        for (int k = 0; k < 3; k++)
+            f[s].proximal_m[k] = f[s].position_m[k] + offset[k];
+        rotate_tensor(f[s].rotation, arm->inertia_local[s], f[s].inertia);
+        f[s].mass_kg = body->sk.segment[s].mass_kg;
+        if (hand == TP_LEFT) {
+            mirror_matrix(f[s].rotation);
+            mirror_matrix(f[s].inertia);
+            mirror_point(f[s].position_m);
+            mirror_point(f[s].proximal_m);
+            mirror_pseudovector(f[s].angular_rps);
+        }
+    }
+}
+
+/* R_a^T R_b */
+static void relative(const double a[9], const double b[9], double out[9])
+{
+    double at[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            at[i * 3 + j] = a[j * 3 + i];
+    tp_rot_mul(at, b, out);
+}
+
+static double wrap_angle(double a)
+{
+    return atan2(sin(a), cos(a));
+}
+
+/* Joint angles (right-arm space) by the decomposition of tp_arm_fk's chain:
+ * shoulder Rz Ry Rx, elbow Ry Rx, wrist and grip Ry Rz. */
+static void decompose(const struct frame f[TP_SEGMENT_COUNT], double q[TP_ARM_DOF])
+{
+    const double *u = f[TP_UPPER_ARM].rotation;
+    double yaw = atan2(u[3], u[0]), roll = atan2(u[7], u[8]);
+    double elevation = atan2(-u[6], hypot(u[0], u[3]));
+    /* Z Y X angles have two solutions, (yaw, elevation, roll) and
+     * (yaw + pi, -pi - elevation, roll + pi): the arm hanging lower than
+     * straight down is the second one. Keep the one with yaw and roll nearest
+     * zero, as the joint limits are (skeleton.c). */
+    double yaw2 = wrap_angle(yaw + M_PI), roll2 = wrap_angle(roll + M_PI);
+    if (fabs(yaw2) + fabs(roll2) < fabs(yaw) + fabs(roll)) {
+        yaw = yaw2;
+        roll = roll2;
+        elevation = wrap_angle(-M_PI - elevation);
+    }
+    q[TP_SHOULDER_Z] = yaw;
+    q[TP_SHOULDER_Y] = elevation;
+    q[TP_SHOULDER_X] = roll;
+    double m[9];
+    relative(u, f[TP_FOREARM].rotation, m);
+    q[TP_ELBOW_FLEX] = atan2(-m[6], m[0]);
+    q[TP_FOREARM_ROLL] = atan2(-m[5], m[4]);
+    relative(f[TP_FOREARM].rotation, f[TP_HAND].rotation, m);
+    q[TP_WRIST_FLEX] = atan2(m[2], m[8]);
+    q[TP_WRIST_DEV] = atan2(m[3], m[4]);
+    relative(f[TP_HAND].rotation, f[TP_STICK].rotation, m);
+    q[TP_GRIP_Y] = atan2(m[2], m[8]);
+    q[TP_GRIP_Z] = atan2(m[3], m[4]);
+}
+
+/* The world axis of every degree of freedom (right-arm space) and the
+ * segment each one turns (the first of its distal chain). */
+static const int dof_segment[TP_ARM_DOF] = {TP_UPPER_ARM, TP_UPPER_ARM, TP_UPPER_ARM,
+                                            TP_FOREARM,   TP_FOREARM,   TP_HAND,
+                                            TP_HAND,      TP_STICK,     TP_STICK};
+
+static void dof_axes(const struct frame f[TP_SEGMENT_COUNT], const double q[TP_ARM_DOF],
+                     double axis[TP_ARM_DOF][3])
+{
+    double yaw = q[TP_SHOULDER_Z];
+    axis[TP_SHOULDER_Z][0] = 0, axis[TP_SHOULDER_Z][1] = 0, axis[TP_SHOULDER_Z][2] = 1;
+    axis[TP_SHOULDER_Y][0] = -sin(yaw), axis[TP_SHOULDER_Y][1] = cos(yaw);
+    axis[TP_SHOULDER_Y][2] = 0;
+    column(f[TP_UPPER_ARM].rotation, 0, axis[TP_SHOULDER_X]);
+    column(f[TP_UPPER_ARM].rotation, 1, axis[TP_ELBOW_FLEX]);
+    column(f[TP_FOREARM].rotation, 0, axis[TP_FOREARM_ROLL]);
+    column(f[TP_FOREARM].rotation, 1, axis[TP_WRIST_FLEX]);
+    column(f[TP_HAND].rotation, 2, axis[TP_WRIST_DEV]);
+    column(f[TP_HAND].rotation, 1, axis[TP_GRIP_Y]);
+    column(f[TP_STICK].rotation, 2, axis[TP_GRIP_Z]);
+}
+
+/* Solves [1 c; c 1] [x0; x1] = [b0; b1] (two unit axes at cosine c). */
+static void solve_pair(double c, double b0, double b1, double *x0, double *x1)
+{
+    double det = 1.0 - c * c;
+    if (det < 1e-3)
+        det = 1e-3;
+    *x0 = (b0 - c * b1) / det;
+    *x1 = (b1 - c * b0) / det;
+}
+
+static void joint_rates(const struct frame f[TP_SEGMENT_COUNT],
+                        double axis[TP_ARM_DOF][3], double rate[TP_ARM_DOF])
+{
+    const double *w = f[TP_UPPER_ARM].angular_rps;
+    rate[TP_SHOULDER_Y] = dot3(w, axis[TP_SHOULDER_Y]);
+    double rest[3];
+    for (int k = 0; k < 3; k++)
+        rest[k] = w[k] - rate[TP_SHOULDER_Y] * axis[TP_SHOULDER_Y][k];
+    solve_pair(dot3(axis[TP_SHOULDER_Z], axis[TP_SHOULDER_X]),
+               dot3(rest, axis[TP_SHOULDER_Z]), dot3(rest, axis[TP_SHOULDER_X]),
+               &rate[TP_SHOULDER_Z], &rate[TP_SHOULDER_X]);
+    for (int d = TP_ELBOW_FLEX; d < TP_ARM_DOF; d++) {
+        int s = dof_segment[d];
+        double rel[3];
+        for (int k = 0; k < 3; k++)
+            rel[k] = f[s].angular_rps[k] - f[s - 1].angular_rps[k];
+        rate[d] = dot3(rel, axis[d]);
+    }
+}
+
+/* The joint-space mass matrix of the arm (coupling included) and the
+ * generalized gravity force on each axis: for every segment b, the columns
+ * of its Jacobian are a_d (angular) and a_d x (c_b - p_d) (linear) for the
+ * axes d proximal to it; M = sum_b J_b^T diag(m_b, I_b) J_b. */
+static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_ARM_DOF][3],
+                        double mass[TP_ARM_DOF][TP_ARM_DOF], double gravity[TP_ARM_DOF])
+{
+    double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3];
+    double angular_inertia[TP_SEGMENT_COUNT][TP_ARM_DOF][3]; /* I_b a_d */
+    memset(gravity, 0, TP_ARM_DOF * sizeof(double));
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+        for (int d = 0; d < TP_ARM_DOF && dof_segment[d] <= s; d++) {
+            const double *pivot = f[dof_segment[d]].proximal_m;
+            double arm_m[3] = {f[s].position_m[0] - pivot[0], f[s].position_m[1] - pivot[1],
+                               f[s].position_m[2] - pivot[2]};
+            cross3(axis[d], arm_m, linear[s][d]);
+            tp_rot_apply(f[s].inertia, axis[d], angular_inertia[s][d]);
+            /* gravity's virtual work: m g . (a x r) */
+            gravity[d] += -f[s].mass_kg * GRAVITY_MPS2 * linear[s][d][2];
+        }
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        for (int j = 0; j < TP_ARM_DOF; j++) {
+            double sum = 0;
+            int first = dof_segment[i] > dof_segment[j] ? dof_segment[i] : dof_segment[j];
+            for (int s = first; s < TP_SEGMENT_COUNT; s++)
+                sum += f[s].mass_kg * dot3(linear[s][i], linear[s][j]) +
+                       dot3(axis[i], angular_inertia[s][j]);
+            mass[i][j] = sum;
+        }
+}
+
+static const double dof_mirror_sign[TP_ARM_DOF] = {-1, 1, -1, 1, -1, 1, -1, 1, -1};
+
+void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_state *out)
+{
+    struct frame f[TP_SEGMENT_COUNT];
+    double axis[TP_ARM_DOF][3];
+    read_frames(body, hand, f);
+    decompose(f, out->angle_rad);
+    dof_axes(f, out->angle_rad, axis);
+    joint_rates(f, axis, out->velocity_rps);
+    chain_loads(f, axis, out->mass_matrix, out->gravity_nm);
+    if (hand == TP_LEFT) {
+        tp_arm_mirror(out->angle_rad, out->angle_rad);
+        tp_arm_mirror(out->velocity_rps, out->velocity_rps);
+        tp_arm_mirror(out->gravity_nm, out->gravity_nm);
+        for (int i = 0; i < TP_ARM_DOF; i++)
+            for (int j = 0; j < TP_ARM_DOF; j++)
+                out->mass_matrix[i][j] *= dof_mirror_sign[i] * dof_mirror_sign[j];
+    }
+    for (int d = 0; d < TP_ARM_DOF; d++)
+        out->inertia_kgm2[d] = out->mass_matrix[d][d];
+}
+
+/* World torques on each segment from its proximal joint (right-arm space). */
+static void joint_torques(const struct frame f[TP_SEGMENT_COUNT], const double q[TP_ARM_DOF],
+                          const double torque[TP_ARM_DOF], double out[TP_SEGMENT_COUNT][3])
+{
+    double axis[TP_ARM_DOF][3];
+    dof_axes(f, q, axis);
+    double t_z, t_x;
+    solve_pair(dot3(axis[TP_SHOULDER_Z], axis[TP_SHOULDER_X]), torque[TP_SHOULDER_Z],
+               torque[TP_SHOULDER_X], &t_z, &t_x);
+    for (int k = 0; k < 3; k++) {
+        out[TP_UPPER_ARM][k] = t_z * axis[TP_SHOULDER_Z][k] +
+                               torque[TP_SHOULDER_Y] * axis[TP_SHOULDER_Y][k] +
+                               t_x * axis[TP_SHOULDER_X][k];
+        out[TP_FOREARM][k] = torque[TP_ELBOW_FLEX] * axis[TP_ELBOW_FLEX][k] +
+                             torque[TP_FOREARM_ROLL] * axis[TP_FOREARM_ROLL][k];
+        out[TP_HAND][k] = torque[TP_WRIST_FLEX] * axis[TP_WRIST_FLEX][k] +
+                          torque[TP_WRIST_DEV] * axis[TP_WRIST_DEV][k];
+        out[TP_STICK][k] = torque[TP_GRIP_Y] * axis[TP_GRIP_Y][k] +
+                           torque[TP_GRIP_Z] * axis[TP_GRIP_Z][k];
+    }
+}
+
+static void add_universal(dJointID j, const double tau_child[3])
+{
+    dVector3 a1, a2;
+    dJointGetUniversalAxis1(j, a1);
+    dJointGetUniversalAxis2(j, a2);
+    double b1[3] = {a1[0], a1[1], a1[2]}, b2[3] = {a2[0], a2[1], a2[2]};
+    dJointAddUniversalTorques(j, dot3(tau_child, b1), dot3(tau_child, b2));
+}
+
+void tp_body_apply(struct tp_body *body, enum tp_hand hand,
+                   const double torque_nm[TP_ARM_DOF])
+{
+    if (body->free_mallet)
+        return;
+    struct frame f[TP_SEGMENT_COUNT];
+    read_frames(body, hand, f);
+    double q[TP_ARM_DOF], torque[TP_ARM_DOF], tau[TP_SEGMENT_COUNT][3];
+    decompose(f, q);
+    memcpy(torque, torque_nm, sizeof torque);
+    if (hand == TP_LEFT)
+        tp_arm_mirror(torque, torque);
+    joint_torques(f, q, torque, tau);
+    if (hand == TP_LEFT)
+        for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+            mirror_pseudovector(tau[s]);
+
+    struct arm *arm = &body->arm[hand];
+    /* the AMotor's body 1 is the upper arm: it receives +tau */
+    const double *t = tau[TP_UPPER_ARM];
+    dJointAddAMotorTorques(arm->shoulder_motor, t[0], t[1], t[2]);
+    add_universal(arm->elbow, tau[TP_FOREARM]);
+    add_universal(arm->wrist, tau[TP_HAND]);
+    add_universal(arm->grip, tau[TP_STICK]);
+}
+
+void tp_body_step(struct tp_body *body, double step_s)
+{
+    dWorldStep(body->world, step_s);
+}
+
+void tp_body_tip(const struct tp_body *body, enum tp_hand hand, double tip_m[3],
+                 double velocity_mps[3])
+{
+    const struct arm *arm = &body->arm[hand];
+    dBodyID stick = arm->segment[TP_STICK];
+    const double *l = arm->tip_local_m;
+    dVector3 p, v;
+    dBodyGetRelPointPos(stick, l[0], l[1], l[2], p);
+    dBodyGetRelPointVel(stick, l[0], l[1], l[2], v);
+    for (int k = 0; k < 3; k++) {
+        tip_m[k] = p[k];
+        if (velocity_mps)
+            velocity_mps[k] = v[k];
+    }
+}
+
+void tp_body_tip_local(const struct tp_body *body, enum tp_hand hand, double local_m[3])
+{
+    copy3(local_m, body->arm[hand].tip_local_m);
+}
+
+void tp_body_pose(const struct tp_body *body, enum tp_hand hand, struct tp_arm_pose *pose)
+{
+    const struct arm *arm = &body->arm[hand];
+    double *points[TP_SEGMENT_COUNT] = {pose->shoulder_m, pose->elbow_m, pose->wrist_m,
+                                        pose->fulcrum_m};
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        dBodyID b = arm->segment[s];
+        const double *l = arm->proximal_local_m[s];
+        dVector3 p;
+        dBodyGetRelPointPos(b, l[0], l[1], l[2], p);
+        copy3(points[s], p);
+        from_ode_rotation(dBodyGetRotation(b), pose->rotation[s]);
+    }
+    tp_body_tip(body, hand, pose->tip_m, NULL);
+}
+
+static double norm3(const dReal *v)
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+void tp_body_max_speed(const struct tp_body *body, double *linear_mps, double *angular_rps)
+{
+    double linear = 0, angular = 0;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+            dBodyID b = body->arm[h].segment[s];
+            double v = norm3(dBodyGetLinearVel(b)), w = norm3(dBodyGetAngularVel(b));
+            const dReal *p = dBodyGetPosition(b);
+            if (!isfinite(v) || !isfinite(w) || !isfinite(p[0] + p[1] + p[2])) {
+                *linear_mps = *angular_rps = INFINITY;
+                return;
+            }
+            linear = fmax(linear, v);
+            angular = fmax(angular, w);
+        }
+    *linear_mps = linear;
+    *angular_rps = angular;
+}
+
+dWorldID tp_body_world(const struct tp_body *body)
+{
+    return body->world;
+}
+
+dBodyID tp_body_stick(const struct tp_body *body, enum tp_hand hand)
+{
+    return body->arm[hand].segment[TP_STICK];
+}

@@ -1,0 +1,99 @@
+/* body.h — the player's two arms and mallets as ODE rigid bodies (the paper's
+ * section 3.1: the virtual character's biomechanical model, "rigid bodies
+ * linked by joints", initialised from the performer's anthropometry).
+ *
+ * In: a skeleton (skeleton.h: de Leva masses, lengths, radii of gyration
+ * scaled to the performer) and the joint angles to start from. Out: the
+ * joint state of each arm in the conventions of skeleton.h (angles, rates,
+ * axes' effective inertia, gravity load) and the mallet tips; in: the
+ * generalized joint torques of the controller, applied through the ODE
+ * joints.
+ *
+ * Per arm: upper arm, forearm, hand, stick; a fixed (kinematic) torso.
+ *   shoulder   ball joint, driven through an AMotor (user mode, world
+ *              axes); read as skeleton.h's Z, Y, X Euler angles
+ *   elbow      universal: flexion about the upper arm's Y, forearm roll about
+ *              the forearm's long X axis
+ *   wrist      universal: flexion about the forearm's Y, deviation about the
+ *              hand's Z
+ *   grip       universal between hand and stick: Y on the hand, Z on the
+ *              stick (the compliance is the controller's)
+ * The ODE handles stay inside body.c and drum.c; the world and the sticks are
+ * handed to drum.c through the two accessors at the end.
+ */
+#ifndef TP_BODY_H
+#define TP_BODY_H
+
+#include <ode/ode.h>
+
+#include "skeleton.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The state of one arm, in skeleton.h's conventions (left arm mirrored). */
+struct tp_arm_state {
+    double angle_rad[TP_ARM_DOF];
+    double velocity_rps[TP_ARM_DOF];
+    double inertia_kgm2[TP_ARM_DOF]; /* of the distal chain about each axis */
+    double mass_matrix[TP_ARM_DOF][TP_ARM_DOF]; /* joint-space inertia, kg m^2 */
+    double gravity_nm[TP_ARM_DOF];   /* generalized force of gravity on each axis */
+};
+
+struct tp_body;
+
+/* Creates the world (gravity on) and both arms in the pose q (rad, by hand),
+ * at rest. Returns NULL when out of memory. */
+struct tp_body *tp_body_new(const struct tp_skeleton *sk,
+                            const double q[TP_HAND_COUNT][TP_ARM_DOF]);
+
+/* A world with one free mallet (no arm), held by nothing: the stick's body
+ * with its tip at tip_m, the shaft along the skeleton's stick direction
+ * (horizontal for the German grip), at rest. For tests of contact and fall. */
+struct tp_body *tp_body_new_free_mallet(const struct tp_skeleton *sk,
+                                        const double tip_m[3]);
+
+void tp_body_free(struct tp_body *body);
+
+/* Moves both arms to the pose q at rest (velocities zero). */
+void tp_body_reset(struct tp_body *body, const double q[TP_HAND_COUNT][TP_ARM_DOF]);
+
+/* Reads the joint state of one arm. */
+void tp_body_read(const struct tp_body *body, enum tp_hand hand,
+                  struct tp_arm_state *out);
+
+/* Adds generalized torques (N m, one per degree of freedom, in the sign of
+ * the arm's own angles) for the next step. */
+void tp_body_apply(struct tp_body *body, enum tp_hand hand,
+                   const double torque_nm[TP_ARM_DOF]);
+
+/* Advances the world by step_s with dWorldStep (torques are then cleared). */
+void tp_body_step(struct tp_body *body, double step_s);
+
+/* The mallet tip (centre of the felt ball) and its velocity, world frame. */
+void tp_body_tip(const struct tp_body *body, enum tp_hand hand, double tip_m[3],
+                 double velocity_mps[3]);
+
+/* The world poses of the segments (skeleton.h's tp_arm_pose). */
+void tp_body_pose(const struct tp_body *body, enum tp_hand hand,
+                  struct tp_arm_pose *pose);
+
+/* The fastest linear (m/s) and angular (rad/s) speed of any body, or
+ * INFINITY when a state is not finite. */
+void tp_body_max_speed(const struct tp_body *body, double *linear_mps,
+                       double *angular_rps);
+
+/* The ODE world and a hand's stick body, for the drum's contacts. With a free
+ * mallet both hands name the same body. */
+dWorldID tp_body_world(const struct tp_body *body);
+dBodyID tp_body_stick(const struct tp_body *body, enum tp_hand hand);
+
+/* The tip in the stick body's frame, m. */
+void tp_body_tip_local(const struct tp_body *body, enum tp_hand hand, double local_m[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,117 @@
+/* control.c — automatic servo gains and the stable PD law; see control.h.
+ *
+ * In: arm state, targets, gains. Out: generalized joint torques. Paper
+ * section 3.1, equation 3, with the gains computed instead of hand-tuned.
+ *
+ * Stable PD (Tan et al. 2011): the spring and damper are evaluated at the
+ * predicted next state (q + h q', q' + h q'') instead of the current one:
+ *     tau = Ks (T - q - h q') + Kd (T' - q' - h q'') + M T'' - G,
+ * with q'' the acceleration these torques produce, M q'' = tau + G
+ * (Coriolis terms neglected), i.e. (M + h Kd) q'' = Ks (...) + Kd (T' - q')
+ * + M T''. M is the arm's joint-space mass matrix (body.h), so the coupling
+ * of the axes, and the shoulder's near-parallel Z and X axes when the arm
+ * hangs, are accounted for. This stays stable for any gain at the step h,
+ * where explicit PD diverges once kd h / I or ks h^2 / I grows (FACTS.md).
+ * The feed-forward M T'' - G (G the generalized gravity force) removes the
+ * tracking lag a pure spring would show (Bouënard, CASA 2009: IK + ID).
+ */
+#include "control.h"
+
+#include <math.h>
+
+double tp_control_natural_frequency(enum tp_arm_dof dof, enum tp_grip grip)
+{
+    switch (dof) {
+    case TP_SHOULDER_Z:
+    case TP_SHOULDER_Y:
+    case TP_SHOULDER_X:
+        return 20.0; /* FACTS.md: shoulder 15-25 rad/s */
+    case TP_ELBOW_FLEX:
+        return 32.0; /* FACTS.md: elbow 25-40 rad/s */
+    case TP_FOREARM_ROLL:
+        return 40.0; /* between elbow and wrist: the forearm's light long axis */
+    case TP_WRIST_FLEX:
+    case TP_WRIST_DEV:
+        return 50.0; /* FACTS.md: wrist 40-60 rad/s */
+    case TP_GRIP_Y:
+        return grip == TP_GERMAN ? 30.0 : 60.0; /* German fulcrum turns about Y */
+    case TP_GRIP_Z:
+        return grip == TP_FRENCH ? 30.0 : 60.0; /* French fulcrum turns about Z */
+    default:
+        return 20.0;
+    }
+}
+
+void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
+                           struct tp_arm_gains *out)
+{
+    for (int d = 0; d < TP_ARM_DOF; d++) {
+        double w = tp_control_natural_frequency((enum tp_arm_dof)d, grip);
+        double inertia = state->inertia_kgm2[d];
+        out->inertia_kgm2[d] = inertia;
+        out->ks[d] = inertia * w * w; /* FACTS.md: critically damped servo */
+        out->kd[d] = 2.0 * inertia * w;
+    }
+}
+
+/* Solves a x = b (n = TP_ARM_DOF) in place by Gaussian elimination with
+ * partial pivoting; a is positive definite here (M + h Kd). */
+static void solve(double a[TP_ARM_DOF][TP_ARM_DOF], double b[TP_ARM_DOF])
+{
+    const int n = TP_ARM_DOF;
+    for (int c = 0; c < n; c++) {
+        int pivot = c;
+        for (int r = c + 1; r < n; r++)
+            if (fabs(a[r][c]) > fabs(a[pivot][c]))
+                pivot = r;
+        for (int k = 0; k < n; k++) {
+            double t = a[c][k];
+            a[c][k] = a[pivot][k];
+            a[pivot][k] = t;
+        }
+        double t = b[c];
+        b[c] = b[pivot];
+        b[pivot] = t;
+        if (fabs(a[c][c]) < 1e-300)
+            continue;
+        for (int r = c + 1; r < n; r++) {
+            double f = a[r][c] / a[c][c];
+            for (int k = c; k < n; k++)
+                a[r][k] -= f * a[c][k];
+            b[r] -= f * b[c];
+        }
+    }
+    for (int c = n - 1; c >= 0; c--) {
+        for (int k = c + 1; k < n; k++)
+            b[c] -= a[c][k] * b[k];
+        b[c] = fabs(a[c][c]) < 1e-300 ? 0.0 : b[c] / a[c][c];
+    }
+}
+
+void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_state *state,
+                        const struct tp_arm_target_step *target, double step_s,
+                        double torque_nm[TP_ARM_DOF])
+{
+    /* explicit spring and damper at the predicted position, plus the
+     * target's inertial feed-forward M T'' */
+    double predicted[TP_ARM_DOF], inertial[TP_ARM_DOF], rhs[TP_ARM_DOF];
+    double a[TP_ARM_DOF][TP_ARM_DOF];
+    for (int i = 0; i < TP_ARM_DOF; i++) {
+        double q = state->angle_rad[i], rate = state->velocity_rps[i];
+        predicted[i] = gains->ks[i] * (target->angle_rad[i] - q - step_s * rate) +
+                       gains->kd[i] * (target->velocity_rps[i] - rate);
+        inertial[i] = 0;
+        for (int j = 0; j < TP_ARM_DOF; j++) {
+            inertial[i] += state->mass_matrix[i][j] * target->acceleration_rps2[j];
+            a[i][j] = state->mass_matrix[i][j];
+        }
+        a[i][i] += step_s * gains->kd[i];
+        rhs[i] = predicted[i] + inertial[i];
+    }
+    /* the acceleration these torques give: (M + h Kd) q'' = predicted + M T''
+     * (gravity cancelled by its feed-forward) */
+    solve(a, rhs);
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        torque_nm[i] = predicted[i] - step_s * gains->kd[i] * rhs[i] + inertial[i] -
+                       state->gravity_nm[i];
+}

@@ -1,0 +1,61 @@
+/* control.h — the servos that make the body follow the planner (the paper's
+ * section 3.1, equation 3: each joint a damped spring towards its target).
+ *
+ * In: an arm's simulated state (body.h), the planner's target angles and
+ * desired velocities for the next step, the target acceleration, the gains.
+ * Out: one generalized torque per joint degree of freedom.
+ *
+ * The paper's law in its restoring form, with the desired velocity in the
+ * damping term, tau = ks (T - S) + kd (T' - S'), is evaluated at the next
+ * step's state (stable PD, Tan, Liu & Turk, IEEE CG&A 31(4), 2011) and
+ * completed by a feed-forward of gravity and of the target's acceleration
+ * times the joint's effective inertia. The gains are not tuned by hand (the
+ * paper's admitted limitation): ks = I w^2, kd = 2 I w, critically damped,
+ * from each axis's effective inertia I and a natural frequency w per joint
+ * class (FACTS.md).
+ */
+#ifndef TP_CONTROL_H
+#define TP_CONTROL_H
+
+#include "body.h"
+#include "skeleton.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct tp_arm_gains {
+    double ks[TP_ARM_DOF];         /* N m / rad */
+    double kd[TP_ARM_DOF];         /* N m s / rad */
+    double inertia_kgm2[TP_ARM_DOF]; /* the inertia the gains were computed from */
+};
+
+/* The natural frequency chosen for a degree of freedom, rad/s: shoulder 20,
+ * elbow 32, forearm roll 40, wrist 50 (FACTS.md ranges: shoulder 15-25,
+ * elbow 25-40, wrist 40-60); the grip's fulcrum axis (Y for the German grip,
+ * Z for the French) soft at 30, its other axis stiff at 60. */
+double tp_control_natural_frequency(enum tp_arm_dof dof, enum tp_grip grip);
+
+/* Critically damped gains from the effective inertia of each axis in the
+ * given state (normally the ready pose). */
+void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
+                           struct tp_arm_gains *out);
+
+/* The targets of one step: the angles and desired velocities due at the end
+ * of the step, and the target's angular accelerations. */
+struct tp_arm_target_step {
+    double angle_rad[TP_ARM_DOF];
+    double velocity_rps[TP_ARM_DOF];
+    double acceleration_rps2[TP_ARM_DOF];
+};
+
+/* One step's torques; step_s is the physics step. */
+void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_state *state,
+                        const struct tp_arm_target_step *target, double step_s,
+                        double torque_nm[TP_ARM_DOF]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

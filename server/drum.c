@@ -1,0 +1,288 @@
+/* drum.c — head and rim contacts, contact feature extraction; see drum.h.
+ *
+ * In: the body's mallet tips before and after each step. Out: contact
+ * reports (onset, position, approach speed, peak force, duration, impulse).
+ * Paper section 3.3 (collision detection and the impact features).
+ *
+ * The contact spring. A membrane of tension T (N/m) and radius a, pressed
+ * over a patch of radius b, deflects like a point-loaded membrane: w(r) =
+ * F ln(a/r) / (2 pi T), so its stiffness at the patch is
+ *     k_membrane = 2 pi T / ln(a / b).
+ * The felt ball is a spring k_felt in series: k = 1 / (1/k_membrane + 1/k_felt).
+ * Numbers: FACTS.md gives T ~ 1.7 kN/m for a 0.33 m head with (1,1) at
+ * 150 Hz in vacuo and calls it a lower bound, as air loading lowers the
+ * frequencies; a 20-30 % lowering, typical of air-loaded kettledrum modes
+ * (Rossing), doubles it: T = 3.5 kN/m. b = 15 mm, a little less than the
+ * felt ball's radius (TP_MALLET_RADIUS_M, FACTS.md felt head 2.5-4.5 cm);
+ * k_felt = 1e5 N/m (estimate: felt flattens by ~0.5 mm at 50 N). With a =
+ * 0.33 m: k ~ 6.7 kN/m. The mass the spring carries is the mallet's
+ * effective mass at the tip, I_fulcrum / L^2 ~ 17 g for the 50 g mallet of
+ * skeleton.h (the soft grip does not couple the hand within a few ms), so
+ * the contact lasts about pi sqrt(m / k) ~ 5 ms: FACTS.md's 3-8 ms.
+ * Damping c = 2 zeta sqrt(k m) with zeta = 0.15 (estimate: a felt mallet
+ * rebounds with most of its speed). In ODE's terms, for a step h:
+ *     ERP = h k / (h k + c),  CFM = 1 / (h k + c)   (FACTS.md).
+ * The contact is frictionless (a felt ball on Mylar slides freely).
+ *
+ * The rim (counterhoop) is a stiff torus of tube radius 8 mm around the
+ * head, 10 mm above it: it stops a tip that misses the head; it is not a head
+ * contact and is not reported.
+ */
+#include "drum.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RIM_RADIAL_GAP_M 0.01
+#define RIM_HEIGHT_M 0.01
+#define RIM_TUBE_M 0.008
+#define RIM_STIFFNESS_NPM 1e5
+#define RIM_DAMPING_NSPM 50.0
+
+enum contact_phase { CONTACT_NONE, CONTACT_TOUCHING, CONTACT_LIFTED };
+
+struct hand_contact {
+    enum contact_phase phase;
+    struct tp_contact_report report;
+    int peak_reported;
+    double previous_depth_m;  /* at the previous collide, negative above the head */
+    double depth_m;           /* at this collide */
+    double tip_m[3], velocity_mps[3];
+    dJointID head_joint;      /* this step's head contact, 0 when none */
+    dJointFeedback feedback;  /* outlives dWorldStep: read in tp_drum_after_step */
+};
+
+struct tp_drum {
+    struct tp_drum_config config;
+    double stiffness_npm, damping_nspm;
+    dJointGroupID group;
+    dWorldID world;
+    double now_s;
+    struct hand_contact hand[TP_HAND_COUNT];
+};
+
+void tp_drum_config_default(struct tp_drum_config *config)
+{
+    config->radius_m = 0.33;            /* DESIGN.md, a 26-inch drum */
+    config->tension_npm = 3500.0;       /* FACTS.md lower bound 1.7 kN/m, air-loaded */
+    config->contact_radius_m = 0.015;   /* under the felt ball's 17 mm radius */
+    config->felt_stiffness_npm = 1e5;   /* estimate */
+    config->damping_ratio = 0.15;       /* estimate */
+    config->mallet_mass_kg = 0.0174;    /* I_fulcrum / L^2 of skeleton.h's mallet */
+}
+
+double tp_drum_stiffness_npm(const struct tp_drum_config *config)
+{
+    double membrane = 2.0 * M_PI * config->tension_npm /
+                      log(config->radius_m / config->contact_radius_m);
+    return 1.0 / (1.0 / membrane + 1.0 / config->felt_stiffness_npm);
+}
+
+double tp_drum_damping_nspm(const struct tp_drum_config *config)
+{
+    return 2.0 * config->damping_ratio *
+           sqrt(tp_drum_stiffness_npm(config) * config->mallet_mass_kg);
+}
+
+struct tp_drum *tp_drum_new(const struct tp_drum_config *config)
+{
+    struct tp_drum *drum = calloc(1, sizeof *drum);
+    if (!drum)
+        return NULL;
+    drum->config = *config;
+    drum->stiffness_npm = tp_drum_stiffness_npm(config);
+    drum->damping_nspm = tp_drum_damping_nspm(config);
+    drum->group = dJointGroupCreate(0);
+    tp_drum_clear(drum);
+    return drum;
+}
+
+void tp_drum_free(struct tp_drum *drum)
+{
+    if (!drum)
+        return;
+    dJointGroupDestroy(drum->group);
+    free(drum);
+}
+
+static dJointID add_contact(struct tp_drum *drum, dBodyID stick, const double pos[3],
+                            const double normal[3], double depth, double k, double c,
+                            double step_s)
+{
+    dContact contact;
+    memset(&contact, 0, sizeof contact);
+    contact.surface.mode = dContactSoftERP | dContactSoftCFM;
+    contact.surface.mu = 0.0;
+    contact.surface.soft_erp = step_s * k / (step_s * k + c);
+    contact.surface.soft_cfm = 1.0 / (step_s * k + c);
+    for (int i = 0; i < 3; i++) {
+        contact.geom.pos[i] = pos[i];
+        contact.geom.normal[i] = normal[i];
+    }
+    contact.geom.depth = depth;
+    dJointID j = dJointCreateContact(drum->world, drum->group, &contact);
+    dJointAttach(j, stick, 0);
+    return j;
+}
+
+/* The rim: a torus of tube RIM_TUBE_M on the circle of radius a + gap. */
+static void collide_rim(struct tp_drum *drum, dBodyID stick, const double tip[3],
+                        double step_s)
+{
+    double rho = hypot(tip[0], tip[1]);
+    if (rho < 1e-9)
+        return;
+    double ring = drum->config.radius_m + RIM_RADIAL_GAP_M;
+    double centre[3] = {tip[0] / rho * ring, tip[1] / rho * ring, RIM_HEIGHT_M};
+    double d[3] = {tip[0] - centre[0], tip[1] - centre[1], tip[2] - centre[2]};
+    double distance = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    double depth = RIM_TUBE_M + TP_MALLET_RADIUS_M - distance;
+    if (depth <= 0 || distance < 1e-9)
+        return;
+    double normal[3] = {d[0] / distance, d[1] / distance, d[2] / distance};
+    double pos[3];
+    for (int k = 0; k < 3; k++)
+        pos[k] = centre[k] + normal[k] * RIM_TUBE_M;
+    add_contact(drum, stick, pos, normal, depth, RIM_STIFFNESS_NPM, RIM_DAMPING_NSPM,
+                step_s);
+}
+
+static void start_contact(struct hand_contact *hc, enum tp_hand hand, double now_s,
+                          double step_s, double radius_m)
+{
+    /* the tip crossed the head's surface between the previous state and this
+     * one: interpolate the crossing linearly */
+    double before = -hc->previous_depth_m, fraction = 1.0;
+    if (before > 0 && hc->depth_m + before > 0)
+        fraction = before / (hc->depth_m + before);
+    struct tp_contact_report *r = &hc->report;
+    memset(r, 0, sizeof *r);
+    r->hand = hand;
+    r->onset_s = now_s - step_s * (1.0 - fraction);
+    r->x_m = hc->tip_m[0];
+    r->y_m = hc->tip_m[1];
+    r->r = hypot(r->x_m, r->y_m) / radius_m;
+    r->theta_rad = atan2(r->y_m, r->x_m);
+    r->velocity_mps = fmax(-hc->velocity_mps[2], 0.0);
+    hc->phase = CONTACT_TOUCHING;
+    hc->peak_reported = 0;
+}
+
+static void collide_hand(struct tp_drum *drum, const struct tp_body *body, enum tp_hand h,
+                         double step_s)
+{
+    struct hand_contact *hc = &drum->hand[h];
+    dBodyID stick = tp_body_stick(body, h);
+    tp_body_tip(body, h, hc->tip_m, hc->velocity_mps);
+    hc->previous_depth_m = hc->depth_m;
+    hc->depth_m = TP_MALLET_RADIUS_M - hc->tip_m[2];
+    hc->head_joint = 0;
+    collide_rim(drum, stick, hc->tip_m, step_s);
+    double rho = hypot(hc->tip_m[0], hc->tip_m[1]);
+    if (rho > drum->config.radius_m || hc->depth_m <= 0) {
+        if (hc->phase == CONTACT_LIFTED)
+            hc->phase = CONTACT_NONE;
+        return;
+    }
+    if (hc->phase == CONTACT_NONE)
+        start_contact(hc, h, drum->now_s, step_s, drum->config.radius_m);
+    double normal[3] = {0, 0, 1};
+    double pos[3] = {hc->tip_m[0], hc->tip_m[1], 0.0};
+    hc->head_joint = add_contact(drum, stick, pos, normal, hc->depth_m, drum->stiffness_npm,
+                                 drum->damping_nspm, step_s);
+    dJointSetFeedback(hc->head_joint, &hc->feedback);
+}
+
+void tp_drum_collide(struct tp_drum *drum, const struct tp_body *body, double now_s,
+                     double step_s, unsigned hand_mask)
+{
+    drum->world = tp_body_world(body);
+    drum->now_s = now_s;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        if (hand_mask & (1u << h))
+            collide_hand(drum, body, (enum tp_hand)h, step_s);
+}
+
+static int end_contact(struct hand_contact *hc, double end_s, struct tp_contact_report *out,
+                       int n)
+{
+    struct tp_contact_report *r = &hc->report;
+    if (!hc->peak_reported && n < TP_DRUM_MAX_REPORTS) {
+        out[n] = *r;
+        out[n++].kind = TP_CONTACT_PEAK;
+    }
+    r->contact_ms = 1000.0 * fmax(end_s - r->onset_s, 0.0);
+    if (n < TP_DRUM_MAX_REPORTS) {
+        out[n] = *r;
+        out[n++].kind = TP_CONTACT_END;
+    }
+    return n;
+}
+
+/* When the tip left the head: the crossing between the previous state (in)
+ * and this one (out), or the start of a step in which the head pushed no
+ * more (the membrane could not follow the rising tip). */
+static double end_time(const struct hand_contact *hc, double now_s, double step_s)
+{
+    if (hc->head_joint)
+        return now_s;
+    double inside = hc->previous_depth_m, outside = -hc->depth_m;
+    double fraction = inside + outside > 0 ? inside / (inside + outside) : 1.0;
+    return now_s - step_s * (1.0 - fraction);
+}
+
+static int update_hand(struct hand_contact *hc, enum tp_hand hand, const struct tp_drum *drum,
+                       double step_s, struct tp_contact_report *out, int n)
+{
+    double force = hc->head_joint ? fmax(hc->feedback.f1[2], 0.0) : 0.0;
+    if (hc->phase == CONTACT_LIFTED && force > 0) {
+        /* pressed into the head again without leaving it: a new contact */
+        hc->previous_depth_m = 0;
+        start_contact(hc, hand, drum->now_s, step_s, drum->config.radius_m);
+    }
+    if (hc->phase != CONTACT_TOUCHING)
+        return n;
+    struct tp_contact_report *r = &hc->report;
+    r->impulse_ns += force * step_s;
+    r->depth_m = fmax(r->depth_m, hc->depth_m);
+    if (force > r->force_n) {
+        r->force_n = force;
+    } else if (!hc->peak_reported && r->force_n > 0 && n < TP_DRUM_MAX_REPORTS) {
+        out[n] = *r;
+        out[n++].kind = TP_CONTACT_PEAK;
+        hc->peak_reported = 1;
+    }
+    if (!hc->head_joint || (force <= 0.0 && r->force_n > 0)) {
+        n = end_contact(hc, end_time(hc, drum->now_s, step_s), out, n);
+        hc->phase = hc->head_joint ? CONTACT_LIFTED : CONTACT_NONE;
+    }
+    return n;
+}
+
+int tp_drum_after_step(struct tp_drum *drum, double step_s,
+                       struct tp_contact_report out[TP_DRUM_MAX_REPORTS])
+{
+    int n = 0;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        n = update_hand(&drum->hand[h], (enum tp_hand)h, drum, step_s, out, n);
+    dJointGroupEmpty(drum->group);
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        drum->hand[h].head_joint = 0;
+    return n;
+}
+
+void tp_drum_clear(struct tp_drum *drum)
+{
+    dJointGroupEmpty(drum->group);
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        memset(&drum->hand[h], 0, sizeof drum->hand[h]);
+        drum->hand[h].depth_m = -1.0;
+    }
+}
+
+double tp_drum_penetration_m(const struct tp_drum *drum, enum tp_hand hand)
+{
+    double depth = drum->hand[hand].depth_m;
+    return depth > 0 ? depth : 0.0;
+}
