@@ -272,7 +272,7 @@ static struct tp_body *create_world(const struct tp_skeleton *sk)
 }
 
 struct tp_body *tp_body_new(const struct tp_skeleton *sk,
-                            const double q[TP_HAND_COUNT][TP_ARM_DOF])
+                            const double (*q)[TP_ARM_DOF])
 {
     struct tp_body *body = create_world(sk);
     if (!body)
@@ -317,7 +317,7 @@ void tp_body_free(struct tp_body *body)
     free(body);
 }
 
-void tp_body_reset(struct tp_body *body, const double q[TP_HAND_COUNT][TP_ARM_DOF])
+void tp_body_reset(struct tp_body *body, const double (*q)[TP_ARM_DOF])
 {
     if (body->free_mallet)
         return;

@@ -43,10 +43,10 @@ struct tp_arm_state {
 
 struct tp_body;
 
-/* Creates the world (gravity on) and both arms in the pose q (rad, by hand),
+/* Creates the world (gravity on) and both arms in the pose q[hand] (rad),
  * at rest. Returns NULL when out of memory. */
 struct tp_body *tp_body_new(const struct tp_skeleton *sk,
-                            const double q[TP_HAND_COUNT][TP_ARM_DOF]);
+                            const double (*q)[TP_ARM_DOF]);
 
 /* A world with one free mallet (no arm), held by nothing: the stick's body
  * with its tip at tip_m, the shaft along the skeleton's stick direction
@@ -56,8 +56,8 @@ struct tp_body *tp_body_new_free_mallet(const struct tp_skeleton *sk,
 
 void tp_body_free(struct tp_body *body);
 
-/* Moves both arms to the pose q at rest (velocities zero). */
-void tp_body_reset(struct tp_body *body, const double q[TP_HAND_COUNT][TP_ARM_DOF]);
+/* Moves both arms to the pose q[hand] at rest (velocities zero). */
+void tp_body_reset(struct tp_body *body, const double (*q)[TP_ARM_DOF]);
 
 /* Reads the joint state of one arm. */
 void tp_body_read(const struct tp_body *body, enum tp_hand hand,
