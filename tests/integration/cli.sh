@@ -100,6 +100,12 @@ expect_error "start after the first note" 'R legato rim\nstart 2\n' 2 1
 expect_error "CRLF lines and a BOM" '\xef\xbb\xbftempo 90\r\nR legato rimm\r\n' 2 10
 expect_error "invalid UTF-8" '# caf\xe9\n' 1 6
 
+performer=$(awk -F'\t' 'NR > 1 { print $5; exit }' data/gestures/index.tsv)
+printf 'performer %s\ngrip french\nR legato rim\n' "$performer" >"$tmp/performer.score"
+run check "$tmp/performer.score"
+report "check accepts a performer of the gesture database ($performer)" \
+    $([ -n "$performer" ] && [ $status -eq 0 ]; echo $?)
+
 run check "$tmp/no-such.score"
 report "check on a missing file exits 2 naming the file" \
     $([ $status -eq 2 ] && grep -qF "$tmp/no-such.score" "$tmp/err"; echo $?)
