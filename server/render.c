@@ -59,7 +59,7 @@ static const char usage[] =
     "  --seed N            seed for anything random (default 0)\n"
     "  --kinematic         the plan alone (forward kinematics, no physics)\n"
     "  --rate HZ           physics rate (default 1000)\n"
-    "  --data DIR          the data directory (gesture database)\n"
+    "  --data DIR          the data directory (gesture database; read by timpanistd)\n"
     "  --gains J:KS:KD     servo gains of joint J (N m/rad, N m s/rad), repeatable\n";
 
 /* ---- options ------------------------------------------------------------ */
@@ -132,8 +132,6 @@ static int parse_valued_option(const char *name, const char *value,
         opt->audio = value;
     else if (strcmp(name, "--motion") == 0)
         opt->motion = value;
-    else if (strcmp(name, "--data") == 0)
-        opt->data_dir = value;
     else if (strcmp(name, "--sound") == 0) {
         if (strcmp(value, "sample") && strcmp(value, "signal") && strcmp(value, "modal"))
             return bad_usage("expected --sound sample, signal or modal, not", value);
