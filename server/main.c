@@ -60,7 +60,8 @@ static const char help_text[] =
     "    --seed N            the seed of every random choice (default 0)\n"
     "    --kinematic         the plan alone, without physics\n"
     "    --rate HZ           physics steps per second (default 1000)\n"
-    "  check      validate SCORE and print a summary (notes per hand, rests, first\n"
+    "  check      validate SCORE (its syntax, and a gesture unit in the database\n"
+    "             for every note) and print a summary (notes per hand, rests, first\n"
     "             onset, end, duration, tempo range); with --verbose one line per\n"
     "             note: index, onset (s), hand, variation, location, dynamic, beats,\n"
     "             tempo\n"
@@ -236,6 +237,24 @@ static void print_notes(const struct tp_score *score)
     }
 }
 
+/* Every note needs a unit of the database for its grip, variation, location
+ * and performer (the planner's rule): the first note without one, or 0. */
+static int check_units(const char *path, const struct tp_score *score,
+                       const struct tp_gesture_db *db, struct tp_error *err)
+{
+    for (int i = 0; i < score->note_count; i++) {
+        const struct tp_score_note *n = &score->notes[i];
+        if (!tp_gesture_db_find(db, n->grip, n->variation, n->location, n->performer))
+            return tp_error_set(err, path, n->line, 1,
+                                "the gesture database has no unit for a %s %s %s "
+                                "stroke by %s", tp_grip_name(n->grip),
+                                tp_variation_name(n->variation),
+                                tp_location_name(n->location),
+                                db->performers[n->performer].name);
+    }
+    return 0;
+}
+
 /* Parses the score against the database's performers and reports it. */
 static int check_score(const char *path, const struct tp_gesture_db *db, int verbose)
 {
@@ -250,6 +269,10 @@ static int check_score(const char *path, const struct tp_gesture_db *db, int ver
     struct tp_error err;
     int status = tp_score_load(path, &performers, &score, &err);
     free(names);
+    if (status == 0 && check_units(path, &score, db, &err) < 0) {
+        tp_score_free(&score);
+        status = -1;
+    }
     if (status < 0) {
         print_error(&err);
         return EXIT_USAGE;

@@ -106,6 +106,16 @@ run check "$tmp/performer.score"
 report "check accepts a performer of the gesture database ($performer)" \
     $([ -n "$performer" ] && [ $status -eq 0 ]; echo $?)
 
+mkdir -p "$tmp/partial/gestures"
+cp data/gestures/* "$tmp/partial/gestures/"
+grep -v "^$performer-french-staccato-rim.bvh" data/gestures/index.tsv \
+    >"$tmp/partial/gestures/index.tsv"
+printf 'grip french\nR staccato centre\n  R staccato rim\n' >"$tmp/unit.score"
+run check --data "$tmp/partial" "$tmp/unit.score"
+report "check reports a note whose gesture unit the database lacks, at its line" \
+    $([ $status -eq 2 ] && grep -q "^$tmp/unit.score:3:1: error: .*french staccato rim" \
+      "$tmp/err"; echo $?)
+
 run check "$tmp/no-such.score"
 report "check on a missing file exits 2 naming the file" \
     $([ $status -eq 2 ] && grep -qF "$tmp/no-such.score" "$tmp/err"; echo $?)
