@@ -244,13 +244,15 @@ static int check_units(const char *path, const struct tp_score *score,
 {
     for (int i = 0; i < score->note_count; i++) {
         const struct tp_score_note *n = &score->notes[i];
-        if (!tp_gesture_db_find(db, n->grip, n->variation, n->location, n->performer))
-            return tp_error_set(err, path, n->line, 1,
-                                "the gesture database has no unit for a %s %s %s "
-                                "stroke by %s", tp_grip_name(n->grip),
-                                tp_variation_name(n->variation),
-                                tp_location_name(n->location),
-                                db->performers[n->performer].name);
+        if (tp_gesture_db_find(db, n->grip, n->variation, n->location, n->performer))
+            continue;
+        const char *performer = n->performer < db->performer_count
+                                    ? db->performers[n->performer].name
+                                    : "any performer";
+        return tp_error_set(err, path, n->line, 1,
+                            "the gesture database has no unit for a %s %s %s stroke by %s",
+                            tp_grip_name(n->grip), tp_variation_name(n->variation),
+                            tp_location_name(n->location), performer);
     }
     return 0;
 }
