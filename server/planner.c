@@ -9,10 +9,11 @@
  * Each stroke k is a warped copy of its unit: unit time u maps to plan time
  *   t = P_k + (u - u_impact) * warp,      P_k = impact_s - lead_s,
  * with warp = captured tempo / tempo (bounded, and smaller when the previous
- * stroke of the hand is too close); its excursion from the impact pose is
- * scaled by the preparation-height ratio of the stroke model, and a joint
- * offset solved by inverse kinematics at the impact frame (faded in and out)
- * puts the tip on the aimed point. Units are interpolated by C1 cubic Hermite
+ * stroke of the hand is too close); its excursion from the pose in which the
+ * ball meets the head is scaled by the preparation-height ratio of the
+ * stroke model (so the striking speed, the exact derivative of the scaled
+ * motion, scales with it), and a joint offset solved by inverse kinematics
+ * at the impact frame (faded in and out) puts the tip on the aimed point. Units are interpolated by C1 cubic Hermite
  * splines, so angles and velocities are continuous; consecutive strokes of a
  * hand are cross-faded with a C1 weight over a window between their impacts,
  * and the hand rests in its ready pose before the first and after the last.
@@ -28,7 +29,7 @@
 /* Bounds of the time warp (plan seconds per unit second). */
 #define WARP_MIN 0.3
 #define WARP_MAX 3.0
-/* Bounds of the preparation scale (excursion from the impact pose). */
+/* Bounds of the preparation scale (excursion from the contact pose). */
 #define SCALE_MIN 0.15
 #define SCALE_MAX 3.0
 /* The next stroke's preparation may fill at most this share of the time
@@ -51,10 +52,10 @@ struct planned_stroke {
     struct tp_stroke stroke;
     double plan_impact_s;          /* P: when the unit's impact frame is played */
     double warp;                   /* plan seconds per unit second */
-    double scale;                  /* preparation scale about the impact pose */
+    double scale;                  /* preparation scale about the contact pose */
     double impact_u_s;             /* the impact frame's time in the unit */
     double start_s, end_s;         /* the warped unit's first and last frame */
-    double impact_q[TP_ARM_DOF];   /* unit pose at the impact frame (right arm) */
+    double pivot_q[TP_ARM_DOF];    /* the unit's pose at contact: the scaling centre */
     double offset_q[TP_ARM_DOF];   /* location correction at impact (right arm) */
     double blend_from_s, blend_to_s; /* cross-fade towards what follows */
 };
@@ -145,7 +146,7 @@ static void stroke_eval(const struct planned_stroke *ps, double t_s,
     unit_eval(ps->stroke.unit, u, q, dq);
     double rate, w = offset_weight(ps, t_s, &rate);
     for (int j = 0; j < TP_ARM_DOF; j++) {
-        out->angle_rad[j] = ps->impact_q[j] + ps->scale * (q[j] - ps->impact_q[j]) +
+        out->angle_rad[j] = ps->pivot_q[j] + ps->scale * (q[j] - ps->pivot_q[j]) +
                             w * ps->offset_q[j];
         out->velocity_rps[j] = ps->scale * dq[j] / ps->warp + rate * ps->offset_q[j];
     }
@@ -166,44 +167,75 @@ static double tempo_warp(const struct tp_gesture_unit *unit, double tempo_bpm)
     return clamp(unit->tempo_bpm / tempo_bpm, WARP_MIN, WARP_MAX);
 }
 
-/* Where the unit's tip was at its impact frame, on the skeleton of the
- * performer it was captured from. */
-static void captured_impact_tip(const struct tp_planner *planner,
-                                const struct tp_gesture_unit *unit, const double q[TP_ARM_DOF],
-                                double tip_m[3])
+/* The skeleton of the performer a unit was captured from. */
+static void captured_skeleton(const struct tp_planner *planner,
+                              const struct tp_gesture_unit *unit, struct tp_skeleton *sk)
 {
-    struct tp_skeleton captured;
     const struct tp_performer *who = &planner->db->performers[unit->performer];
-    tp_skeleton_build(&captured, who->height_m, who->mass_kg, unit->grip);
-    struct tp_arm_pose pose;
-    tp_arm_fk(&captured, TP_RIGHT, q, &pose);
-    memcpy(tip_m, pose.tip_m, sizeof pose.tip_m);
+    tp_skeleton_build(sk, who->height_m, who->mass_kg, unit->grip);
 }
 
-/* The joint offset that moves the tip of the impact pose onto the aimed
- * point (at the height the unit was captured striking at), for the right
- * arm; the left plays its mirror image. */
+static double tip_height_m(const struct tp_skeleton *sk, const double q[TP_ARM_DOF])
+{
+    struct tp_arm_pose pose;
+    tp_arm_fk(sk, TP_RIGHT, q, &pose);
+    return pose.tip_m[2];
+}
+
+/* The unit's pose when its felt ball first touches the head on the way down
+ * to the impact frame (interpolated between frames): the downstroke passes
+ * it at full striking speed, the path below it is the aim under the head
+ * (stroke_model.h). The impact pose when the unit never rises above it. */
+static void find_contact_pose(const struct tp_planner *planner,
+                              const struct tp_gesture_unit *unit, double q[TP_ARM_DOF])
+{
+    struct tp_skeleton sk;
+    captured_skeleton(planner, unit, &sk);
+    const double *frames = unit->angles_rad;
+    int f = unit->impact_frame;
+    double below = tip_height_m(&sk, frames + f * TP_ARM_DOF) - TP_MALLET_RADIUS_M;
+    memcpy(q, frames + f * TP_ARM_DOF, sizeof(double) * TP_ARM_DOF);
+    for (; f > 0 && below < 0; f--) {
+        double above = tip_height_m(&sk, frames + (f - 1) * TP_ARM_DOF) - TP_MALLET_RADIUS_M;
+        if (above >= 0) {
+            double x = above / (above - below);
+            for (int j = 0; j < TP_ARM_DOF; j++)
+                q[j] = frames[(f - 1) * TP_ARM_DOF + j] +
+                       x * (frames[f * TP_ARM_DOF + j] - frames[(f - 1) * TP_ARM_DOF + j]);
+            return;
+        }
+        below = above;
+    }
+}
+
+/* The joint offset that moves the tip of the scaled impact pose onto the
+ * aimed point (at the height it strikes at on the captured performer's
+ * skeleton), for the right arm; the left plays its mirror image. */
 static void solve_location_offset(const struct tp_planner *planner,
                                   struct planned_stroke *ps)
 {
     /* Aiming is done by the shoulder and the elbow, with a little wrist:
      * the joints that carry the stroke itself are left to the unit. */
     static const double mobility[TP_ARM_DOF] = {1.0, 1.0, 0.0, 1.0, 0.0, 0.3, 0.3, 0.0, 0.0};
-    double target[3];
-    captured_impact_tip(planner, ps->stroke.unit, ps->impact_q, target);
+    const struct tp_gesture_unit *unit = ps->stroke.unit;
+    const double *impact = unit->angles_rad + unit->impact_frame * TP_ARM_DOF;
+    double scaled[TP_ARM_DOF], q[TP_ARM_DOF];
+    for (int j = 0; j < TP_ARM_DOF; j++)
+        scaled[j] = ps->pivot_q[j] + ps->scale * (impact[j] - ps->pivot_q[j]);
+    struct tp_skeleton sk;
+    captured_skeleton(planner, unit, &sk);
     double r_m = ps->stroke.target_r * planner->head_radius_m;
-    target[0] = r_m * cos(AIM_ANGLE_RAD);
-    target[1] = r_m * sin(AIM_ANGLE_RAD);
-    double q[TP_ARM_DOF];
-    memcpy(q, ps->impact_q, sizeof q);
-    tp_arm_ik_tip(&planner->skeleton, TP_RIGHT, target, mobility, ps->impact_q, 0.0, q,
+    double target[3] = {r_m * cos(AIM_ANGLE_RAD), r_m * sin(AIM_ANGLE_RAD),
+                        tip_height_m(&sk, scaled)};
+    memcpy(q, scaled, sizeof q);
+    tp_arm_ik_tip(&planner->skeleton, TP_RIGHT, target, mobility, scaled, 0.0, q,
                   AIM_IK_ITERATIONS);
     for (int j = 0; j < TP_ARM_DOF; j++)
-        ps->offset_q[j] = q[j] - ps->impact_q[j];
+        ps->offset_q[j] = q[j] - scaled[j];
 }
 
-/* Sets warp, scale and extent of stroke i from its predecessor. */
-static void plan_timing(struct stroke_list *list, int i)
+/* Sets warp, scale, extent and aim of stroke i from its predecessor. */
+static void plan_timing(const struct tp_planner *planner, struct stroke_list *list, int i)
 {
     struct planned_stroke *ps = &list->items[i];
     const struct tp_gesture_unit *unit = ps->stroke.unit;
@@ -225,6 +257,7 @@ static void plan_timing(struct stroke_list *list, int i)
     double duration_u = (unit->frame_count - 1) / unit->frame_rate_hz;
     ps->start_s = ps->plan_impact_s - ps->impact_u_s * warp;
     ps->end_s = ps->plan_impact_s + (duration_u - ps->impact_u_s) * warp;
+    solve_location_offset(planner, ps);
 }
 
 /* Widens [*from, *to] to at least min_s around its middle, inside [lo, hi]. */
@@ -310,16 +343,14 @@ int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *st
     ps.stroke = *stroke;
     ps.plan_impact_s = stroke->impact_s - stroke->lead_s;
     ps.impact_u_s = unit->impact_frame / unit->frame_rate_hz;
-    memcpy(ps.impact_q, unit->angles_rad + unit->impact_frame * TP_ARM_DOF,
-           sizeof ps.impact_q);
-    solve_location_offset(planner, &ps);
+    find_contact_pose(planner, unit, ps.pivot_q);
 
     int at = first_after(list, ps.plan_impact_s);
     memmove(list->items + at + 1, list->items + at, (list->count - at) * sizeof ps);
     list->items[at] = ps;
     list->count++;
     for (int i = at; i <= at + 1 && i < list->count; i++)
-        plan_timing(list, i);
+        plan_timing(planner, list, i);
     for (int i = at - 1; i <= at + 1; i++)
         if (i >= 0 && i < list->count)
             plan_blend(list, i);

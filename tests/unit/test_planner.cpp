@@ -634,3 +634,39 @@ TEST_CASE("the shipped demo is planned with no jump in angle or velocity")
     tp_planner_free(planner);
     tp_score_free(&score);
 }
+
+TEST_CASE("the planned striking speed rises with the dynamic and with an accent")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    /* the tip's downward speed when the felt ball reaches the head */
+    auto speed = [&](const char *variation, const char *dynamic) {
+        std::string text = std::string("tempo 90\nR ") + variation + " one_third " + dynamic +
+                           "\n";
+        tp_score score;
+        REQUIRE(data.parse(text.c_str(), &score));
+        tp_planner *planner = data.plan(score);
+        REQUIRE(planner);
+        double onset = score.notes[0].onset_s, step = 0.0001, previous = 1.0, mps = 0;
+        for (double t = onset - 0.1; t <= onset; t += step) {
+            double z = tip_z(planner, TP_RIGHT, t);
+            if (z < TP_MALLET_RADIUS_M && previous >= TP_MALLET_RADIUS_M) {
+                mps = (previous - z) / step;
+                break;
+            }
+            previous = z;
+        }
+        tp_planner_free(planner);
+        tp_score_free(&score);
+        return mps;
+    };
+    double pp = speed("legato", "pp"), mf = speed("legato", "mf"), ff = speed("legato", "ff");
+    double accent = speed("accent", "mf");
+    std::printf("planned striking speed: legato pp %.2f, mf %.2f, ff %.2f m/s; accent mf "
+                "%.2f m/s\n", pp, mf, ff, accent);
+    CHECK(mf >= 1.3 * pp);
+    CHECK(ff >= 1.3 * mf);
+    CHECK(accent >= 1.4 * mf);
+    CHECK(mf >= 2.0);
+    CHECK(mf <= 6.0);
+}
