@@ -1,0 +1,96 @@
+/* tps_common.c — errors as values, the contact-time model and clamping
+ * helpers shared by every unit of the synthesis library (see tps_common.h).
+ * Paper: section 3.3 (impact features as synthesis inputs).
+ */
+#include "tps_common.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+void tps_error_clear(struct tps_error *err)
+{
+    if (err)
+        memset(err, 0, sizeof *err);
+}
+
+int tps_error_set(struct tps_error *err, const char *file, int line, int col,
+                  const char *fmt, ...)
+{
+    if (!err)
+        return -1;
+    tps_error_clear(err);
+    snprintf(err->file, sizeof err->file, "%s", file ? file : "");
+    err->line = line;
+    err->col = col;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+const char *tps_error_format(const struct tps_error *err, char *buf, size_t size)
+{
+    if (!err->file[0])
+        snprintf(buf, size, "error: %s", err->msg);
+    else if (err->line <= 0)
+        snprintf(buf, size, "%s: error: %s", err->file, err->msg);
+    else if (err->col <= 0)
+        snprintf(buf, size, "%s:%d: error: %s", err->file, err->line, err->msg);
+    else
+        snprintf(buf, size, "%s:%d:%d: error: %s", err->file, err->line, err->col,
+                 err->msg);
+    return buf;
+}
+
+double tps_contact_ms_from_velocity(double velocity_mps)
+{
+    /* Wagner 2006 (FACTS.md): 6 ms at 1 m/s, 3 ms at 10 m/s. */
+    const double tau_at_1mps_ms = 6.0;
+    const double exponent = log(2.0) / log(10.0);
+    double v = tps_clamp(velocity_mps, 0.05, 50.0, TPS_DEFAULT_VELOCITY_MPS, NULL);
+    return tau_at_1mps_ms * pow(v, -exponent);
+}
+
+double tps_contact_spectrum(double freq_hz, double contact_ms)
+{
+    double x = 2.0 * freq_hz * contact_ms * 1e-3;
+    double denominator = 1.0 - x * x;
+    if (fabs(denominator) < 1e-9)
+        return M_PI / 4.0; /* the limit at f = 1 / (2 tau) */
+    return fabs(cos(M_PI * 0.5 * x) / denominator);
+}
+
+double tps_clamp(double value, double lo, double hi, double fallback, int *clamped)
+{
+    double result = value;
+    if (isnan(value))
+        result = fallback;
+    else if (value < lo)
+        result = lo;
+    else if (value > hi)
+        result = hi;
+    if (clamped)
+        *clamped = result != value || isnan(value);
+    return result;
+}
+
+int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out)
+{
+    int changed[5] = {0};
+    out->r = tps_clamp(in->r, 0.0, 1.0, 0.0, &changed[0]);
+    out->theta_rad = isfinite(in->theta_rad) ? fmod(in->theta_rad, 2.0 * M_PI) : 0.0;
+    changed[1] = !isfinite(in->theta_rad);
+    out->velocity_mps = tps_clamp(in->velocity_mps, 0.05, 50.0, TPS_DEFAULT_VELOCITY_MPS,
+                                  &changed[2]);
+    out->force_n = tps_clamp(in->force_n, 0.0, 1e4, 0.0, &changed[3]);
+    if (in->contact_ms > 0.0 || isnan(in->contact_ms))
+        out->contact_ms = tps_clamp(in->contact_ms, 0.1, 50.0,
+                                    tps_contact_ms_from_velocity(out->velocity_mps),
+                                    &changed[4]);
+    else
+        out->contact_ms = tps_contact_ms_from_velocity(out->velocity_mps);
+    return changed[0] || changed[1] || changed[2] || changed[3] || changed[4];
+}

@@ -1,0 +1,74 @@
+/* tps_common.h — what every unit of the synthesis library shares: errors as
+ * values, the contact-time model of a stick on a head, and the helpers that
+ * keep non-finite input out of the signal path.
+ *
+ * In: raw parameter values from any host (Pd, the offline renderer, tests).
+ * Out: clamped finite values, tps_error reports.
+ * Paper: section 3.3 (mapping impact features to sound synthesis inputs).
+ */
+#ifndef TPS_COMMON_H
+#define TPS_COMMON_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* An error as a value: "FILE:LINE:COL: error: MSG" (parts unknown left out). */
+struct tps_error {
+    char file[256]; /* the file the error is about, "" when none */
+    int line;       /* 1-based line, 0 when unknown */
+    int col;        /* 1-based column, 0 when unknown */
+    char msg[200];  /* what went wrong and what was expected */
+};
+
+/* Clears err (no error). err may be NULL. */
+void tps_error_clear(struct tps_error *err);
+
+/* Sets err with a printf-style message; err may be NULL. Returns -1. */
+int tps_error_set(struct tps_error *err, const char *file, int line, int col,
+                  const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+
+/* Formats err as "FILE:LINE:COL: error: MSG" into buf; returns buf. */
+const char *tps_error_format(const struct tps_error *err, char *buf, size_t size);
+
+/* One stick-head impact as the synthesis units take it (DESIGN.md: strike
+ * R THETA VELOCITY FORCE [CONTACT_MS]). */
+struct tps_strike {
+    double r;            /* distance from the centre / head radius, 0..1 */
+    double theta_rad;    /* angle in the head's plane, atan2(y, x), rad */
+    double velocity_mps; /* approach speed along the head's normal, m/s */
+    double force_n;      /* peak normal contact force, N */
+    double contact_ms;   /* contact duration, ms; <= 0: from the velocity */
+};
+
+/* The strike with every field finite and in range (r 0..1, velocity
+ * 0.05..50 m/s, force 0..10 kN, contact 0.1..50 ms, the contact filled in
+ * from the velocity when not given). Returns 1 when anything was clamped. */
+int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out);
+
+/* Strike velocity assumed when none is given, m/s (FACTS.md: mf 3-5 m/s). */
+#define TPS_DEFAULT_VELOCITY_MPS 4.0
+
+/* Contact duration of a felt mallet on a head, ms, from the approach
+ * velocity in m/s: 6 ms at 1 m/s falling to 3 ms at 10 m/s, the 3-6 ms range
+ * measured by Wagner (KTH MSc thesis 2006, FACTS.md), as a power law
+ * tau = 6 ms * v^-0.301 (a stiffening felt: harder strikes are shorter). */
+double tps_contact_ms_from_velocity(double velocity_mps);
+
+/* Relative magnitude (1 at 0 Hz) of the spectrum of a half-sine force pulse
+ * of duration contact_ms at freq_hz: |cos(pi f tau) / (1 - (2 f tau)^2)|.
+ * Its main lobe ends at 1.5/tau: a contact of tau excites up to ~1/tau Hz
+ * (FACTS.md, "Excitation"). */
+double tps_contact_spectrum(double freq_hz, double contact_ms);
+
+/* value if finite and inside [lo, hi], else the nearest bound (NaN -> fallback).
+ * Returns 1 in *clamped when value was changed (clamped may be NULL). */
+double tps_clamp(double value, double lo, double hi, double fallback, int *clamped);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,401 @@
+/* tps_membrane.c — modal synthesis of a circular membrane (see
+ * tps_membrane.h). Paper: section 4.1, the physics-based sound feedback.
+ *
+ * Loss model (stated): the lossy wave equation u_tt = c^2 lap u - 2 s0 u_t
+ * + 2 s1 lap u_t (Bilbao, "Numerical Sound Synthesis", 2009, ch. 11) gives
+ * mode k the decay rate alpha_k = s0 + s1' f_k^2. The principal mode's rate
+ * alpha_p = 3 ln 10 / resonance is split 3/4 frequency-independent, 1/4
+ * frequency-dependent, so alpha_k = alpha_p (3/4 + 1/4 (f_k / f_p)^2):
+ * higher modes die sooner. In the timpani model the (0,n) modes radiate as
+ * monopoles and lose 9 alpha_p more (FACTS.md: "(0,1) radiates efficiently and
+ * dies fast"; the factor is an estimate).
+ */
+#include "tps_membrane.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tps_bessel.h"
+
+#define LANE_PADDING 16      /* modes are padded to a multiple of this */
+#define FLUSH_FRAMES 64      /* tiny states are flushed to zero this often */
+#define UNROLL_FRAMES 8      /* samples computed per pass over the modes */
+#define TINY_STATE 1e-20f    /* far below audibility, far above denormals */
+/* Output per newton of force: a 20 N strike at one third of the radius
+ * peaks near 0.5 with the default drum. */
+#define OUTPUT_PER_NEWTON 0.0125
+
+struct tps_membrane {
+    double rate_hz;
+    double radius_m, tension_npm, density_kgpm2, resonance_s;
+    enum tps_membrane_model model;
+    int mode_count, lanes;
+    struct tps_membrane_mode *modes;
+    float *re, *im; /* each mode's phasor state; the output is sum(im) */
+    float *c, *s;   /* r cos w, r sin w */
+};
+
+static float *lane_array(int lanes)
+{
+    size_t bytes = sizeof(float) * (size_t)lanes;
+    float *array = aligned_alloc(64, (bytes + 63) / 64 * 64);
+    if (array)
+        memset(array, 0, bytes);
+    return array;
+}
+
+static void free_modes(tps_membrane *mb)
+{
+    free(mb->modes);
+    free(mb->re);
+    free(mb->im);
+    free(mb->c);
+    free(mb->s);
+}
+
+/* Frequency of mode (m, n) over that of (1,1). Timpani: Rossing's 65 cm
+ * kettledrum for (2,1)..(4,1), 1.50, 1.98, 2.44; (5,1) about 2.9 (FACTS.md);
+ * higher (m,1) continue by the table's mean step 0.46 (estimate); the other
+ * modes keep their ideal ratios (estimate: air loading matters most for the
+ * low (m,1) modes). */
+static double ratio_to_principal(enum tps_membrane_model model, int m, int n, double j)
+{
+    static const double timpani_m1[] = {1.0, 1.50, 1.98, 2.44, 2.90};
+    const double j11 = 3.831705970207512;
+    if (model == TPS_MEMBRANE_TIMPANI && n == 1 && m >= 1)
+        return m <= 5 ? timpani_m1[m - 1] : 2.90 + 0.46 * (m - 5);
+    return j / j11;
+}
+
+/* f_11 of the ideal membrane: j_11 / (2 pi a) sqrt(T / S). */
+static double ideal_f11_hz(const tps_membrane *mb)
+{
+    const double j11 = 3.831705970207512;
+    return j11 / (2.0 * M_PI * mb->radius_m) * sqrt(mb->tension_npm / mb->density_kgpm2);
+}
+
+static void update_coefficients(tps_membrane *mb)
+{
+    double f11 = ideal_f11_hz(mb);
+    const double j01_over_j11 = 2.404825557695773 / 3.831705970207512;
+    double f_principal = mb->model == TPS_MEMBRANE_IDEAL ? f11 * j01_over_j11 : f11;
+    double alpha_principal = 3.0 * log(10.0) / mb->resonance_s;
+    for (int k = 0; k < mb->mode_count; k++) {
+        struct tps_membrane_mode *mode = &mb->modes[k];
+        mode->freq_hz = f11 * ratio_to_principal(mb->model, mode->m, mode->n, mode->bessel_zero);
+        double relative = mode->freq_hz / f_principal;
+        double alpha = alpha_principal * (0.75 + 0.25 * relative * relative);
+        if (mb->model == TPS_MEMBRANE_TIMPANI && mode->m == 0)
+            alpha += 9.0 * alpha_principal;
+        mode->t60_s = 3.0 * log(10.0) / alpha;
+        double w = 2.0 * M_PI * mode->freq_hz / mb->rate_hz;
+        double radius = exp(-alpha / mb->rate_hz);
+        int audible = mode->freq_hz < 0.49 * mb->rate_hz;
+        mb->c[k] = audible ? (float)(radius * cos(w)) : 0.0f;
+        mb->s[k] = audible ? (float)(radius * sin(w)) : 0.0f;
+        if (!audible)
+            mb->re[k] = mb->im[k] = 0.0f;
+    }
+}
+
+static int compare_modes(const void *a, const void *b)
+{
+    const struct tps_membrane_mode *p = a, *q = b;
+    if (p->freq_hz != q->freq_hz)
+        return p->freq_hz < q->freq_hz ? -1 : 1;
+    if (p->m != q->m)
+        return p->m - q->m;
+    return p->n - q->n;
+}
+
+/* The `count` lowest modes of `model`, sorted by frequency, in *out. */
+static int lowest_modes(enum tps_membrane_model model, int count,
+                        struct tps_membrane_mode **out)
+{
+    /* the timpani model reorders the ideal modes: draw from a larger pool */
+    int pool = model == TPS_MEMBRANE_IDEAL ? count : count + count / 2 + 16;
+    struct tps_bessel_zero *zeros = malloc(sizeof *zeros * (size_t)pool);
+    struct tps_membrane_mode *modes = malloc(sizeof *modes * (size_t)pool);
+    if (!zeros || !modes || tps_bessel_zeros_sorted(pool, zeros) != 0) {
+        free(zeros);
+        free(modes);
+        return -1;
+    }
+    for (int i = 0; i < pool; i++) {
+        modes[i] = (struct tps_membrane_mode){zeros[i].m, zeros[i].n, zeros[i].j, 0, 0};
+        modes[i].freq_hz = ratio_to_principal(model, zeros[i].m, zeros[i].n, zeros[i].j);
+    }
+    qsort(modes, (size_t)pool, sizeof *modes, compare_modes);
+    free(zeros);
+    *out = modes;
+    return 0;
+}
+
+/* The old state of mode (m, n) moves to its new index k. */
+static void carry_state(const tps_membrane *old, tps_membrane *mb)
+{
+    for (int k = 0; k < mb->mode_count; k++) {
+        for (int i = 0; i < old->mode_count; i++) {
+            if (old->modes[i].m == mb->modes[k].m && old->modes[i].n == mb->modes[k].n) {
+                mb->re[k] = old->re[i];
+                mb->im[k] = old->im[i];
+                break;
+            }
+        }
+    }
+}
+
+static int rebuild_modes(tps_membrane *mb, enum tps_membrane_model model, int count)
+{
+    tps_membrane next = *mb;
+    next.model = model;
+    next.mode_count = count;
+    next.lanes = (count + LANE_PADDING - 1) / LANE_PADDING * LANE_PADDING;
+    next.re = lane_array(next.lanes);
+    next.im = lane_array(next.lanes);
+    next.c = lane_array(next.lanes);
+    next.s = lane_array(next.lanes);
+    if (!next.re || !next.im || !next.c || !next.s || lowest_modes(model, count, &next.modes)) {
+        next.modes = NULL;
+        free_modes(&next);
+        return -1;
+    }
+    carry_state(mb, &next);
+    free_modes(mb);
+    *mb = next;
+    update_coefficients(mb);
+    return 0;
+}
+
+tps_membrane *tps_membrane_create(double sample_rate_hz)
+{
+    tps_membrane *mb = calloc(1, sizeof *mb);
+    if (!mb)
+        return NULL;
+    mb->rate_hz = tps_clamp(sample_rate_hz, 1000.0, 768000.0, 48000.0, NULL);
+    mb->radius_m = TPS_MEMBRANE_DEFAULT_RADIUS_M;
+    mb->tension_npm = TPS_MEMBRANE_DEFAULT_TENSION_NPM;
+    mb->density_kgpm2 = TPS_MEMBRANE_DEFAULT_DENSITY_KGPM2;
+    mb->resonance_s = TPS_MEMBRANE_DEFAULT_RESONANCE_S;
+    if (rebuild_modes(mb, TPS_MEMBRANE_TIMPANI, TPS_MEMBRANE_DEFAULT_MODES) != 0) {
+        free(mb);
+        return NULL;
+    }
+    return mb;
+}
+
+void tps_membrane_destroy(tps_membrane *membrane)
+{
+    if (!membrane)
+        return;
+    free_modes(membrane);
+    free(membrane);
+}
+
+/* Stores the clamped value; -1 with an error naming the range if clamped. */
+static int clamped_parameter(double value, double lo, double hi, double *target,
+                             const char *what, struct tps_error *err)
+{
+    int clamped = 0;
+    *target = tps_clamp(value, lo, hi, *target, &clamped);
+    if (!clamped)
+        return 0;
+    return tps_error_set(err, "", 0, 0, "%s %g out of range: expected %g..%g, using %g",
+                         what, value, lo, hi, *target);
+}
+
+int tps_membrane_set_radius(tps_membrane *mb, double radius_m, struct tps_error *err)
+{
+    int status = clamped_parameter(radius_m, 0.01, 5.0, &mb->radius_m, "radius (m)", err);
+    update_coefficients(mb);
+    return status;
+}
+
+int tps_membrane_set_tension(tps_membrane *mb, double tension_npm, struct tps_error *err)
+{
+    int status = clamped_parameter(tension_npm, 1.0, 1e6, &mb->tension_npm,
+                                   "tension (N/m)", err);
+    update_coefficients(mb);
+    return status;
+}
+
+int tps_membrane_set_density(tps_membrane *mb, double density_kgpm2, struct tps_error *err)
+{
+    int status = clamped_parameter(density_kgpm2, 0.001, 100.0, &mb->density_kgpm2,
+                                   "density (kg/m^2)", err);
+    update_coefficients(mb);
+    return status;
+}
+
+int tps_membrane_set_mass(tps_membrane *mb, double mass_kg, struct tps_error *err)
+{
+    double area_m2 = M_PI * mb->radius_m * mb->radius_m;
+    double mass = mb->density_kgpm2 * area_m2;
+    int status = clamped_parameter(mass_kg, 0.001 * area_m2, 100.0 * area_m2, &mass,
+                                   "mass (kg)", err);
+    mb->density_kgpm2 = mass / area_m2;
+    update_coefficients(mb);
+    return status;
+}
+
+int tps_membrane_set_modes(tps_membrane *mb, double modes, struct tps_error *err)
+{
+    double count = mb->mode_count;
+    int status = clamped_parameter(modes, 1, TPS_MEMBRANE_MAX_MODES, &count, "modes", err);
+    if (rebuild_modes(mb, mb->model, (int)lrint(count)) != 0)
+        return tps_error_set(err, "", 0, 0, "out of memory for %d modes, keeping %d",
+                             (int)lrint(count), mb->mode_count);
+    return status;
+}
+
+int tps_membrane_set_resonance(tps_membrane *mb, double t60_s, struct tps_error *err)
+{
+    int status = clamped_parameter(t60_s, 0.01, 120.0, &mb->resonance_s,
+                                   "resonance (s, T60)", err);
+    update_coefficients(mb);
+    return status;
+}
+
+int tps_membrane_set_model(tps_membrane *mb, enum tps_membrane_model model,
+                           struct tps_error *err)
+{
+    if (model != TPS_MEMBRANE_IDEAL && model != TPS_MEMBRANE_TIMPANI)
+        return tps_error_set(err, "", 0, 0, "unknown model %d: expected ideal or timpani",
+                             (int)model);
+    if (model == mb->model)
+        return 0;
+    if (rebuild_modes(mb, model, mb->mode_count) != 0)
+        return tps_error_set(err, "", 0, 0, "out of memory, keeping the old model");
+    return 0;
+}
+
+int tps_membrane_model_from_name(const char *name, enum tps_membrane_model *model)
+{
+    if (name && strcmp(name, "ideal") == 0)
+        *model = TPS_MEMBRANE_IDEAL;
+    else if (name && strcmp(name, "timpani") == 0)
+        *model = TPS_MEMBRANE_TIMPANI;
+    else
+        return -1;
+    return 0;
+}
+
+void tps_membrane_strike(tps_membrane *mb, const struct tps_strike *strike)
+{
+    struct tps_strike hit;
+    tps_strike_sanitise(strike, &hit);
+    double scale = OUTPUT_PER_NEWTON * hit.force_n;
+    for (int k = 0; k < mb->mode_count; k++) {
+        const struct tps_membrane_mode *mode = &mb->modes[k];
+        if (mb->c[k] == 0.0f && mb->s[k] == 0.0f)
+            continue; /* above Nyquist */
+        double shape = tps_bessel_j(mode->m, mode->bessel_zero * hit.r) *
+                       cos(mode->m * hit.theta_rad);
+        double amplitude = scale * shape * tps_contact_spectrum(mode->freq_hz, hit.contact_ms);
+        /* z = A starts the mode as A r^n sin(w n) in im: zero at the onset */
+        mb->re[k] += (float)amplitude;
+    }
+}
+
+/* Runtime choice of the widest SIMD the CPU has (GCC function clones). */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define SIMD_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define SIMD_CLONES
+#endif
+
+/* UNROLL_FRAMES samples of every mode, their sums added into out[]. The loop
+ * runs across modes, so each SIMD lane holds one mode; the samples are
+ * unrolled inside it and each mode's state is loaded and stored once. */
+SIMD_CLONES
+static void phasor_pass(int lanes, float *restrict re, float *restrict im,
+                        const float *restrict c, const float *restrict s,
+                        float *restrict out)
+{
+    float sum[UNROLL_FRAMES] = {0};
+    for (int k = 0; k < lanes; k++) {
+        float x = re[k], y = im[k], ck = c[k], sk = s[k];
+#pragma GCC unroll 8
+        for (int t = 0; t < UNROLL_FRAMES; t++) {
+            float next_x = ck * x - sk * y;
+            y = sk * x + ck * y;
+            x = next_x;
+            sum[t] += y;
+        }
+        re[k] = x;
+        im[k] = y;
+    }
+    for (int t = 0; t < UNROLL_FRAMES; t++)
+        out[t] = sum[t];
+}
+
+/* One sample of every mode (for block lengths not a multiple of 8). */
+static float phasor_step(int lanes, float *restrict re, float *restrict im,
+                         const float *restrict c, const float *restrict s)
+{
+    float sum = 0.0f;
+    for (int k = 0; k < lanes; k++) {
+        float next_x = c[k] * re[k] - s[k] * im[k];
+        im[k] = s[k] * re[k] + c[k] * im[k];
+        re[k] = next_x;
+        sum += im[k];
+    }
+    return sum;
+}
+
+/* States that decayed below TINY_STATE become exact zeros (no denormals). */
+static void flush_tiny(int lanes, float *restrict re, float *restrict im)
+{
+    for (int k = 0; k < lanes; k++) {
+        float magnitude = fabsf(re[k]) + fabsf(im[k]);
+        re[k] = magnitude < TINY_STATE ? 0.0f : re[k];
+        im[k] = magnitude < TINY_STATE ? 0.0f : im[k];
+    }
+}
+
+void tps_membrane_process(tps_membrane *mb, float *out, int frames)
+{
+    int done = 0;
+    while (done < frames) {
+        int chunk = frames - done < FLUSH_FRAMES ? frames - done : FLUSH_FRAMES;
+        int t = 0;
+        for (; t + UNROLL_FRAMES <= chunk; t += UNROLL_FRAMES)
+            phasor_pass(mb->lanes, mb->re, mb->im, mb->c, mb->s, out + done + t);
+        for (; t < chunk; t++)
+            out[done + t] = phasor_step(mb->lanes, mb->re, mb->im, mb->c, mb->s);
+        flush_tiny(mb->lanes, mb->re, mb->im);
+        done += chunk;
+    }
+}
+
+void tps_membrane_clear(tps_membrane *mb)
+{
+    memset(mb->re, 0, sizeof(float) * (size_t)mb->lanes);
+    memset(mb->im, 0, sizeof(float) * (size_t)mb->lanes);
+}
+
+int tps_membrane_mode_count(const tps_membrane *mb)
+{
+    return mb->mode_count;
+}
+
+int tps_membrane_mode(const tps_membrane *mb, int k, struct tps_membrane_mode *out)
+{
+    if (k < 0 || k >= mb->mode_count)
+        return -1;
+    *out = mb->modes[k];
+    return 0;
+}
+
+double tps_membrane_sample_rate(const tps_membrane *mb)
+{
+    return mb->rate_hz;
+}
+
+double tps_membrane_mode_level(const tps_membrane *mb, int k)
+{
+    if (k < 0 || k >= mb->mode_count)
+        return 0.0;
+    return hypot(mb->re[k], mb->im[k]);
+}

@@ -1,0 +1,436 @@
+/* tps_sampler.c — sample sets (loading, layer choice) and a polyphonic
+ * player of strokes (see tps_sampler.h). Paper: section 4.1, sound replay.
+ */
+#include "tps_sampler.h"
+
+#include <ctype.h>
+#include <dirent.h>
+#include <math.h>
+#include <sndfile.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+
+struct sample {
+    struct tps_sample_info info;
+    float *data;
+};
+
+struct tps_sample_set {
+    int count;
+    double rate_hz;
+    struct sample *samples;
+};
+
+struct voice {
+    const float *data; /* NULL when the voice is free */
+    long length, position;
+    float gain;
+    unsigned long started; /* strike counter when it began, for stealing */
+};
+
+struct tps_sampler {
+    double rate_hz, pitch;
+    tps_sample_set *set;
+    struct voice voices[TPS_SAMPLER_VOICES];
+    unsigned long strikes;
+};
+
+/* ---- layers from file names ------------------------------------------- */
+
+static int location_token(const char *token)
+{
+    if (!strcmp(token, "centre") || !strcmp(token, "center"))
+        return TPS_LAYER_CENTRE;
+    if (!strcmp(token, "one_third"))
+        return TPS_LAYER_ONE_THIRD;
+    if (!strcmp(token, "rim"))
+        return TPS_LAYER_RIM;
+    return TPS_LAYER_ANY;
+}
+
+/* "v100" -> 100 when the token is a letter then 1-3 digits, else -1. */
+static int numbered_token(const char *token, char letter)
+{
+    size_t length = strlen(token);
+    if (length < 2 || length > 4 || tolower((unsigned char)token[0]) != letter)
+        return -1;
+    for (size_t i = 1; i < length; i++)
+        if (!isdigit((unsigned char)token[i]))
+            return -1;
+    return atoi(token + 1);
+}
+
+void tps_sample_name_layers(const char *file_name, struct tps_sample_info *out)
+{
+    memset(out, 0, sizeof *out);
+    snprintf(out->name, sizeof out->name, "%s", file_name);
+    out->velocity = 64;
+    out->pitch = -1;
+    out->location = TPS_LAYER_ANY;
+    char stem[256];
+    snprintf(stem, sizeof stem, "%s", file_name);
+    char *dot = strrchr(stem, '.');
+    if (dot)
+        *dot = '\0';
+    for (char *save = NULL, *token = strtok_r(stem, "-", &save); token;
+         token = strtok_r(NULL, "-", &save)) {
+        int velocity = numbered_token(token, 'v'), pitch = numbered_token(token, 'p');
+        if (velocity >= 1 && velocity <= 127)
+            out->velocity = velocity;
+        else if (pitch >= 0 && pitch <= 127)
+            out->pitch = pitch;
+        else if (location_token(token) != TPS_LAYER_ANY)
+            out->location = location_token(token);
+    }
+}
+
+/* ---- loading ------------------------------------------------------------ */
+
+/* Cubic Hermite (Catmull-Rom) interpolation of x at fractional index at. */
+static float hermite(const float *x, long frames, double at)
+{
+    long i = (long)floor(at);
+    double f = at - i;
+    float p[4];
+    for (int k = 0; k < 4; k++) {
+        long j = i - 1 + k;
+        p[k] = j < 0 || j >= frames ? 0.0f : x[j];
+    }
+    double c1 = 0.5 * (p[2] - p[0]);
+    double c2 = p[0] - 2.5 * p[1] + 2.0 * p[2] - 0.5 * p[3];
+    double c3 = 0.5 * (p[3] - p[0]) + 1.5 * (p[1] - p[2]);
+    return (float)(((c3 * f + c2) * f + c1) * f + p[1]);
+}
+
+/* Mono data at rate_hz from `frames` mono frames at source_hz (in is freed). */
+static float *resample(float *in, long frames, double source_hz, double rate_hz,
+                       long *out_frames)
+{
+    if (source_hz == rate_hz) {
+        *out_frames = frames;
+        return in;
+    }
+    long count = (long)ceil(frames * rate_hz / source_hz);
+    float *out = malloc(sizeof(float) * (size_t)(count > 0 ? count : 1));
+    if (out)
+        for (long t = 0; t < count; t++)
+            out[t] = hermite(in, frames, t * source_hz / rate_hz);
+    free(in);
+    *out_frames = count;
+    return out;
+}
+
+static float *read_mono(SNDFILE *file, const SF_INFO *info)
+{
+    float *frames = malloc(sizeof(float) * (size_t)info->frames * (size_t)info->channels);
+    float *mono = malloc(sizeof(float) * (size_t)(info->frames > 0 ? info->frames : 1));
+    if (!frames || !mono || sf_readf_float(file, frames, info->frames) != info->frames) {
+        free(frames);
+        free(mono);
+        return NULL;
+    }
+    for (sf_count_t t = 0; t < info->frames; t++) {
+        double sum = 0.0;
+        for (int c = 0; c < info->channels; c++)
+            sum += frames[t * info->channels + c];
+        mono[t] = (float)(sum / info->channels);
+    }
+    free(frames);
+    return mono;
+}
+
+static int load_sample(const char *path, const char *name, double rate_hz, struct sample *out,
+                       struct tps_error *err)
+{
+    SF_INFO info;
+    memset(&info, 0, sizeof info);
+    SNDFILE *file = sf_open(path, SFM_READ, &info);
+    if (!file)
+        return tps_error_set(err, path, 0, 0, "cannot read as a sound file: %s",
+                             sf_strerror(NULL));
+    if (info.frames < 1 || info.channels < 1 || info.samplerate < 1 ||
+        info.frames > TPS_SAMPLER_MAX_SECONDS * info.samplerate) {
+        sf_close(file);
+        return tps_error_set(err, path, 0, 0, "expected 1 frame to %g s of audio",
+                             TPS_SAMPLER_MAX_SECONDS);
+    }
+    float *mono = read_mono(file, &info);
+    sf_close(file);
+    long frames = 0;
+    out->data = mono ? resample(mono, info.frames, info.samplerate, rate_hz, &frames) : NULL;
+    if (!out->data)
+        return tps_error_set(err, path, 0, 0, "out of memory or short read");
+    tps_sample_name_layers(name, &out->info);
+    out->info.frames = frames;
+    return 0;
+}
+
+static int has_sound_extension(const char *name)
+{
+    static const char *extensions[] = {".wav", ".flac", ".ogg", ".oga", ".aif", ".aiff"};
+    const char *dot = strrchr(name, '.');
+    for (size_t i = 0; dot && i < sizeof extensions / sizeof *extensions; i++)
+        if (strcasecmp(dot, extensions[i]) == 0)
+            return 1;
+    return 0;
+}
+
+static int compare_names(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* The sound files' names in directory path, sorted; returns how many. */
+static int list_sound_files(const char *path, char **names, int capacity)
+{
+    DIR *dir = opendir(path);
+    int count = 0;
+    for (struct dirent *entry; dir && count < capacity && (entry = readdir(dir));)
+        if (entry->d_name[0] != '.' && has_sound_extension(entry->d_name))
+            if ((names[count] = strdup(entry->d_name)))
+                count++;
+    if (dir)
+        closedir(dir);
+    qsort(names, (size_t)count, sizeof *names, compare_names);
+    return count;
+}
+
+static tps_sample_set *new_set(int capacity, double rate_hz)
+{
+    tps_sample_set *set = calloc(1, sizeof *set);
+    if (set && !(set->samples = calloc((size_t)capacity, sizeof *set->samples))) {
+        free(set);
+        return NULL;
+    }
+    if (set)
+        set->rate_hz = rate_hz;
+    return set;
+}
+
+static tps_sample_set *load_directory(const char *path, double rate_hz, struct tps_error *err)
+{
+    char **names = calloc(TPS_SAMPLER_MAX_FILES, sizeof *names);
+    int count = names ? list_sound_files(path, names, TPS_SAMPLER_MAX_FILES) : 0;
+    tps_sample_set *set = count > 0 ? new_set(count, rate_hz) : NULL;
+    struct tps_error first;
+    int have_reason = 0;
+    tps_error_set(&first, path, 0, 0, "no sound files (.wav .flac .ogg .aif) in the directory");
+    for (int i = 0; i < count; i++) {
+        char file[4096];
+        snprintf(file, sizeof file, "%s/%s", path, names[i]);
+        struct tps_error why;
+        if (set && load_sample(file, names[i], rate_hz, &set->samples[set->count], &why) == 0)
+            set->count++;
+        else if (!have_reason++)
+            first = why;
+        free(names[i]);
+    }
+    free(names);
+    if (set && set->count > 0)
+        return set;
+    tps_sample_set_destroy(set);
+    if (err)
+        *err = first;
+    return NULL;
+}
+
+tps_sample_set *tps_sample_set_load(const char *path, double rate_hz, struct tps_error *err)
+{
+    struct stat info;
+    rate_hz = tps_clamp(rate_hz, 1000.0, 768000.0, 48000.0, NULL);
+    if (!path || stat(path, &info) != 0) {
+        tps_error_set(err, path ? path : "", 0, 0, "no such file or directory");
+        return NULL;
+    }
+    if (S_ISDIR(info.st_mode))
+        return load_directory(path, rate_hz, err);
+    tps_sample_set *set = new_set(1, rate_hz);
+    const char *slash = strrchr(path, '/');
+    if (!set || load_sample(path, slash ? slash + 1 : path, rate_hz, &set->samples[0], err)) {
+        tps_sample_set_destroy(set);
+        return NULL;
+    }
+    set->count = 1;
+    return set;
+}
+
+void tps_sample_set_destroy(tps_sample_set *set)
+{
+    if (!set)
+        return;
+    for (int i = 0; i < set->count; i++)
+        free(set->samples[i].data);
+    free(set->samples);
+    free(set);
+}
+
+int tps_sample_set_count(const tps_sample_set *set)
+{
+    return set ? set->count : 0;
+}
+
+int tps_sample_set_info(const tps_sample_set *set, int index, struct tps_sample_info *out)
+{
+    if (!set || index < 0 || index >= set->count)
+        return -1;
+    *out = set->samples[index].info;
+    return 0;
+}
+
+/* ---- layer choice -------------------------------------------------------- */
+
+static int compare_ints(const void *a, const void *b)
+{
+    return *(const int *)a - *(const int *)b;
+}
+
+/* The middle of the set's distinct pitches, -1 when none is named. */
+static int middle_pitch(const tps_sample_set *set)
+{
+    int pitches[TPS_SAMPLER_MAX_FILES], distinct = 0;
+    for (int i = 0; i < set->count; i++)
+        if (set->samples[i].info.pitch >= 0)
+            pitches[distinct++] = set->samples[i].info.pitch;
+    if (distinct == 0)
+        return -1;
+    qsort(pitches, (size_t)distinct, sizeof *pitches, compare_ints);
+    int unique = 1;
+    for (int i = 1; i < distinct; i++)
+        if (pitches[i] != pitches[unique - 1])
+            pitches[unique++] = pitches[i];
+    return pitches[unique / 2];
+}
+
+static int location_of_strike(double r)
+{
+    if (r < 1.0 / 3.0)
+        return TPS_LAYER_CENTRE;
+    return r < 0.8 ? TPS_LAYER_ONE_THIRD : TPS_LAYER_RIM;
+}
+
+int tps_sample_set_choose(const tps_sample_set *set, const struct tps_strike *strike,
+                          double pitch)
+{
+    if (!set || set->count == 0)
+        return -1;
+    struct tps_strike hit;
+    tps_strike_sanitise(strike, &hit);
+    double want_pitch = pitch < 0 || isnan(pitch) ? middle_pitch(set) : pitch;
+    int want_location = location_of_strike(hit.r);
+    double want_velocity = tps_clamp(127.0 * hit.velocity_mps / 10.0, 1.0, 127.0, 64.0, NULL);
+    int best = 0;
+    double best_cost = INFINITY;
+    for (int i = 0; i < set->count; i++) {
+        const struct tps_sample_info *info = &set->samples[i].info;
+        double pitch_off = info->pitch < 0 || want_pitch < 0 ? 0 : fabs(info->pitch - want_pitch);
+        double location_off = info->location == TPS_LAYER_ANY ? 0 : abs(info->location - want_location);
+        double velocity_off = fabs(info->velocity - want_velocity);
+        /* lexicographic: pitch, then location, then velocity (< 128 apart) */
+        double cost = pitch_off * 1e6 + location_off * 1e3 + velocity_off;
+        if (cost < best_cost) {
+            best_cost = cost;
+            best = i;
+        }
+    }
+    return best;
+}
+
+/* ---- the player ------------------------------------------------------------ */
+
+tps_sampler *tps_sampler_create(double sample_rate_hz)
+{
+    tps_sampler *sampler = calloc(1, sizeof *sampler);
+    if (!sampler)
+        return NULL;
+    sampler->rate_hz = tps_clamp(sample_rate_hz, 1000.0, 768000.0, 48000.0, NULL);
+    sampler->pitch = -1.0;
+    return sampler;
+}
+
+void tps_sampler_destroy(tps_sampler *sampler)
+{
+    if (!sampler)
+        return;
+    tps_sample_set_destroy(sampler->set);
+    free(sampler);
+}
+
+void tps_sampler_use_set(tps_sampler *sampler, tps_sample_set *set)
+{
+    memset(sampler->voices, 0, sizeof sampler->voices);
+    tps_sample_set_destroy(sampler->set);
+    sampler->set = set;
+}
+
+const tps_sample_set *tps_sampler_set(const tps_sampler *sampler)
+{
+    return sampler->set;
+}
+
+int tps_sampler_set_pitch(tps_sampler *sampler, double pitch, struct tps_error *err)
+{
+    if (pitch < 0) {
+        sampler->pitch = -1.0; /* the set's middle pitch */
+        return 0;
+    }
+    int clamped = 0;
+    sampler->pitch = tps_clamp(pitch, 0.0, 127.0, -1.0, &clamped);
+    if (!clamped)
+        return 0;
+    return tps_error_set(err, "", 0, 0, "pitch %g: expected a MIDI note 0..127 (negative: the middle one), using %g",
+                         pitch, sampler->pitch);
+}
+
+static struct voice *free_or_oldest_voice(tps_sampler *sampler)
+{
+    struct voice *oldest = &sampler->voices[0];
+    for (int i = 0; i < TPS_SAMPLER_VOICES; i++) {
+        struct voice *v = &sampler->voices[i];
+        if (!v->data)
+            return v;
+        if (v->started < oldest->started)
+            oldest = v;
+    }
+    return oldest;
+}
+
+void tps_sampler_strike(tps_sampler *sampler, const struct tps_strike *strike)
+{
+    int index = tps_sample_set_choose(sampler->set, strike, sampler->pitch);
+    if (index < 0)
+        return;
+    struct tps_strike hit;
+    tps_strike_sanitise(strike, &hit);
+    struct voice *v = free_or_oldest_voice(sampler);
+    v->data = sampler->set->samples[index].data;
+    v->length = sampler->set->samples[index].info.frames;
+    v->position = 0;
+    v->gain = (float)(hit.force_n / TPS_SAMPLER_REFERENCE_FORCE_N);
+    v->started = ++sampler->strikes;
+}
+
+void tps_sampler_process(tps_sampler *sampler, float *out, int frames)
+{
+    memset(out, 0, sizeof(float) * (size_t)(frames > 0 ? frames : 0));
+    for (int i = 0; i < TPS_SAMPLER_VOICES; i++) {
+        struct voice *v = &sampler->voices[i];
+        if (!v->data)
+            continue;
+        long left = v->length - v->position;
+        int count = left < frames ? (int)left : frames;
+        const float *data = v->data + v->position;
+        for (int t = 0; t < count; t++)
+            out[t] += v->gain * data[t];
+        v->position += count;
+        if (v->position >= v->length)
+            v->data = NULL;
+    }
+}
+
+double tps_sampler_rate(const tps_sampler *sampler)
+{
+    return sampler->rate_hz;
+}

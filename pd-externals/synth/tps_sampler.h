@@ -1,0 +1,90 @@
+/* tps_sampler.h — playback of pre-recorded strokes, the paper's "sound
+ * replay" feedback (section 4.1).
+ *
+ * In: a sample set (a directory of sound files, or one file, read with
+ * libsndfile: WAV, FLAC, OGG, AIFF), resampled at load time to the
+ * sampler's rate; strikes.
+ * Out: audio blocks; up to TPS_SAMPLER_VOICES strokes overlap.
+ *
+ * Layers are named in the file names, as tokens separated by '-' before the
+ * extension: "v<1..127>" the MIDI velocity the stroke was played at (the
+ * dynamic layer), "p<0..127>" the MIDI note (the pitch), and "centre",
+ * "center", "one_third" or "rim" the beating spot. Every token is optional:
+ * "timpani-p45-v100-rim.flac" is A2 played loud near the rim; a file with no
+ * "v" token is a layer at velocity 64.
+ *
+ * A strike picks, among the files of the pitch nearest the sampler's pitch,
+ * those of the location nearest the strike's r (when the set has location
+ * layers), then the velocity layer nearest 127 v / 10 m/s (FACTS.md: ff is
+ * 7-10 m/s); its level is force / TPS_SAMPLER_REFERENCE_FORCE_N.
+ *
+ * Lifecycle: load a set (allocates; not for the audio thread), create a
+ * sampler with a rate, give it the set, strike, process, destroy. strike and
+ * process never allocate, lock, print or do I/O.
+ */
+#ifndef TPS_SAMPLER_H
+#define TPS_SAMPLER_H
+
+#include "tps_common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TPS_SAMPLER_VOICES 16
+#define TPS_SAMPLER_MAX_FILES 512
+#define TPS_SAMPLER_MAX_SECONDS 30.0
+/* The force at which a stroke plays at the level it was recorded, N. */
+#define TPS_SAMPLER_REFERENCE_FORCE_N 20.0
+
+enum tps_location_layer { TPS_LAYER_ANY = -1, TPS_LAYER_CENTRE, TPS_LAYER_ONE_THIRD, TPS_LAYER_RIM };
+
+struct tps_sample_info {
+    char name[256];   /* the file's name without its directory */
+    int velocity;     /* 1..127 */
+    int pitch;        /* MIDI note, -1 when the name has none */
+    int location;     /* enum tps_location_layer */
+    long frames;      /* length at the set's rate */
+};
+
+typedef struct tps_sample_set tps_sample_set;
+
+/* Loads every readable sound file in the directory `path` (sorted by name;
+ * unreadable or non-sound files are skipped), or the single file `path`,
+ * mixed to mono and resampled (cubic Hermite) to rate_hz. Returns NULL with
+ * err set when nothing could be loaded. */
+tps_sample_set *tps_sample_set_load(const char *path, double rate_hz, struct tps_error *err);
+void tps_sample_set_destroy(tps_sample_set *set);
+int tps_sample_set_count(const tps_sample_set *set);
+int tps_sample_set_info(const tps_sample_set *set, int index, struct tps_sample_info *out);
+/* The sample a strike plays at the given pitch (MIDI note; < 0: the middle
+ * of the set's pitches). */
+int tps_sample_set_choose(const tps_sample_set *set, const struct tps_strike *strike,
+                          double pitch);
+/* The layer tokens of a file name (see above) into out (name, velocity,
+ * pitch, location; frames 0). */
+void tps_sample_name_layers(const char *file_name, struct tps_sample_info *out);
+
+typedef struct tps_sampler tps_sampler;
+
+/* A silent sampler with no set; rate clamped to 1..768 kHz. NULL: no memory. */
+tps_sampler *tps_sampler_create(double sample_rate_hz);
+/* Destroys the sampler and the set it holds. */
+void tps_sampler_destroy(tps_sampler *sampler);
+/* Gives the sampler a set loaded at its rate (it owns it from then on),
+ * stopping every voice and destroying the previous set. NULL: no set. */
+void tps_sampler_use_set(tps_sampler *sampler, tps_sample_set *set);
+const tps_sample_set *tps_sampler_set(const tps_sampler *sampler);
+/* The pitch to play, MIDI note 0..127; negative: the set's middle pitch. */
+int tps_sampler_set_pitch(tps_sampler *sampler, double pitch, struct tps_error *err);
+/* Starts a stroke on a free voice (or the oldest one). Without a set it does
+ * nothing. */
+void tps_sampler_strike(tps_sampler *sampler, const struct tps_strike *strike);
+void tps_sampler_process(tps_sampler *sampler, float *out, int frames);
+double tps_sampler_rate(const tps_sampler *sampler);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
