@@ -48,6 +48,10 @@ struct tps_strike {
  * from the velocity when not given). Returns 1 when anything was clamped. */
 int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out);
 
+/* A mezzo-forte strike's peak force, N (estimate): each sound feedback
+ * peaks near 0.5 full scale for a strike of this force at 4 m/s. */
+#define TPS_REFERENCE_FORCE_N 50.0
+
 /* Strike velocity assumed when none is given, m/s (FACTS.md: mf 3-5 m/s). */
 #define TPS_DEFAULT_VELOCITY_MPS 4.0
 

@@ -22,9 +22,9 @@
 #define FLUSH_FRAMES 64      /* tiny states are flushed to zero this often */
 #define UNROLL_FRAMES 8      /* samples computed per pass over the modes */
 #define TINY_STATE 1e-20f    /* far below audibility, far above denormals */
-/* Output per newton of force: a 20 N strike at one third of the radius
- * peaks near 0.5 with the default drum. */
-#define OUTPUT_PER_NEWTON 0.0125
+/* Output per newton of force: a TPS_REFERENCE_FORCE_N strike at 4 m/s, one
+ * third of the radius in from the rim, peaks near 0.5 with the default drum. */
+#define OUTPUT_PER_NEWTON (0.0152 * 50.0 / TPS_REFERENCE_FORCE_N)
 
 struct tps_membrane {
     double rate_hz;
@@ -180,6 +180,22 @@ tps_membrane *tps_membrane_create(double sample_rate_hz)
     mb->resonance_s = TPS_MEMBRANE_DEFAULT_RESONANCE_S;
     if (rebuild_modes(mb, TPS_MEMBRANE_TIMPANI, TPS_MEMBRANE_DEFAULT_MODES) != 0) {
         free(mb);
+        return NULL;
+    }
+    return mb;
+}
+
+tps_membrane *tps_membrane_create_like(const tps_membrane *like, double sample_rate_hz)
+{
+    tps_membrane *mb = tps_membrane_create(sample_rate_hz);
+    if (!mb)
+        return NULL;
+    mb->radius_m = like->radius_m;
+    mb->tension_npm = like->tension_npm;
+    mb->density_kgpm2 = like->density_kgpm2;
+    mb->resonance_s = like->resonance_s;
+    if (rebuild_modes(mb, like->model, like->mode_count) != 0) {
+        tps_membrane_destroy(mb);
         return NULL;
     }
     return mb;

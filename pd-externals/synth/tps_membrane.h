@@ -57,6 +57,9 @@ typedef struct tps_membrane tps_membrane;
  * sample_rate_hz is clamped to 1 kHz..768 kHz. Returns NULL when out of memory. */
 tps_membrane *tps_membrane_create(double sample_rate_hz);
 void tps_membrane_destroy(tps_membrane *membrane);
+/* A new, silent membrane with the parameters of `like` at another sample
+ * rate (a host changing its rate). NULL when out of memory. */
+tps_membrane *tps_membrane_create_like(const tps_membrane *like, double sample_rate_hz);
 
 /* Setters. Each applies its value, clamped to the stated range when it is
  * out of range or not finite, and then returns -1 with err saying what was

@@ -35,7 +35,7 @@ extern "C" {
 #define TPS_SAMPLER_MAX_FILES 512
 #define TPS_SAMPLER_MAX_SECONDS 30.0
 /* The force at which a stroke plays at the level it was recorded, N. */
-#define TPS_SAMPLER_REFERENCE_FORCE_N 20.0
+#define TPS_SAMPLER_REFERENCE_FORCE_N TPS_REFERENCE_FORCE_N
 
 enum tps_location_layer { TPS_LAYER_ANY = -1, TPS_LAYER_CENTRE, TPS_LAYER_ONE_THIRD, TPS_LAYER_RIM };
 

@@ -20,7 +20,8 @@ static const double partial_level[TPS_SIGNAL_PARTIALS] = {
 /* The (0,1) partial dies ten times sooner (FACTS.md: a monopole radiator). */
 static const double partial_decay_share[TPS_SIGNAL_PARTIALS] = {
     0.1, 1.0, 0.9, 0.8, 0.65, 0.5, 0.4, 0.35};
-#define OUTPUT_PER_NEWTON 0.02
+/* a TPS_REFERENCE_FORCE_N strike at 4 m/s peaks near 0.5 at the defaults */
+#define OUTPUT_PER_NEWTON (0.0095 * 50.0 / TPS_REFERENCE_FORCE_N)
 #define TINY_STATE 1e-25
 
 struct tps_signal {
@@ -155,4 +156,9 @@ double tps_signal_partial_hz(const tps_signal *drum, int k)
     if (k < 0 || k >= TPS_SIGNAL_PARTIALS)
         return -1.0;
     return drum->pitch_hz * partial_ratio[k];
+}
+
+double tps_signal_sample_rate(const tps_signal *drum)
+{
+    return drum->rate_hz;
 }

@@ -51,6 +51,8 @@ void tps_signal_strike(tps_signal *drum, const struct tps_strike *strike);
 /* Writes `frames` samples into out. */
 void tps_signal_process(tps_signal *drum, float *out, int frames);
 
+double tps_signal_sample_rate(const tps_signal *drum);
+
 /* Frequency of partial k (0-based), Hz, or -1 if k is out of range. */
 double tps_signal_partial_hz(const tps_signal *drum, int k);
 

@@ -1,0 +1,150 @@
+/* sampler~.c — [sampler~], the Pd wrapper of the sample player
+ * (synth/tps_sampler.h). In: open, strike, pitch messages. Out: one signal
+ * outlet. Samples load on Pd's main thread at `open` (or at creation, or on
+ * a sample-rate change), never in the perform routine.
+ * Paper: section 4.1, the sound-replay feedback.
+ */
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "m_pd.h"
+#include "g_canvas.h"
+#include "tp_pd.h"
+#include "tps_sampler.h"
+
+#if PD_FLOATSIZE != 32
+#error "[sampler~] processes float blocks: build for single-precision Pd"
+#endif
+
+static t_class *sampler_class;
+
+typedef struct {
+    t_object object;
+    tps_sampler *sampler;
+    t_canvas *canvas;   /* relative paths are relative to the patch */
+    char path[4096];    /* the loaded set, for reloading at another rate */
+    double contact_ms;
+    double pitch;       /* MIDI note; negative: the set's middle pitch */
+} t_sampler;
+
+/* The default set, relative to the directory the external was loaded from:
+ * the source tree's data/samples, then an installed share/timpanist/samples. */
+static int default_set_path(char *out, size_t size)
+{
+    static const char *candidates[] = {"../data/samples", "../../share/timpanist/samples",
+                                       "../../../share/timpanist/samples", "samples"};
+    const char *dir = class_gethelpdir(sampler_class);
+    for (size_t i = 0; i < sizeof candidates / sizeof *candidates; i++) {
+        snprintf(out, size, "%s/%s", dir, candidates[i]);
+        if (access(out, R_OK) == 0)
+            return 0;
+    }
+    return -1;
+}
+
+static void sampler_load(t_sampler *x, const char *path)
+{
+    struct tps_error err;
+    tps_sample_set *set = tps_sample_set_load(path, tps_sampler_rate(x->sampler), &err);
+    if (!set) {
+        char message[600];
+        pd_error(x, "sampler~: %s", tps_error_format(&err, message, sizeof message));
+        return;
+    }
+    tps_sampler_use_set(x->sampler, set);
+    snprintf(x->path, sizeof x->path, "%s", path);
+}
+
+static void sampler_open(t_sampler *x, t_symbol *path)
+{
+    char full[4096];
+    if (path->s_name[0] == '/' || !x->canvas)
+        snprintf(full, sizeof full, "%s", path->s_name);
+    else
+        snprintf(full, sizeof full, "%s/%s", canvas_getdir(x->canvas)->s_name, path->s_name);
+    sampler_load(x, full);
+}
+
+static void sampler_strike(t_sampler *x, t_symbol *s, int argc, t_atom *argv)
+{
+    (void)s;
+    struct tps_strike hit;
+    if (tp_pd_read_strike(x, "sampler~", argc, argv, x->contact_ms, &hit) == 0)
+        tps_sampler_strike(x->sampler, &hit);
+}
+
+static void sampler_pitch(t_sampler *x, t_floatarg midi_note)
+{
+    struct tps_error err;
+    x->pitch = midi_note;
+    tp_pd_report(x, "sampler~ pitch", tps_sampler_set_pitch(x->sampler, midi_note, &err), &err);
+}
+
+static t_int *sampler_perform(t_int *w)
+{
+    t_sampler *x = (t_sampler *)w[1];
+    tps_sampler_process(x->sampler, (t_sample *)w[2], (int)w[3]);
+    return w + 4;
+}
+
+/* At another rate the set is loaded again, resampled to it. */
+static void sampler_dsp(t_sampler *x, t_signal **sp)
+{
+    if (tps_sampler_rate(x->sampler) != sp[0]->s_sr) {
+        tps_sampler *resampled = tps_sampler_create(sp[0]->s_sr);
+        if (resampled) {
+            tps_sampler_destroy(x->sampler);
+            x->sampler = resampled;
+            tps_sampler_set_pitch(x->sampler, x->pitch, NULL);
+            if (x->path[0])
+                sampler_load(x, x->path);
+        }
+    }
+    dsp_add(sampler_perform, 3, x, sp[0]->s_vec, (t_int)sp[0]->s_n);
+}
+
+/* [sampler~ PATH]: PATH optional; without it the default set plays. */
+static void *sampler_new(t_symbol *path)
+{
+    t_sampler *x = (t_sampler *)pd_new(sampler_class);
+    x->sampler = tps_sampler_create(sys_getsr() > 0 ? sys_getsr() : 48000);
+    if (!x->sampler) {
+        pd_free(&x->object.ob_pd);
+        return NULL;
+    }
+    x->canvas = canvas_getcurrent();
+    x->pitch = -1.0;
+    char default_path[4096];
+    if (path && path->s_name[0])
+        sampler_open(x, path);
+    else if (default_set_path(default_path, sizeof default_path) == 0)
+        sampler_load(x, default_path);
+    else
+        pd_error(x, "sampler~: no default sample set next to %s (../data/samples or "
+                    "../../share/timpanist/samples): send 'open PATH'",
+                 class_gethelpdir(sampler_class));
+    outlet_new(&x->object, &s_signal);
+    return x;
+}
+
+static void sampler_free(t_sampler *x)
+{
+    tps_sampler_destroy(x->sampler);
+}
+
+static void sampler_contact(t_sampler *x, t_floatarg ms)
+{
+    x->contact_ms = tp_pd_contact(x, "sampler~", ms);
+}
+
+void sampler_tilde_setup(void)
+{
+    sampler_class = class_new(gensym("sampler~"), TP_PD_NEW(sampler_new),
+                              (t_method)sampler_free, sizeof(t_sampler), 0, A_DEFSYM, 0);
+    class_addmethod(sampler_class, (t_method)sampler_dsp, gensym("dsp"), A_CANT, 0);
+    class_addmethod(sampler_class, (t_method)sampler_strike, gensym("strike"), A_GIMME, 0);
+    class_addmethod(sampler_class, (t_method)sampler_open, gensym("open"), A_SYMBOL, 0);
+    class_addmethod(sampler_class, (t_method)sampler_pitch, gensym("pitch"), A_FLOAT, 0);
+    class_addmethod(sampler_class, (t_method)sampler_contact, gensym("contact"), A_FLOAT, 0);
+}

@@ -1,0 +1,171 @@
+/* The sample player of the synthesis library ([sampler~]'s core), tested
+ * without Pd on a sample set written here: layers from file names, layer
+ * choice, resampling, overlapping strokes, bad files. */
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include <sndfile.h>
+#include "tps_sampler.h"
+}
+
+#include "test_synth_analysis.hpp"
+
+using namespace synth_test;
+
+namespace {
+
+/* A mono 16-bit WAV of `frames` samples of a sine at freq_hz. */
+void write_wav(const std::string &path, int rate_hz, int frames, double freq_hz, double level)
+{
+    SF_INFO info = {};
+    info.samplerate = rate_hz;
+    info.channels = 1;
+    info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+    SNDFILE *file = sf_open(path.c_str(), SFM_WRITE, &info);
+    REQUIRE(file != nullptr);
+    std::vector<float> data(frames);
+    for (int t = 0; t < frames; t++)
+        data[t] = (float)(level * std::sin(2.0 * M_PI * freq_hz * t / rate_hz));
+    sf_writef_float(file, data.data(), frames);
+    sf_close(file);
+}
+
+struct sample_dir {
+    std::string path;
+    sample_dir()
+    {
+        char name[] = "/tmp/tps-samples-XXXXXX";
+        REQUIRE(mkdtemp(name) != nullptr);
+        path = name;
+    }
+    ~sample_dir() { std::system(("rm -rf '" + path + "'").c_str()); }
+    std::string file(const std::string &name) const { return path + "/" + name; }
+};
+
+std::string chosen(const tps_sample_set *set, double r, double velocity_mps, double pitch)
+{
+    tps_strike hit = {r, 0.0, velocity_mps, 20.0, 0.0};
+    struct tps_sample_info info;
+    REQUIRE(tps_sample_set_info(set, tps_sample_set_choose(set, &hit, pitch), &info) == 0);
+    return info.name;
+}
+
+} // namespace
+
+TEST_CASE("sample file names name their velocity, pitch and location layers")
+{
+    struct tps_sample_info info;
+    tps_sample_name_layers("timpani-p45-v100-rim.flac", &info);
+    CHECK(info.velocity == 100);
+    CHECK(info.pitch == 45);
+    CHECK(info.location == TPS_LAYER_RIM);
+    tps_sample_name_layers("my_stroke-one_third-v7.wav", &info);
+    CHECK(info.velocity == 7);
+    CHECK(info.pitch == -1);
+    CHECK(info.location == TPS_LAYER_ONE_THIRD);
+    tps_sample_name_layers("hit.ogg", &info);
+    CHECK(info.velocity == 64);
+    CHECK(info.location == TPS_LAYER_ANY);
+}
+
+TEST_CASE("the sampler picks the pitch, then the location, then the nearest velocity layer")
+{
+    sample_dir dir;
+    for (const char *name : {"t-p41-v030.wav", "t-p41-v100.wav", "t-p45-v030-rim.wav",
+                             "t-p45-v030-centre.wav", "t-p45-v110-centre.wav", "t-p50-v064.wav"})
+        write_wav(dir.file(name), 48000, 480, 200.0, 0.5);
+    tps_error err;
+    tps_sample_set *set = tps_sample_set_load(dir.path.c_str(), 48000.0, &err);
+    REQUIRE(set != nullptr);
+    REQUIRE(tps_sample_set_count(set) == 6);
+    /* 127 v / 10 m/s: 2 m/s is velocity 25, 8 m/s is 102 */
+    CHECK(chosen(set, 0.667, 2.0, 41) == "t-p41-v030.wav");
+    CHECK(chosen(set, 0.667, 8.0, 41) == "t-p41-v100.wav");
+    CHECK(chosen(set, 0.667, 8.0, 42) == "t-p41-v100.wav");
+    CHECK(chosen(set, 0.9, 2.0, 45) == "t-p45-v030-rim.wav");
+    CHECK(chosen(set, 0.1, 2.0, 45) == "t-p45-v030-centre.wav");
+    CHECK(chosen(set, 0.1, 9.0, 45) == "t-p45-v110-centre.wav");
+    CHECK(chosen(set, 0.9, 9.0, 45) == "t-p45-v030-rim.wav"); /* location before velocity */
+    CHECK(chosen(set, 0.667, 4.0, -1) .find("t-p45") == 0);   /* the middle pitch */
+    CHECK(chosen(set, 0.667, 4.0, 60) == "t-p50-v064.wav");
+    tps_sample_set_destroy(set);
+}
+
+TEST_CASE("samples at another rate are resampled when loaded")
+{
+    sample_dir dir;
+    write_wav(dir.file("low-rate.wav"), 24000, 24000, 440.0, 0.5);
+    tps_sample_set *set = tps_sample_set_load(dir.file("low-rate.wav").c_str(), 48000.0, nullptr);
+    REQUIRE(set != nullptr);
+    struct tps_sample_info info;
+    tps_sample_set_info(set, 0, &info);
+    CHECK(info.frames == 48000);
+    tps_sampler *sampler = tps_sampler_create(48000.0);
+    tps_sampler_use_set(sampler, set);
+    tps_strike hit = {0.5, 0.0, 4.0, TPS_SAMPLER_REFERENCE_FORCE_N, 0.0};
+    tps_sampler_strike(sampler, &hit);
+    std::vector<float> out =
+        render([sampler](float *o, int n) { tps_sampler_process(sampler, o, n); }, 48000);
+    CHECK(peak_between(out, 48000.0, 430.0, 450.0) == Approx(440.0).epsilon(1e-3));
+    CHECK(peak_abs(out) == Approx(0.5).epsilon(0.01));
+    tps_sampler_destroy(sampler);
+}
+
+TEST_CASE("eight overlapping strokes all sound, each at a level that follows force")
+{
+    sample_dir dir;
+    write_wav(dir.file("one.wav"), 48000, 48000, 300.0, 0.25);
+    tps_sampler *sampler = tps_sampler_create(48000.0);
+    tps_sampler_use_set(sampler, tps_sample_set_load(dir.path.c_str(), 48000.0, nullptr));
+    REQUIRE(tps_sampler_set(sampler) != nullptr);
+    std::vector<float> out(48000 + 8 * 640, 0.0f);
+    for (int i = 0; i < 8; i++) {
+        tps_strike hit = {0.5, 0.0, 4.0, 5.0 * (i + 1), 0.0};
+        tps_sampler_strike(sampler, &hit);
+        tps_sampler_process(sampler, out.data() + 640 * i, 640);
+    }
+    tps_sampler_process(sampler, out.data() + 8 * 640, 48000);
+    double reference = 0.25 / TPS_SAMPLER_REFERENCE_FORCE_N;
+    for (size_t t = 0; t < out.size(); t += 97) {
+        double expected = 0.0;
+        for (int i = 0; i < 8; i++) {
+            long local = (long)t - 640 * i;
+            if (local >= 0 && local < 48000)
+                expected += reference * 5.0 * (i + 1) * std::sin(2.0 * M_PI * 300.0 * local / 48000.0);
+        }
+        REQUIRE(out[t] == Approx(expected).margin(2e-3));
+    }
+    tps_sampler_destroy(sampler);
+}
+
+TEST_CASE("a missing path or unreadable files give an error; readable ones still load")
+{
+    tps_error err;
+    CHECK(tps_sample_set_load("/nonexistent/samples", 48000.0, &err) == nullptr);
+    CHECK(std::string(err.file) == "/nonexistent/samples");
+    sample_dir dir;
+    std::FILE *junk = std::fopen(dir.file("broken.wav").c_str(), "w");
+    std::fputs("not a sound file", junk);
+    std::fclose(junk);
+    CHECK(tps_sample_set_load(dir.path.c_str(), 48000.0, &err) == nullptr);
+    CHECK(std::string(err.file).find("broken.wav") != std::string::npos);
+    CHECK(tps_sample_set_load(dir.file("broken.wav").c_str(), 48000.0, &err) == nullptr);
+    write_wav(dir.file("good.wav"), 48000, 100, 100.0, 0.5);
+    tps_sample_set *set = tps_sample_set_load(dir.path.c_str(), 48000.0, &err);
+    REQUIRE(set != nullptr);
+    CHECK(tps_sample_set_count(set) == 1);
+    tps_sample_set_destroy(set);
+    tps_sampler *sampler = tps_sampler_create(48000.0);
+    tps_strike hit = {0.5, 0.0, 4.0, 20.0, 0.0};
+    tps_sampler_strike(sampler, &hit); /* no set: silence, no crash */
+    float block[64];
+    tps_sampler_process(sampler, block, 64);
+    CHECK(block[10] == 0.0f);
+    tps_sampler_destroy(sampler);
+}
