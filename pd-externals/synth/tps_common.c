@@ -66,14 +66,14 @@ double tps_contact_spectrum(double freq_hz, double contact_ms)
 double tps_clamp(double value, double lo, double hi, double fallback, int *clamped)
 {
     double result = value;
-    if (isnan(value))
+    if (!isfinite(value))
         result = fallback;
     else if (value < lo)
         result = lo;
     else if (value > hi)
         result = hi;
     if (clamped)
-        *clamped = result != value || isnan(value);
+        *clamped = result != value || !isfinite(value);
     return result;
 }
 

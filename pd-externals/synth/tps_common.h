@@ -67,8 +67,9 @@ double tps_contact_ms_from_velocity(double velocity_mps);
  * (FACTS.md, "Excitation"). */
 double tps_contact_spectrum(double freq_hz, double contact_ms);
 
-/* value if finite and inside [lo, hi], else the nearest bound (NaN -> fallback).
- * Returns 1 in *clamped when value was changed (clamped may be NULL). */
+/* value if inside [lo, hi]; the nearest bound if finite but outside;
+ * fallback if NaN or infinite (a non-number says nothing about the range).
+ * Sets *clamped to 1 when value was not taken as given (clamped may be NULL). */
 double tps_clamp(double value, double lo, double hi, double fallback, int *clamped);
 
 #ifdef __cplusplus
