@@ -200,6 +200,8 @@ static void place_arm(struct tp_body *body, enum tp_hand hand, const double q[TP
         dBodySetRotation(arm->segment[s], r);
         dBodySetLinearVel(arm->segment[s], 0, 0, 0);
         dBodySetAngularVel(arm->segment[s], 0, 0, 0);
+        dBodySetForce(arm->segment[s], 0, 0, 0);
+        dBodySetTorque(arm->segment[s], 0, 0, 0);
     }
 }
 
@@ -450,6 +452,21 @@ static void joint_rates(const struct frame f[TP_SEGMENT_COUNT],
     }
 }
 
+/* The acceleration of point `to` of a rigid segment turning at w with
+ * angular acceleration alpha, from that of its point `from`. */
+static void rigid_acceleration(const double w[3], const double alpha[3],
+                               const double from[3], const double to[3],
+                               const double from_acc[3], double out[3])
+{
+    double r[3] = {to[0] - from[0], to[1] - from[1], to[2] - from[2]};
+    double ar[3], wr[3], wwr[3];
+    cross3(alpha, r, ar);
+    cross3(w, r, wr);
+    cross3(w, wr, wwr);
+    for (int i = 0; i < 3; i++)
+        out[i] = from_acc[i] + ar[i] + wwr[i];
+}
+
 /* The joint-space mass matrix of the arm (coupling included) and the
  * generalized gravity force on each axis: for every segment b, the columns
  * of its Jacobian are a_d (angular) and a_d x (c_b - p_d) (linear) for the
@@ -481,6 +498,58 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
         }
 }
 
+/* The generalized velocity-product forces (Coriolis, centrifugal,
+ * gyroscopic) c(q, q') of M q'' + c = tau + G: the virtual power of the
+ * segments' accelerations at q'' = 0. Frame k turns with w_k = sum_{j<=k}
+ * q'_j a_j; its axis a_k, fixed in frame k-1, turns at w_{k-1} x a_k, so the
+ * frames' angular accelerations are sum_j q'_j (w_{j-1} x a_j); points follow
+ * a(P) = a(P0) + alpha x r + w x (w x r) along the chain. */
+static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
+                            double axis[TP_ARM_DOF][3], const double rate[TP_ARM_DOF],
+                            double out[TP_ARM_DOF])
+{
+    static const int last_dof[TP_SEGMENT_COUNT] = {TP_SHOULDER_X, TP_FOREARM_ROLL,
+                                                   TP_WRIST_DEV, TP_GRIP_Z};
+    double w[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
+    double seg_w[TP_SEGMENT_COUNT][3], seg_alpha[TP_SEGMENT_COUNT][3];
+    for (int k = 0, s = 0; k < TP_ARM_DOF; k++) {
+        double turn[3];
+        cross3(w, axis[k], turn);
+        for (int i = 0; i < 3; i++) {
+            alpha[i] += rate[k] * turn[i];
+            w[i] += rate[k] * axis[k][i];
+        }
+        if (k == last_dof[s]) {
+            copy3(seg_w[s], w);
+            copy3(seg_alpha[s], alpha);
+            s++;
+        }
+    }
+    double pivot_acc[3] = {0, 0, 0}, com_acc[TP_SEGMENT_COUNT][3];
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        if (s > 0)
+            rigid_acceleration(seg_w[s - 1], seg_alpha[s - 1], f[s - 1].proximal_m,
+                               f[s].proximal_m, pivot_acc, pivot_acc);
+        rigid_acceleration(seg_w[s], seg_alpha[s], f[s].proximal_m, f[s].position_m,
+                           pivot_acc, com_acc[s]);
+    }
+    for (int d = 0; d < TP_ARM_DOF; d++) {
+        out[d] = 0;
+        for (int s = dof_segment[d]; s < TP_SEGMENT_COUNT; s++) {
+            const double *pivot = f[dof_segment[d]].proximal_m;
+            double r[3] = {f[s].position_m[0] - pivot[0], f[s].position_m[1] - pivot[1],
+                           f[s].position_m[2] - pivot[2]};
+            double lin[3], iw[3], ia[3], gyro[3];
+            cross3(axis[d], r, lin);
+            tp_rot_apply(f[s].inertia, seg_w[s], iw);
+            tp_rot_apply(f[s].inertia, seg_alpha[s], ia);
+            cross3(seg_w[s], iw, gyro);
+            out[d] += f[s].mass_kg * dot3(lin, com_acc[s]) + dot3(axis[d], ia) +
+                      dot3(axis[d], gyro);
+        }
+    }
+}
+
 static const double dof_mirror_sign[TP_ARM_DOF] = {-1, 1, -1, 1, -1, 1, -1, 1, -1};
 
 void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_state *out)
@@ -492,7 +561,9 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
     dof_axes(f, out->angle_rad, axis);
     joint_rates(f, axis, out->velocity_rps);
     chain_loads(f, axis, out->mass_matrix, out->gravity_nm);
+    velocity_forces(f, axis, out->velocity_rps, out->velocity_nm);
     if (hand == TP_LEFT) {
+        tp_arm_mirror(out->velocity_nm, out->velocity_nm);
         tp_arm_mirror(out->angle_rad, out->angle_rad);
         tp_arm_mirror(out->velocity_rps, out->velocity_rps);
         tp_arm_mirror(out->gravity_nm, out->gravity_nm);

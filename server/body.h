@@ -39,6 +39,8 @@ struct tp_arm_state {
     double inertia_kgm2[TP_ARM_DOF]; /* of the distal chain about each axis */
     double mass_matrix[TP_ARM_DOF][TP_ARM_DOF]; /* joint-space inertia, kg m^2 */
     double gravity_nm[TP_ARM_DOF];   /* generalized force of gravity on each axis */
+    double velocity_nm[TP_ARM_DOF];  /* Coriolis, centrifugal, gyroscopic: c(q, q') in
+                                        M q'' + c = tau + G */
 };
 
 struct tp_body;

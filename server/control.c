@@ -5,15 +5,15 @@
  *
  * Stable PD (Tan et al. 2011): the spring and damper are evaluated at the
  * predicted next state (q + h q', q' + h q'') instead of the current one:
- *     tau = Ks (T - q - h q') + Kd (T' - q' - h q'') + M T'' - G,
- * with q'' the acceleration these torques produce, M q'' = tau + G
- * (Coriolis terms neglected), i.e. (M + h Kd) q'' = Ks (...) + Kd (T' - q')
- * + M T''. M is the arm's joint-space mass matrix (body.h), so the coupling
+ *     tau = Ks (T - q - h q') + Kd (T' - q' - h q'') + M T'' + c - G,
+ * with q'' the acceleration these torques produce, M q'' + c = tau + G,
+ * i.e. (M + h Kd) q'' = Ks (...) + Kd (T' - q') + M T''. M is the arm's joint-space mass matrix (body.h), so the coupling
  * of the axes, and the shoulder's near-parallel Z and X axes when the arm
  * hangs, are accounted for. This stays stable for any gain at the step h,
  * where explicit PD diverges once kd h / I or ks h^2 / I grows (FACTS.md).
- * The feed-forward M T'' - G (G the generalized gravity force) removes the
- * tracking lag a pure spring would show (Bouënard, CASA 2009: IK + ID).
+ * The feed-forward M T'' + c - G (inverse dynamics: c the Coriolis,
+ * centrifugal and gyroscopic forces, G gravity) removes the tracking lag a
+ * pure spring would show (Bouënard, CASA 2009: IK + ID).
  */
 #include "control.h"
 
@@ -51,6 +51,7 @@ void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
         out->inertia_kgm2[d] = inertia;
         out->ks[d] = inertia * w * w; /* FACTS.md: critically damped servo */
         out->kd[d] = 2.0 * inertia * w;
+        out->hand_tuned[d] = 0;
     }
 }
 
@@ -109,9 +110,13 @@ void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_st
         rhs[i] = predicted[i] + inertial[i];
     }
     /* the acceleration these torques give: (M + h Kd) q'' = predicted + M T''
-     * (gravity cancelled by its feed-forward) */
+     * (gravity and velocity forces cancelled by their feed-forward) */
     solve(a, rhs);
     for (int i = 0; i < TP_ARM_DOF; i++)
-        torque_nm[i] = predicted[i] - step_s * gains->kd[i] * rhs[i] + inertial[i] -
-                       state->gravity_nm[i];
+        torque_nm[i] = predicted[i] - step_s * gains->kd[i] * rhs[i] + inertial[i] +
+                       state->velocity_nm[i] - state->gravity_nm[i];
+    for (int i = 0; i < TP_ARM_DOF; i++)
+        if (gains->hand_tuned[i])
+            torque_nm[i] = gains->ks[i] * (target->angle_rad[i] - state->angle_rad[i]) +
+                           gains->kd[i] * (target->velocity_rps[i] - state->velocity_rps[i]);
 }

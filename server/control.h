@@ -28,6 +28,7 @@ struct tp_arm_gains {
     double ks[TP_ARM_DOF];         /* N m / rad */
     double kd[TP_ARM_DOF];         /* N m s / rad */
     double inertia_kgm2[TP_ARM_DOF]; /* the inertia the gains were computed from */
+    int hand_tuned[TP_ARM_DOF];    /* 1: driven by the paper's explicit law alone */
 };
 
 /* The natural frequency chosen for a degree of freedom, rad/s: shoulder 20,
@@ -49,7 +50,10 @@ struct tp_arm_target_step {
     double acceleration_rps2[TP_ARM_DOF];
 };
 
-/* One step's torques; step_s is the physics step. */
+/* One step's torques; step_s is the physics step. An axis whose gains were
+ * set by hand (hand_tuned) is driven as in the paper, by the explicit law
+ * tau = ks (T - S) + kd (T' - S') with no feed-forward: a bad choice then
+ * shows, as in the paper's Figure 6. */
 void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_state *state,
                         const struct tp_arm_target_step *target, double step_s,
                         double torque_nm[TP_ARM_DOF]);

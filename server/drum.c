@@ -4,21 +4,26 @@
  * reports (onset, position, approach speed, peak force, duration, impulse).
  * Paper section 3.3 (collision detection and the impact features).
  *
- * The contact spring. A membrane of tension T (N/m) and radius a, pressed
- * over a patch of radius b, deflects like a point-loaded membrane: w(r) =
- * F ln(a/r) / (2 pi T), so its stiffness at the patch is
- *     k_membrane = 2 pi T / ln(a / b).
- * The felt ball is a spring k_felt in series: k = 1 / (1/k_membrane + 1/k_felt).
+ * The contact spring. A membrane of tension T (N/m) fixed on a circle of
+ * radius a and loaded by a force F spread over a patch of radius b at
+ * distance r0 from the centre deflects under the load by (the static Green's
+ * function of the circular membrane, evaluated at the patch's edge)
+ *     w = F ln((a^2 - r0^2) / (a b)) / (2 pi T),
+ * so its stiffness there is k_membrane = 2 pi T / ln((a^2 - r0^2) / (a b)):
+ * 2 pi T / ln(a / b) at the centre, stiffer towards the rim (which is why a
+ * stroke near the rim is shorter and brighter). The felt ball is a spring
+ * k_felt in series: k = 1 / (1/k_membrane + 1/k_felt).
  * Numbers: FACTS.md gives T ~ 1.7 kN/m for a 0.33 m head with (1,1) at
  * 150 Hz in vacuo and calls it a lower bound, as air loading lowers the
  * frequencies; a 20-30 % lowering, typical of air-loaded kettledrum modes
  * (Rossing), doubles it: T = 3.5 kN/m. b = 15 mm, a little less than the
  * felt ball's radius (TP_MALLET_RADIUS_M, FACTS.md felt head 2.5-4.5 cm);
  * k_felt = 1e5 N/m (estimate: felt flattens by ~0.5 mm at 50 N). With a =
- * 0.33 m: k ~ 6.7 kN/m. The mass the spring carries is the mallet's
- * effective mass at the tip, I_fulcrum / L^2 ~ 17 g for the 50 g mallet of
- * skeleton.h (the soft grip does not couple the hand within a few ms), so
- * the contact lasts about pi sqrt(m / k) ~ 5 ms: FACTS.md's 3-8 ms.
+ * 0.33 m: k ~ 6.7 kN/m at the centre, 8.4 at one third in from the rim,
+ * 14 at r/a = 0.9. The mass the spring carries is the mallet's effective
+ * mass at the tip, I_fulcrum / L^2 ~ 17 g for the 50 g mallet of
+ * skeleton.h, plus a share of the hand's through the fulcrum, so the
+ * contact lasts about pi sqrt(m / k) ~ 5-7 ms: FACTS.md's 3-8 ms.
  * Damping c = 2 zeta sqrt(k m) with zeta = 0.15 (estimate: a felt mallet
  * rebounds with most of its speed). In ODE's terms, for a step h:
  *     ERP = h k / (h k + c),  CFM = 1 / (h k + c)   (FACTS.md).
@@ -55,7 +60,6 @@ struct hand_contact {
 
 struct tp_drum {
     struct tp_drum_config config;
-    double stiffness_npm, damping_nspm;
     dJointGroupID group;
     dWorldID world;
     double now_s;
@@ -72,17 +76,22 @@ void tp_drum_config_default(struct tp_drum_config *config)
     config->mallet_mass_kg = 0.0174;    /* I_fulcrum / L^2 of skeleton.h's mallet */
 }
 
-double tp_drum_stiffness_npm(const struct tp_drum_config *config)
+/* ln((a^2 - r0^2) / (a b)) never below this: a load at the very rim still
+ * deflects the head over its patch. */
+#define MIN_GREEN_LOG 0.3
+
+double tp_drum_stiffness_npm(const struct tp_drum_config *config, double r_m)
 {
-    double membrane = 2.0 * M_PI * config->tension_npm /
-                      log(config->radius_m / config->contact_radius_m);
+    double a = config->radius_m;
+    double green = log(fmax(a * a - r_m * r_m, 0.0) / (a * config->contact_radius_m));
+    double membrane = 2.0 * M_PI * config->tension_npm / fmax(green, MIN_GREEN_LOG);
     return 1.0 / (1.0 / membrane + 1.0 / config->felt_stiffness_npm);
 }
 
-double tp_drum_damping_nspm(const struct tp_drum_config *config)
+double tp_drum_damping_nspm(const struct tp_drum_config *config, double r_m)
 {
     return 2.0 * config->damping_ratio *
-           sqrt(tp_drum_stiffness_npm(config) * config->mallet_mass_kg);
+           sqrt(tp_drum_stiffness_npm(config, r_m) * config->mallet_mass_kg);
 }
 
 struct tp_drum *tp_drum_new(const struct tp_drum_config *config)
@@ -91,8 +100,6 @@ struct tp_drum *tp_drum_new(const struct tp_drum_config *config)
     if (!drum)
         return NULL;
     drum->config = *config;
-    drum->stiffness_npm = tp_drum_stiffness_npm(config);
-    drum->damping_nspm = tp_drum_damping_nspm(config);
     drum->group = dJointGroupCreate(0);
     tp_drum_clear(drum);
     return drum;
@@ -189,8 +196,9 @@ static void collide_hand(struct tp_drum *drum, const struct tp_body *body, enum 
         start_contact(hc, h, drum->now_s, step_s, drum->config.radius_m);
     double normal[3] = {0, 0, 1};
     double pos[3] = {hc->tip_m[0], hc->tip_m[1], 0.0};
-    hc->head_joint = add_contact(drum, stick, pos, normal, hc->depth_m, drum->stiffness_npm,
-                                 drum->damping_nspm, step_s);
+    hc->head_joint = add_contact(drum, stick, pos, normal, hc->depth_m,
+                                 tp_drum_stiffness_npm(&drum->config, rho),
+                                 tp_drum_damping_nspm(&drum->config, rho), step_s);
     dJointSetFeedback(hc->head_joint, &hc->feedback);
 }
 

@@ -32,9 +32,10 @@ struct tp_drum_config {
 /* Fills the defaults (see drum.c for the numbers and their sources). */
 void tp_drum_config_default(struct tp_drum_config *config);
 
-/* The contact spring's stiffness (N/m) and damping (N s/m) from a config. */
-double tp_drum_stiffness_npm(const struct tp_drum_config *config);
-double tp_drum_damping_nspm(const struct tp_drum_config *config);
+/* The contact spring's stiffness (N/m) and damping (N s/m) for a stroke at
+ * r_m from the head's centre. */
+double tp_drum_stiffness_npm(const struct tp_drum_config *config, double r_m);
+double tp_drum_damping_nspm(const struct tp_drum_config *config, double r_m);
 
 enum tp_contact_report_kind { TP_CONTACT_PEAK, TP_CONTACT_END };
 

@@ -109,6 +109,13 @@ struct tp_hit {
 int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
                       double *planned_impact_s, struct tp_error *err);
 
+/* Measures the lead times of live strokes (every variation and dynamic, by
+ * simulating isolated strokes: allocates, takes a fraction of a second).
+ * tp_simulation_hit does it on its first call; a daemon calls it before
+ * playing live. Again after a grip or performer change. Returns 0, or -1
+ * with err. */
+int tp_simulation_prepare_live(struct tp_simulation *sim, struct tp_error *err);
+
 /* The preparation time of a live stroke: from the call to its impact, s. */
 double tp_simulation_hit_latency_s(const struct tp_simulation *sim,
                                    enum tp_variation variation,

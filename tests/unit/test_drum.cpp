@@ -96,7 +96,29 @@ TEST_CASE("a harder drop gives a larger peak force and a tighter head a shorter 
     drop_result tense = drop_mallet(tight, 0.15, 0.0, 0.5, 0.4);
     REQUIRE(tense.ends.size() >= 1);
     CHECK(tense.ends[0].contact_ms < 0.8 * hard.ends[0].contact_ms);
-    CHECK(tp_drum_stiffness_npm(&tight) > tp_drum_stiffness_npm(&config));
+    CHECK(tp_drum_stiffness_npm(&tight, 0.1) > tp_drum_stiffness_npm(&config, 0.1));
+}
+
+TEST_CASE("the head is stiffer and its contacts shorter towards the rim")
+{
+    tp_drum_config config;
+    tp_drum_config_default(&config);
+    double centre = tp_drum_stiffness_npm(&config, 0.0);
+    double third = tp_drum_stiffness_npm(&config, 0.667 * config.radius_m);
+    double rim = tp_drum_stiffness_npm(&config, 0.9 * config.radius_m);
+    WARN("contact stiffness: centre " << centre << ", one third " << third << ", rim " << rim
+                                      << " N/m");
+    /* 2 pi T / ln(a / b) in series with the felt at the centre */
+    double membrane = 2 * M_PI * config.tension_npm / std::log(config.radius_m /
+                                                               config.contact_radius_m);
+    CHECK(centre == Approx(1 / (1 / membrane + 1 / config.felt_stiffness_npm)));
+    CHECK(third > centre);
+    CHECK(rim > 1.5 * centre);
+    drop_result middle = drop_mallet(config, 0.0, 0.0, 0.2, 0.3);
+    drop_result edge = drop_mallet(config, 0.9 * config.radius_m, 0.0, 0.2, 0.3);
+    REQUIRE(middle.ends.size() >= 1);
+    REQUIRE(edge.ends.size() >= 1);
+    CHECK(edge.ends[0].contact_ms < 0.85 * middle.ends[0].contact_ms);
 }
 
 TEST_CASE("a mallet falling outside the head is stopped by the rim and reports no contact")

@@ -1,0 +1,490 @@
+/* The virtual percussionist end to end: planner, servos, body and drum on the
+ * project's gesture database and scores (server/simulation.h). Every test
+ * prints the figures it measures (WARN) so that they appear in the log. */
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <ode/ode.h>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "planner.h"
+#include "simulation.h"
+}
+
+namespace {
+
+const tp_gesture_db &database()
+{
+    static tp_gesture_db db;
+    static bool loaded = false;
+    if (!loaded) {
+        tp_error err;
+        REQUIRE(tp_gesture_db_load("data/gestures", &db, &err) == 0);
+        loaded = true;
+    }
+    return db;
+}
+
+struct score_file {
+    tp_score score{};
+    explicit score_file(const std::string &path)
+    {
+        const tp_gesture_db &db = database();
+        std::vector<const char *> names(db.performer_count);
+        tp_gesture_db_performer_names(&db, names.data());
+        tp_performer_names performers = {names.data(), db.performer_count};
+        tp_error err;
+        REQUIRE(tp_score_load(path.c_str(), &performers, &score, &err) == 0);
+    }
+    ~score_file() { tp_score_free(&score); }
+};
+
+struct run_result {
+    std::vector<tp_event> events;
+    std::vector<tp_impact> primaries; /* indexed by note; time_s < 0 when missing */
+    std::vector<tp_impact> contacts;  /* every contact at its end */
+    int watchdogs = 0;
+    double range_m[TP_HAND_COUNT] = {0, 0};
+};
+
+tp_simulation *new_simulation()
+{
+    tp_simulation_config config;
+    tp_simulation_config_default(&config, &database());
+    tp_error err;
+    tp_simulation *sim = tp_simulation_new(&config, &err);
+    REQUIRE(sim);
+    return sim;
+}
+
+void take_events(tp_simulation *sim, run_result &r)
+{
+    tp_event event;
+    while (tp_simulation_next_event(sim, &event)) {
+        r.events.push_back(event);
+        if (event.kind == TP_EVENT_WATCHDOG)
+            r.watchdogs++;
+        if (event.kind != TP_EVENT_CONTACT_END)
+            continue;
+        r.contacts.push_back(event.impact);
+        int note = event.impact.note;
+        if (event.impact.primary && note >= 0 && note < (int)r.primaries.size())
+            r.primaries[note] = event.impact;
+    }
+}
+
+/* Plays a score from the simulation's present time to its end; tip ranges
+ * are taken from the second note on. Impact times are returned relative to
+ * the score's time 0. */
+run_result play(tp_simulation *sim, const tp_score &score)
+{
+    run_result r;
+    tp_impact none{};
+    none.time_s = -1;
+    r.primaries.assign(score.note_count, none);
+    tp_error err;
+    double offset_s = tp_simulation_time_s(sim);
+    REQUIRE(tp_simulation_play_score(sim, &score, offset_s, &err) == 0);
+    double end_s = tp_simulation_score_end_s(sim) + 0.2;
+    double range_from_s = offset_s + (score.note_count > 1 ? score.notes[1].onset_s : 0.0);
+    double range_to_s = offset_s + score.notes[score.note_count - 1].onset_s;
+    double low[TP_HAND_COUNT] = {1e9, 1e9}, high[TP_HAND_COUNT] = {-1e9, -1e9};
+    while (tp_simulation_time_s(sim) < end_s) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+        double tips[TP_HAND_COUNT][3];
+        tp_simulation_tips(sim, tips[TP_LEFT], tips[TP_RIGHT]);
+        double now_s = tp_simulation_time_s(sim);
+        if (now_s >= range_from_s && now_s <= range_to_s)
+            for (int h = 0; h < TP_HAND_COUNT; h++) {
+                low[h] = std::min(low[h], tips[h][2]);
+                high[h] = std::max(high[h], tips[h][2]);
+            }
+    }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        r.range_m[h] = high[h] > low[h] ? high[h] - low[h] : 0.0;
+    for (tp_event &e : r.events)
+        e.impact.time_s -= offset_s;
+    for (tp_impact &c : r.contacts)
+        c.time_s -= offset_s;
+    for (tp_impact &p : r.primaries)
+        if (p.time_s >= 0)
+            p.time_s -= offset_s;
+    return r;
+}
+
+run_result play_file(const std::string &path)
+{
+    score_file file(path);
+    tp_simulation *sim = new_simulation();
+    run_result r = play(sim, file.score);
+    tp_simulation_free(sim);
+    return r;
+}
+
+double mean(const std::vector<double> &v)
+{
+    double sum = 0;
+    for (double x : v)
+        sum += x;
+    return v.empty() ? 0.0 : sum / v.size();
+}
+
+double coefficient_of_variation(const std::vector<double> &v)
+{
+    double m = mean(v), sum = 0;
+    for (double x : v)
+        sum += (x - m) * (x - m);
+    return v.size() > 1 ? std::sqrt(sum / (v.size() - 1)) / m : 0.0;
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+} // namespace
+
+TEST_CASE("primary impacts land on the scored onsets through tempo ramps, rests and both hands")
+{
+    score_file file("data/scores/timing.score");
+    tp_simulation *sim = new_simulation();
+    run_result r = play(sim, file.score);
+    double sum_sq = 0, worst = 0;
+    int hit = 0;
+    for (int n = 0; n < file.score.note_count; n++) {
+        INFO("note " << n);
+        REQUIRE(r.primaries[n].time_s >= 0);
+        CHECK(r.primaries[n].hand == file.score.notes[n].hand);
+        double error = r.primaries[n].time_s - file.score.notes[n].onset_s;
+        sum_sq += error * error;
+        worst = std::max(worst, std::fabs(error));
+        hit++;
+    }
+    double rms = std::sqrt(sum_sq / hit);
+    WARN("timing.score: " << hit << " notes, onset error RMS " << 1000 * rms << " ms, max "
+                          << 1000 * worst << " ms");
+    CHECK(rms <= 0.002);
+    CHECK(worst <= 0.005);
+    CHECK(r.watchdogs == 0);
+    tp_simulation_free(sim);
+}
+
+TEST_CASE("primary impacts land within 0.05 of the scored radius")
+{
+    score_file file("data/scores/impact-map.score");
+    tp_simulation *sim = new_simulation();
+    run_result r = play(sim, file.score);
+    double worst = 0;
+    for (int n = 0; n < file.score.note_count; n++) {
+        INFO("note " << n);
+        REQUIRE(r.primaries[n].time_s >= 0);
+        double wanted = tp_location_radius(file.score.notes[n].location);
+        worst = std::max(worst, std::fabs(r.primaries[n].r - wanted));
+        CHECK(std::fabs(r.primaries[n].r - wanted) <= 0.05);
+        CHECK(std::fabs(std::hypot(r.primaries[n].x_m, r.primaries[n].y_m) / 0.33 -
+                        r.primaries[n].r) < 1e-9);
+        CHECK(r.primaries[n].theta_rad == Approx(std::atan2(r.primaries[n].y_m,
+                                                            r.primaries[n].x_m)));
+    }
+    WARN("impact-map.score: largest r/a error " << worst);
+    tp_simulation_free(sim);
+}
+
+/* The tip's planned speed where the plan crosses the head, m/s, per note. */
+static std::vector<double> planned_speeds(const tp_score &score)
+{
+    tp_planner *planner = tp_planner_new(&database(), 0, score.notes[0].grip, 0.33);
+    tp_error err;
+    REQUIRE(tp_planner_add_score(planner, &score, nullptr, &err) == 0);
+    const tp_skeleton *sk = tp_planner_skeleton(planner);
+    std::vector<double> speeds(score.note_count, 0.0);
+    for (int n = 0; n < score.note_count; n++) {
+        const double step_s = 0.0002, onset = score.notes[n].onset_s;
+        double previous_z = 1.0;
+        for (double t = onset - 0.08; t < onset + 0.02; t += step_s) {
+            tp_arm_target target;
+            tp_planner_sample(planner, score.notes[n].hand, t, &target);
+            tp_arm_pose pose;
+            tp_arm_fk(sk, score.notes[n].hand, target.angle_rad, &pose);
+            double z = pose.tip_m[2] - TP_MALLET_RADIUS_M;
+            if (previous_z > 0 && z <= 0) {
+                speeds[n] = (previous_z - z) / step_s;
+                break;
+            }
+            previous_z = z;
+        }
+    }
+    tp_planner_free(planner);
+    return speeds;
+}
+
+TEST_CASE("striking speed and peak force rise with the dynamic and with accents")
+{
+    score_file file("data/scores/dynamics.score");
+    tp_simulation *sim = new_simulation();
+    run_result r = play(sim, file.score);
+    std::vector<double> planned = planned_speeds(file.score);
+    std::vector<double> speed[TP_DYNAMIC_COUNT], force[TP_DYNAMIC_COUNT], plan[TP_DYNAMIC_COUNT];
+    std::vector<double> accent_speed, accent_force, accent_plan;
+    for (int n = 0; n < file.score.note_count; n++) {
+        REQUIRE(r.primaries[n].time_s >= 0);
+        const tp_score_note &note = file.score.notes[n];
+        bool accent = note.variation == TP_ACCENT;
+        (accent ? accent_speed : speed[note.dynamic]).push_back(r.primaries[n].velocity_mps);
+        (accent ? accent_force : force[note.dynamic]).push_back(r.primaries[n].force_n);
+        (accent ? accent_plan : plan[note.dynamic]).push_back(planned[n]);
+        /* the body strikes at the speed the plan strikes at */
+        CHECK(r.primaries[n].velocity_mps == Approx(planned[n]).epsilon(0.06));
+    }
+    double v_pp = mean(speed[TP_PP]), v_mf = mean(speed[TP_MF]), v_ff = mean(speed[TP_FF]);
+    double f_pp = mean(force[TP_PP]), f_mf = mean(force[TP_MF]), f_ff = mean(force[TP_FF]);
+    WARN("dynamics.score: legato speed pp " << v_pp << ", mf " << v_mf << ", ff " << v_ff
+                                           << " m/s (plan " << mean(plan[TP_PP]) << ", "
+                                           << mean(plan[TP_MF]) << ", " << mean(plan[TP_FF])
+                                           << "); force pp " << f_pp << ", mf " << f_mf
+                                           << ", ff " << f_ff << " N; ratios pp->mf v "
+                                           << v_mf / v_pp << " F " << f_mf / f_pp
+                                           << ", mf->ff v " << v_ff / v_mf << " F "
+                                           << f_ff / f_mf << "; accent/legato mf v "
+                                           << mean(accent_speed) / v_mf << " F "
+                                           << mean(accent_force) / f_mf);
+    CHECK(v_mf >= 1.3 * v_pp);
+    CHECK(f_mf >= 1.3 * f_pp);
+    CHECK(v_ff > v_mf);
+    CHECK(f_ff > f_mf);
+    /* the force follows the striking speed: the physics loses no dynamic range */
+    CHECK(f_ff / f_mf >= 0.85 * (v_ff / v_mf));
+    CHECK(mean(accent_speed) >= 1.4 * v_mf);
+    CHECK(mean(accent_force) >= 1.4 * f_mf);
+    CHECK(v_pp >= 0.5);
+    CHECK(v_pp <= 3.0);
+    CHECK(v_mf >= 2.0);
+    CHECK(v_mf <= 6.0);
+    tp_simulation_free(sim);
+}
+
+TEST_CASE("repeated identical legato strokes strike alike")
+{
+    run_result r = play_file("data/scores/consistency.score");
+    std::vector<double> speeds, forces;
+    for (size_t n = 1; n < r.primaries.size(); n++) {
+        REQUIRE(r.primaries[n].time_s >= 0);
+        speeds.push_back(r.primaries[n].velocity_mps);
+        forces.push_back(r.primaries[n].force_n);
+    }
+    double cv_speed = coefficient_of_variation(speeds), cv_force = coefficient_of_variation(forces);
+    double peak_ratio = *std::max_element(forces.begin(), forces.end()) / median(forces);
+    WARN("consistency.score: speed CV " << 100 * cv_speed << " %, force CV " << 100 * cv_force
+                                        << " %, loudest/median force " << peak_ratio);
+    CHECK(cv_speed <= 0.03);
+    CHECK(cv_force <= 0.03);
+    CHECK(peak_ratio <= 1.15);
+    CHECK(*std::max_element(speeds.begin(), speeds.end()) / median(speeds) <= 1.15);
+}
+
+TEST_CASE("the French grip's tip travels at least 1.8 times the German one's")
+{
+    run_result german = play_file("tests/scores/grip-german.score");
+    run_result french = play_file("tests/scores/grip-french.score");
+    double g = german.range_m[TP_RIGHT], f = french.range_m[TP_RIGHT];
+    WARN("tip vertical range: German " << 1000 * g << " mm (Bouenard 179), French "
+                                       << 1000 * f << " mm (434), ratio " << f / g);
+    CHECK(f >= 1.8 * g);
+    CHECK(g >= 0.6 * 0.179);
+    CHECK(g <= 1.5 * 0.179);
+    CHECK(f >= 0.6 * 0.434);
+    CHECK(f <= 1.5 * 0.434);
+}
+
+TEST_CASE("contacts last 3 to 8 ms and rebounds are contacts of their own")
+{
+    run_result r = play_file("data/scores/demo.score");
+    double shortest = 1e9, longest = 0;
+    int rebounds = 0;
+    int strays = 0;
+    for (const tp_impact &c : r.contacts) {
+        if (c.note < 0) {
+            strays++;
+            continue;
+        }
+        if (c.primary) {
+            shortest = std::min(shortest, c.contact_ms);
+            longest = std::max(longest, c.contact_ms);
+            CHECK(c.contact_ms >= 3.0);
+            CHECK(c.contact_ms <= 8.0);
+        } else {
+            rebounds++;
+            REQUIRE(c.note >= 0);
+            REQUIRE(r.primaries[c.note].time_s >= 0);
+            CHECK(c.time_s > r.primaries[c.note].time_s);
+            CHECK(c.hand == r.primaries[c.note].hand);
+        }
+        CHECK(c.force_n > 0);
+        CHECK(c.impulse_ns > 0);
+        CHECK(c.velocity_mps >= 0);
+    }
+    for (size_t n = 0; n < r.primaries.size(); n++)
+        CHECK(r.primaries[n].time_s >= 0);
+    WARN("demo.score: " << r.contacts.size() << " contacts (" << rebounds << " rebounds, "
+                        << strays << " away from any note), primary contacts " << shortest
+                        << " to " << longest << " ms");
+    CHECK(strays == 0);
+}
+
+TEST_CASE("every impact event precedes the end of its contact with the same onset")
+{
+    run_result r = play_file("data/scores/fig8-mixed.score");
+    std::vector<tp_impact> open[TP_HAND_COUNT];
+    for (const tp_event &e : r.events) {
+        if (e.kind == TP_EVENT_IMPACT) {
+            CHECK(open[e.impact.hand].empty());
+            open[e.impact.hand].push_back(e.impact);
+        } else if (e.kind == TP_EVENT_CONTACT_END) {
+            REQUIRE(open[e.impact.hand].size() == 1);
+            CHECK(open[e.impact.hand][0].time_s == e.impact.time_s);
+            CHECK(open[e.impact.hand][0].force_n <= e.impact.force_n);
+            open[e.impact.hand].clear();
+        }
+    }
+}
+
+TEST_CASE("automatic gains play Figure 6's legato evenly; deliberately bad gains do not")
+{
+    score_file file("data/scores/fig6-legato.score");
+    tp_simulation *sim = new_simulation();
+    run_result good = play(sim, file.score);
+    tp_simulation_free(sim);
+    sim = new_simulation();
+    tp_error err;
+    /* a hand-tuned elbow, half the automatic stiffness and undamped, driven
+     * by the paper's explicit law: the paper's hand tuning gone wrong */
+    REQUIRE(tp_simulation_set_gains(sim, "elbow_flex", 40.0, 0.0, &err) == 0);
+    run_result bad = play(sim, file.score);
+    tp_simulation_free(sim);
+    auto spread = [](const run_result &r) {
+        std::vector<double> forces;
+        for (const tp_impact &p : r.primaries)
+            forces.push_back(p.time_s >= 0 ? p.force_n : 0.0);
+        return *std::max_element(forces.begin(), forces.end()) / median(forces);
+    };
+    WARN("fig6-legato.score: loudest/median force, automatic gains " << spread(good)
+                                                                     << ", bad gains "
+                                                                     << spread(bad));
+    CHECK(spread(good) <= 1.15);
+    CHECK(spread(bad) >= 1.5);
+}
+
+TEST_CASE("absurd gains trip the watchdog, which resets the body and keeps running")
+{
+    score_file file("data/scores/fig6-legato.score");
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    for (int d = 0; d < TP_ARM_DOF; d++)
+        REQUIRE(tp_simulation_set_gains(sim, tp_arm_dof_name((tp_arm_dof)d), 1e9, 0.0, &err) ==
+                0);
+    run_result wild = play(sim, file.score);
+    WARN("absurd gains: " << wild.watchdogs << " watchdog resets");
+    CHECK(wild.watchdogs >= 1);
+    bool explained = false;
+    for (const tp_event &e : wild.events)
+        if (e.kind == TP_EVENT_WATCHDOG)
+            explained = std::string(e.message).find("reset") != std::string::npos;
+    CHECK(explained);
+    double left[3], right[3];
+    tp_simulation_tips(sim, left, right);
+    CHECK(std::isfinite(left[2] + right[2]));
+    tp_simulation_auto_gains(sim);
+    run_result calm = play(sim, file.score);
+    CHECK(calm.watchdogs == 0);
+    for (const tp_impact &p : calm.primaries)
+        CHECK(p.time_s >= 0);
+    tp_simulation_free(sim);
+}
+
+TEST_CASE("two runs of the same score give identical events")
+{
+    run_result a = play_file("data/scores/fig7-accel-decel.score");
+    run_result b = play_file("data/scores/fig7-accel-decel.score");
+    REQUIRE(a.events.size() == b.events.size());
+    REQUIRE(!a.events.empty());
+    for (size_t i = 0; i < a.events.size(); i++) {
+        const tp_impact &x = a.events[i].impact, &y = b.events[i].impact;
+        CHECK(a.events[i].kind == b.events[i].kind);
+        CHECK(x.time_s == y.time_s);
+        CHECK(x.note == y.note);
+        CHECK(x.primary == y.primary);
+        CHECK(x.x_m == y.x_m);
+        CHECK(x.y_m == y.y_m);
+        CHECK(x.velocity_mps == y.velocity_mps);
+        CHECK(x.force_n == y.force_n);
+        CHECK(x.contact_ms == y.contact_ms);
+        CHECK(x.impulse_ns == y.impulse_ns);
+    }
+}
+
+TEST_CASE("a live hit lands when it was planned to, now or at a future time")
+{
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
+    for (int v = 0; v < TP_VARIATION_COUNT; v++) {
+        double latency = tp_simulation_hit_latency_s(sim, (tp_variation)v, TP_MF, 90.0);
+        WARN("live latency " << tp_variation_name((tp_variation)v) << " mf at 90 bpm: "
+                             << 1000 * latency << " ms");
+        CHECK(latency > 0.0);
+        CHECK(latency < 2.0);
+    }
+    tp_hit hit = {TP_RIGHT, TP_LEGATO, TP_ONE_THIRD, TP_MF, 90.0, -1.0};
+    double soon_s = 0, later_s = 0;
+    REQUIRE(tp_simulation_hit(sim, &hit, &soon_s, &err) == 0);
+    CHECK(soon_s == Approx(tp_simulation_time_s(sim) +
+                           tp_simulation_hit_latency_s(sim, TP_LEGATO, TP_MF, 90.0)));
+    hit.hand = TP_LEFT;
+    hit.dynamic = TP_FF;
+    hit.impact_s = soon_s + 1.5;
+    REQUIRE(tp_simulation_hit(sim, &hit, &later_s, &err) == 0);
+    CHECK(later_s == hit.impact_s);
+    run_result r;
+    while (tp_simulation_time_s(sim) < later_s + 0.5) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    std::vector<tp_impact> primaries;
+    for (const tp_impact &c : r.contacts)
+        if (c.primary)
+            primaries.push_back(c);
+    REQUIRE(primaries.size() == 2);
+    WARN("live hits: errors " << 1000 * (primaries[0].time_s - soon_s) << " ms and "
+                              << 1000 * (primaries[1].time_s - later_s) << " ms");
+    CHECK(primaries[0].hand == TP_RIGHT);
+    CHECK(primaries[1].hand == TP_LEFT);
+    CHECK(primaries[0].note == -1);
+    CHECK(std::fabs(primaries[0].time_s - soon_s) < 0.003);
+    CHECK(std::fabs(primaries[1].time_s - later_s) < 0.003);
+    tp_simulation_free(sim);
+}
+
+TEST_CASE("gains are refused for unknown joints and negative values, the kinematic mode too")
+{
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    CHECK(tp_simulation_set_gains(sim, "knee", 1.0, 1.0, &err) == -1);
+    CHECK(std::string(err.msg).find("knee") != std::string::npos);
+    CHECK(tp_simulation_set_gains(sim, "wrist_flex", -1.0, 1.0, &err) == -1);
+    CHECK(tp_simulation_set_gains(sim, "wrist_flex", 1.0, NAN, &err) == -1);
+    CHECK(tp_simulation_set_gains(sim, "grip_y", 2.0, 0.1, &err) == 0);
+    tp_simulation_free(sim);
+    tp_simulation_config config;
+    tp_simulation_config_default(&config, &database());
+    config.kinematic = 1;
+    CHECK(tp_simulation_new(&config, &err) == nullptr);
+    CHECK(std::string(err.msg).find("kinematic") != std::string::npos);
+    config.kinematic = 0;
+    config.rate_hz = 100.0;
+    CHECK(tp_simulation_new(&config, &err) == nullptr);
+}
