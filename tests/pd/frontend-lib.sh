@@ -1,0 +1,44 @@
+# frontend-lib.sh — helpers shared by the Pd front-end tests (sourced, not run):
+# free UDP ports, a patch that sets tp-client's ports before the patch under
+# test loads, and a headless Pd bounded in time.
+
+PD=${PD:-pd}
+# extra options for every Pd started by these tests (e.g. -path DIR)
+read -r -a PD_FLAGS <<<"${FRONTEND_PD_FLAGS:-}"
+
+# A UDP port nobody is bound to, from a range the system does not hand out.
+frontend_free_udp_port() {
+    local port
+    for _ in $(seq 50); do
+        port=$((20000 + RANDOM % 20000))
+        if ! ss -Hlun "sport = :$port" | grep -q .; then
+            echo "$port"
+            return 0
+        fi
+    done
+    return 1
+}
+
+# frontend_ports_patch FILE DAEMON_PORT LISTEN_PORT: writes a patch that sets
+# [value tp-daemon-port] and [value tp-listen-port] when it loads, so that a
+# patch opened after it talks on those ports (tp-client reads them first).
+frontend_ports_patch() {
+    cat >"$1" <<PATCH
+#N canvas 0 0 300 120 10;
+#X obj 10 10 loadbang;
+#X msg 10 35 $2;
+#X obj 10 60 v tp-daemon-port;
+#X msg 80 35 $3;
+#X obj 80 60 v tp-listen-port;
+#X connect 0 0 1 0;
+#X connect 0 0 3 0;
+#X connect 1 0 2 0;
+#X connect 3 0 4 0;
+PATCH
+}
+
+# The lines of a Pd log that show a problem: objects that could not be
+# created, errors, warnings, and connections that failed.
+frontend_problems() {
+    grep -E "couldn't create|error|warning|connection failed|bad arguments" "$1"
+}
