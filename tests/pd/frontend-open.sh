@@ -6,7 +6,7 @@
 # Prints "ok NAME" / "not ok NAME" per patch; exits 1 if any failed.
 set -u
 cd "$(dirname "$0")/../.."
-. tests/pd/frontend-lib.sh
+. tests/pd/frontend/lib.bash
 out=tests/out/frontend-open
 mkdir -p "$out"
 

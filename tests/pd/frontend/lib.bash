@@ -1,4 +1,4 @@
-# frontend-lib.sh — helpers shared by the Pd front-end tests (sourced, not run):
+# lib.bash — helpers shared by the Pd front-end tests (sourced by tests/pd/frontend*.sh and tests/integration/frontend*.sh):
 # free UDP ports, a patch that sets tp-client's ports before the patch under
 # test loads, and a headless Pd bounded in time.
 
