@@ -496,7 +496,7 @@ static void write_value(FILE *f, double value, int decimals)
 static void write_motion(FILE *f, const struct tp_bvh *bvh,
                          const struct tp_bvh_precision *precision)
 {
-    fprintf(f, "MOTION\nFrames: %d\nFrame Time: %.7f\n", bvh->frame_count,
+    fprintf(f, "MOTION\nFrames: %d\nFrame Time: %.8f\n", bvh->frame_count,
             bvh->frame_time_s);
     int *decimals = malloc((size_t)(bvh->channel_count ? bvh->channel_count : 1) *
                            sizeof *decimals);

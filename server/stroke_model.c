@@ -35,8 +35,8 @@ struct variation_rule {
     double speed_factor;    /* V relative to the dynamic's speed */
     double steepness;       /* downstroke time = steepness * P / V (>= 1/3) */
     double rebound_factor;  /* rebound speed / V */
-    double lift_fraction;   /* lift height: ready + fraction * (P - ready) */
-    double lift_min_m;      /* ... but at least this */
+    double lift_fraction;   /* lift height: ready + fraction * (P - ready) ... */
+    double lift_near_head_m; /* ... or, when > 0, this height near the head */
     double dwell_beats;     /* time held at the lift height */
     double arc_factor;      /* horizontal arc relative to the grip's */
 };
@@ -104,7 +104,7 @@ static void size_after_impact(struct tp_stroke_shape *s, const struct variation_
     s->rebound_speed_mps = rule->rebound_factor * s->striking_speed_mps;
     double lift = s->ready_height_m +
                   rule->lift_fraction * (s->preparation_height_m - s->ready_height_m);
-    s->lift_height_m = lift > rule->lift_min_m ? lift : rule->lift_min_m;
+    s->lift_height_m = rule->lift_near_head_m > 0 ? rule->lift_near_head_m : lift;
     s->rebound_end_s = 2.0 * TP_STROKE_AIM_DEPTH_M / s->rebound_speed_mps;
     s->lift_end_s = s->rebound_end_s + 1.5 * s->lift_height_m / s->rebound_speed_mps;
     s->return_start_s = s->lift_end_s + rule->dwell_beats * s->beat_s;
@@ -136,8 +136,8 @@ void tp_stroke_shape_make(struct tp_stroke_shape *shape, enum tp_grip grip,
         s->ready_xy_m[k] = ready_xy_m[k];
         s->spot_xy_m[k] = spot_xy_m[k];
     }
-    s->arc_per_m = grip_arc_per_m[grip == TP_FRENCH ? TP_FRENCH : TP_GERMAN] *
-                   rule->arc_factor;
+    s->ready_arc_per_m = grip_arc_per_m[grip == TP_FRENCH ? TP_FRENCH : TP_GERMAN];
+    s->stroke_arc_per_m = s->ready_arc_per_m * rule->arc_factor;
 }
 
 /* Cubic Hermite from (p0, v0) at t0 to (p1, v1) at t1, evaluated at t. */
@@ -199,15 +199,21 @@ static double smoothstep(double t0, double t1, double t)
     return s * s * (3 - 2 * s);
 }
 
+double tp_stroke_engagement(const struct tp_stroke_shape *s, double t_s)
+{
+    return smoothstep(s->start_s, s->down_start_s, t_s) -
+           smoothstep(s->return_start_s, s->end_s, t_s);
+}
+
 void tp_stroke_tip(const struct tp_stroke_shape *s, double t_s, double tip_m[3])
 {
     double h, rate;
     tp_stroke_height(s, t_s, &h, &rate);
-    double towards_spot = smoothstep(s->start_s, s->down_start_s, t_s) -
-                          smoothstep(s->return_start_s, s->end_s, t_s);
+    double towards_spot = tp_stroke_engagement(s, t_s);
     for (int k = 0; k < 2; k++)
         tip_m[k] = s->ready_xy_m[k] + towards_spot * (s->spot_xy_m[k] - s->ready_xy_m[k]);
-    tip_m[0] += s->arc_per_m * h;
+    tip_m[0] += (s->ready_arc_per_m +
+                 towards_spot * (s->stroke_arc_per_m - s->ready_arc_per_m)) * h;
     tip_m[2] = h + TP_MALLET_RADIUS_M;
 }
 

@@ -30,7 +30,9 @@
  * Horizontally the tip moves from its ready position to the beating spot
  * during the wait and rise, strikes there, and goes back during the return;
  * a raised tip is also drawn towards the player (+x) by arc_per_m of its
- * height, the arc of a stick turning about the hand.
+ * height, the arc of a stick turning about the hand (the grip's arc at the
+ * ready pose, the variation's in the stroke: the vertical accent's is
+ * nearly straight down).
  */
 #ifndef TP_STROKE_MODEL_H
 #define TP_STROKE_MODEL_H
@@ -80,7 +82,8 @@ struct tp_stroke_shape {
     double rebound_end_s, lift_end_s, return_start_s;
     double ready_xy_m[2];             /* the tip's ready position, world x, y */
     double spot_xy_m[2];              /* the beating spot */
-    double arc_per_m;                 /* +x drift of the tip per m of height */
+    double ready_arc_per_m;           /* +x drift of the tip per m of height, at rest */
+    double stroke_arc_per_m;          /* ... and in the stroke (engagement 1) */
 };
 
 /* Sizes a stroke. start_s < 0 < end_s are the unit's bounds (about one beat
@@ -94,6 +97,11 @@ void tp_stroke_shape_make(struct tp_stroke_shape *shape, enum tp_grip grip,
 /* Height h (m) and its rate (m/s) at time t_s (clamped to the unit). */
 void tp_stroke_height(const struct tp_stroke_shape *shape, double t_s, double *height_m,
                       double *rate_mps);
+
+/* How far the stroke has left the ready position at t_s: 0 at the unit's
+ * start and end, 1 from the downstroke to the return, smooth in between
+ * (the horizontal move to the beating spot follows it). */
+double tp_stroke_engagement(const struct tp_stroke_shape *shape, double t_s);
 
 /* The centre of the felt ball in world coordinates (skeleton.h) at t_s. */
 void tp_stroke_tip(const struct tp_stroke_shape *shape, double t_s, double tip_m[3]);

@@ -70,21 +70,23 @@ static const double rest_posture[TP_GRIP_COUNT][TP_ARM_DOF] = {
  * the French player by elbow and wrist flexion (thumbs up: the wrist's
  * deviation axis is horizontal) with some shoulder. */
 static const double grip_mobility[TP_GRIP_COUNT][TP_ARM_DOF] = {
-    [TP_GERMAN] = {0.02, 0.02, 0.02, 0.35, 1.0, 0.8, 0.2, 0.5, 0.05},
-    [TP_FRENCH] = {0.25, 0.25, 0.2, 1.0, 0.08, 0.3, 0.8, 0.05, 0.5},
+    [TP_GERMAN] = {0.02, 0.02, 0.02, 0.15, 1.0, 1.0, 0.2, 0.5, 0.05},
+    [TP_FRENCH] = {0.5, 0.5, 0.5, 1.0, 0.08, 0.4, 0.7, 0.05, 0.5},
 };
 /* Pull towards the rest posture in the inverse kinematics (m^2 per rad^2). */
 #define REST_PULL 0.02
 
+/* The joints' mobility for a variation, engagement 0 (at the ready pose) to
+ * 1 (in the stroke): the vertical accent descends steeply with more elbow
+ * and shoulder. */
 static void mobility_for(enum tp_grip grip, enum tp_variation variation,
-                         double mobility[TP_ARM_DOF])
+                         double engagement, double mobility[TP_ARM_DOF])
 {
     memcpy(mobility, grip_mobility[grip], sizeof grip_mobility[grip]);
     if (variation == TP_VERTICAL_ACCENT) {
-        /* the vertical accent descends steeply with more elbow and shoulder */
         for (int i = TP_SHOULDER_Z; i <= TP_SHOULDER_X; i++)
-            mobility[i] *= 3.0;
-        mobility[TP_ELBOW_FLEX] *= 1.5;
+            mobility[i] *= 1.0 + 2.0 * engagement;
+        mobility[TP_ELBOW_FLEX] *= 1.0 + 0.5 * engagement;
     }
 }
 
@@ -97,24 +99,31 @@ static void rest_for(const struct performer_spec *p, enum tp_grip grip,
 }
 
 /* Every joint takes at least this share of the final, exact correction. */
-#define MOBILITY_FLOOR 0.1
+#define MOBILITY_FLOOR 0.04
+/* Iterations of the styled solve (warm-started, it converges in a few) and
+ * of the exact corrections. */
+#define STYLED_ITERATIONS 60
+#define EXACT_ITERATIONS 40
 
-/* Solves q (in/out) for the tip target: first in the grip's style (its
- * mobility, pulled towards its rest posture), then exactly, letting every
- * joint help a little, and where a joint limit still leaves the tip short,
- * with every joint free. Returns the remaining tip error, m. */
-static double solve_tip(const struct tp_skeleton *sk, const double target[3],
-                        const double mobility[TP_ARM_DOF], const double rest[TP_ARM_DOF],
-                        double q[TP_ARM_DOF])
+/* Solves one frame. The styled posture (in/out) follows the grip's style: its
+ * mobility, pulled towards its rest posture, so that it is a smooth function
+ * of the target alone. q gets the styled posture corrected exactly onto the
+ * target, every joint helping a little, and where a joint limit still leaves
+ * the tip short, every joint freely from there. Returns the remaining tip error, m. */
+static double solve_frame(const struct tp_skeleton *sk, const double target[3],
+                          const double mobility[TP_ARM_DOF], const double rest[TP_ARM_DOF],
+                          double styled[TP_ARM_DOF], double q[TP_ARM_DOF])
 {
+    static const double all[TP_ARM_DOF] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
     double exact[TP_ARM_DOF];
     for (int i = 0; i < TP_ARM_DOF; i++)
         exact[i] = mobility[i] > MOBILITY_FLOOR ? mobility[i] : MOBILITY_FLOOR;
-    static const double all[TP_ARM_DOF] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
-    tp_arm_ik_tip(sk, TP_RIGHT, target, mobility, rest, REST_PULL, q, 30);
-    double error = tp_arm_ik_tip(sk, TP_RIGHT, target, exact, rest, 0.0, q, 30);
+    tp_arm_ik_tip(sk, TP_RIGHT, target, mobility, rest, REST_PULL, styled,
+                  STYLED_ITERATIONS);
+    memcpy(q, styled, TP_ARM_DOF * sizeof(double));
+    double error = tp_arm_ik_tip(sk, TP_RIGHT, target, exact, rest, 0.0, q, EXACT_ITERATIONS);
     if (error > 1e-4)
-        error = tp_arm_ik_tip(sk, TP_RIGHT, target, all, rest, 0.0, q, 60);
+        error = tp_arm_ik_tip(sk, TP_RIGHT, target, all, rest, 0.0, q, EXACT_ITERATIONS);
     return error;
 }
 
@@ -123,10 +132,13 @@ struct player {
     enum tp_grip grip;
     struct tp_skeleton skeleton;
     double rest[TP_ARM_DOF];
-    double ready_q[TP_ARM_DOF];
+    double ready_styled[TP_ARM_DOF], ready_q[TP_ARM_DOF];
     double ready_xy_m[2];
+    double ready_tip_m[3];
 };
 
+/* The ready pose: the legato style solved, to convergence, for the tip at the
+ * ready height above the one-third spot. */
 static int player_make(struct player *pl, const struct performer_spec *spec,
                        enum tp_grip grip)
 {
@@ -136,20 +148,17 @@ static int player_make(struct player *pl, const struct performer_spec *spec,
     rest_for(spec, grip, pl->rest);
     tp_stroke_spot(TP_ONE_THIRD, TP_RIGHT, TP_STROKE_HEAD_RADIUS_M, pl->ready_xy_m);
     double mobility[TP_ARM_DOF];
-    mobility_for(grip, TP_LEGATO, mobility);
-    double h = ready_height_m[grip];
-    double target[3] = {pl->ready_xy_m[0] + 0.0, pl->ready_xy_m[1],
-                        h + TP_MALLET_RADIUS_M};
+    mobility_for(grip, TP_LEGATO, 0.0, mobility);
     struct tp_stroke_shape probe;
-    struct tp_stroke_style style = spec->style;
-    tp_stroke_shape_make(&probe, grip, TP_LEGATO, TP_MF, spec->tempo_bpm, &style, -1, 1,
-                         h, pl->ready_xy_m, pl->ready_xy_m);
-    target[0] += probe.arc_per_m * h;
-    memcpy(pl->ready_q, pl->rest, sizeof pl->rest);
-    for (int pass = 0; pass < 4; pass++)
-        solve_tip(&pl->skeleton, target, mobility, pl->rest, pl->ready_q);
-    return solve_tip(&pl->skeleton, target, mobility, pl->rest, pl->ready_q) <
-                   MAX_TIP_ERROR_M
+    tp_stroke_shape_make(&probe, grip, TP_LEGATO, TP_MF, spec->tempo_bpm, &spec->style, -1,
+                         1, ready_height_m[grip], pl->ready_xy_m, pl->ready_xy_m);
+    tp_stroke_tip(&probe, -1, pl->ready_tip_m);
+    memcpy(pl->ready_styled, pl->rest, sizeof pl->rest);
+    for (int pass = 0; pass < 10; pass++)
+        solve_frame(&pl->skeleton, pl->ready_tip_m, mobility, pl->rest, pl->ready_styled,
+                    pl->ready_q);
+    return solve_frame(&pl->skeleton, pl->ready_tip_m, mobility, pl->rest,
+                       pl->ready_styled, pl->ready_q) < MAX_IMPACT_ERROR_M
                ? 0
                : -1;
 }
@@ -254,6 +263,30 @@ static double reachable_spot(const struct player *pl, enum tp_location location,
     }
 }
 
+/* Solves every frame of the shape into the right arm's channels. */
+static void solve_unit(const struct player *pl, enum tp_variation variation,
+                       const struct tp_stroke_shape *shape, int impact, struct tp_bvh *bvh,
+                       int right, struct unit_report *report)
+{
+    double styled[TP_ARM_DOF], q[TP_ARM_DOF], mobility[TP_ARM_DOF];
+    memcpy(styled, pl->ready_styled, sizeof styled);
+    double low = INFINITY, high = -INFINITY;
+    report->max_error_m = report->impact_error_m = 0;
+    for (int f = 0; f < bvh->frame_count; f++) {
+        double target[3], t_s = (f - impact) / FRAME_RATE_HZ;
+        tp_stroke_tip(shape, t_s, target);
+        mobility_for(pl->grip, variation, tp_stroke_engagement(shape, t_s), mobility);
+        double error = solve_frame(&pl->skeleton, target, mobility, pl->rest, styled, q);
+        report->max_error_m = fmax(report->max_error_m, error);
+        if (fabs(t_s) <= IMPACT_WINDOW_S)
+            report->impact_error_m = fmax(report->impact_error_m, error);
+        low = fmin(low, target[2]);
+        high = fmax(high, target[2]);
+        put_arm(bvh->frames + (size_t)f * (size_t)bvh->channel_count, right, q);
+    }
+    report->tip_range_m = high - low;
+}
+
 static int generate_unit(const struct player *pl, enum tp_variation variation,
                          enum tp_location location, struct tp_bvh *bvh,
                          struct unit_report *report)
@@ -265,37 +298,21 @@ static int generate_unit(const struct player *pl, enum tp_variation variation,
     build_hierarchy(bvh, &pl->skeleton, &right, &left);
     if (tp_bvh_alloc_frames(bvh, frames, 1.0 / FRAME_RATE_HZ) != 0)
         return -1;
-
-    double spot[2], mobility[TP_ARM_DOF], q[TP_ARM_DOF], left_q[TP_ARM_DOF];
+    double spot[2], left_q[TP_ARM_DOF];
     report->aimed_r = reachable_spot(pl, location, spot);
-    mobility_for(pl->grip, variation, mobility);
     struct tp_stroke_shape shape;
     tp_stroke_shape_make(&shape, pl->grip, variation, TP_MF, pl->spec->tempo_bpm,
                          &pl->spec->style, -impact / FRAME_RATE_HZ,
                          (frames - 1 - impact) / FRAME_RATE_HZ, ready_height_m[pl->grip],
                          pl->ready_xy_m, spot);
-    memcpy(q, pl->ready_q, sizeof q);
+    solve_unit(pl, variation, &shape, impact, bvh, right, report);
     tp_arm_mirror(pl->ready_q, left_q);
-    double low = INFINITY, high = -INFINITY;
-    report->max_error_m = report->impact_error_m = 0;
-    for (int f = 0; f < frames; f++) {
-        double target[3], t_s = (f - impact) / FRAME_RATE_HZ;
-        tp_stroke_tip(&shape, t_s, target);
-        double error = solve_tip(&pl->skeleton, target, mobility, pl->rest, q);
-        report->max_error_m = fmax(report->max_error_m, error);
-        if (fabs(t_s) <= IMPACT_WINDOW_S)
-            report->impact_error_m = fmax(report->impact_error_m, error);
-        low = fmin(low, target[2]);
-        high = fmax(high, target[2]);
-        double *row = bvh->frames + (size_t)f * (size_t)bvh->channel_count;
-        put_arm(row, right, q);
-        put_arm(row, left, left_q);
-    }
+    for (int f = 0; f < frames; f++)
+        put_arm(bvh->frames + (size_t)f * (size_t)bvh->channel_count, left, left_q);
     report->frame_count = frames;
     report->impact_frame = impact;
     report->preparation_height_m = shape.preparation_height_m;
     report->striking_speed_mps = shape.striking_speed_mps;
-    report->tip_range_m = high - low;
     return report->max_error_m < MAX_TIP_ERROR_M &&
                    report->impact_error_m < MAX_IMPACT_ERROR_M
                ? 0

@@ -4,6 +4,16 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <vector>
+
+extern "C" {
+#include "bvh.h"
+}
 
 extern "C" {
 #include "gesture_db.h"
@@ -31,4 +41,589 @@ TEST_CASE("the shipped database loads and covers every grip, variation, location
                     CHECK(tp_gesture_db_find(&db, (tp_grip)g, (tp_variation)v,
                                              (tp_location)l, p) != nullptr);
     tp_gesture_db_free(&db);
+}
+
+namespace {
+
+struct shipped_db {
+    tp_gesture_db db;
+    shipped_db()
+    {
+        tp_error err;
+        if (tp_gesture_db_load(shipped_dir, &db, &err) != 0) {
+            char message[512];
+            FAIL(tp_error_format(&err, message, sizeof message));
+        }
+    }
+    ~shipped_db() { tp_gesture_db_free(&db); }
+    tp_skeleton skeleton(const tp_gesture_unit &unit) const
+    {
+        tp_skeleton sk;
+        const tp_performer &p = db.performers[unit.performer];
+        tp_skeleton_build(&sk, p.height_m, p.mass_kg, unit.grip);
+        return sk;
+    }
+};
+
+/* The tip (centre of the felt ball) of a unit's right arm at a frame. */
+void unit_tip(const tp_skeleton &sk, const tp_gesture_unit &unit, int frame, double tip[3])
+{
+    tp_arm_pose pose;
+    tp_arm_fk(&sk, TP_RIGHT, unit.angles_rad + (size_t)frame * TP_ARM_DOF, &pose);
+    for (int k = 0; k < 3; k++)
+        tip[k] = pose.tip_m[k];
+}
+
+double tip_height(const tp_skeleton &sk, const tp_gesture_unit &unit, int frame)
+{
+    double tip[3];
+    unit_tip(sk, unit, frame, tip);
+    return tip[2];
+}
+
+double tip_range_m(const tp_skeleton &sk, const tp_gesture_unit &unit)
+{
+    double low = 1e9, high = -1e9;
+    for (int f = 0; f < unit.frame_count; f++) {
+        double z = tip_height(sk, unit, f);
+        low = std::min(low, z);
+        high = std::max(high, z);
+    }
+    return high - low;
+}
+
+double tip_top_m(const tp_skeleton &sk, const tp_gesture_unit &unit)
+{
+    double high = -1e9;
+    for (int f = 0; f < unit.impact_frame; f++)
+        high = std::max(high, tip_height(sk, unit, f));
+    return high;
+}
+
+/* The tip's downward speed where the felt ball first reaches the head's
+ * plane, from the frames on either side of that instant. */
+double contact_speed_mps(const tp_skeleton &sk, const tp_gesture_unit &unit)
+{
+    for (int f = unit.impact_frame - 1; f > 0; f--) {
+        double below = tip_height(sk, unit, f) - TP_MALLET_RADIUS_M;
+        double above = tip_height(sk, unit, f - 1) - TP_MALLET_RADIUS_M;
+        if (above > 0 && below <= 0)
+            return (above - below) * unit.frame_rate_hz;
+    }
+    return 0;
+}
+
+double joint_range_rad(const tp_gesture_unit &unit, int dof)
+{
+    double low = 1e9, high = -1e9;
+    for (int f = 0; f < unit.frame_count; f++) {
+        double q = unit.angles_rad[(size_t)f * TP_ARM_DOF + dof];
+        low = std::min(low, q);
+        high = std::max(high, q);
+    }
+    return high - low;
+}
+
+} // namespace
+
+TEST_CASE("every unit's tip is at its lowest at the impact frame, aimed 1-3 cm below the head")
+{
+    shipped_db s;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &unit = s.db.units[u];
+        INFO(unit.file);
+        REQUIRE(unit.impact_frame > 0);
+        REQUIRE(unit.impact_frame < unit.frame_count - 1);
+        tp_skeleton sk = s.skeleton(unit);
+        double impact_z = tip_height(sk, unit, unit.impact_frame);
+        double ball_bottom_m = impact_z - TP_MALLET_RADIUS_M;
+        CHECK(ball_bottom_m <= -0.01);
+        CHECK(ball_bottom_m >= -0.03);
+        for (int f = 0; f < unit.frame_count; f++)
+            if (f != unit.impact_frame)
+                CHECK(tip_height(sk, unit, f) > impact_z - 1e-4);
+    }
+}
+
+TEST_CASE("every unit starts about one beat before its impact and ends half a beat after")
+{
+    shipped_db s;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &unit = s.db.units[u];
+        INFO(unit.file);
+        double beat_s = 60.0 / unit.tempo_bpm;
+        CHECK(unit.frame_rate_hz >= 120);
+        CHECK(unit.impact_frame / unit.frame_rate_hz == Approx(beat_s).epsilon(0.02));
+        CHECK((unit.frame_count - 1 - unit.impact_frame) / unit.frame_rate_hz ==
+              Approx(0.5 * beat_s).epsilon(0.02));
+    }
+}
+
+TEST_CASE("the tip meets the head at the striking speed of the stroke model")
+{
+    shipped_db s;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &unit = s.db.units[u];
+        INFO(unit.file);
+        tp_skeleton sk = s.skeleton(unit);
+        double expected = tp_stroke_striking_speed_mps(unit.variation, TP_MF);
+        CHECK(contact_speed_mps(sk, unit) == Approx(expected).epsilon(0.15));
+    }
+    CHECK(tp_stroke_striking_speed_mps(TP_LEGATO, TP_MF) == Approx(tp_dynamic_speed_mps(TP_MF)));
+    CHECK(tp_stroke_striking_speed_mps(TP_ACCENT, TP_MF) ==
+          Approx(2.0 * tp_stroke_striking_speed_mps(TP_LEGATO, TP_MF)).epsilon(0.1));
+}
+
+TEST_CASE("French legato tip range is at least 1.8x German and near the measured 434 and 179 mm")
+{
+    shipped_db s;
+    for (int p = 0; p < s.db.performer_count; p++)
+        for (int l = 0; l < TP_LOCATION_COUNT; l++) {
+            const tp_gesture_unit *french =
+                tp_gesture_db_find(&s.db, TP_FRENCH, TP_LEGATO, (tp_location)l, p);
+            const tp_gesture_unit *german =
+                tp_gesture_db_find(&s.db, TP_GERMAN, TP_LEGATO, (tp_location)l, p);
+            REQUIRE(french);
+            REQUIRE(german);
+            INFO(french->file << " " << german->file);
+            double french_m = tip_range_m(s.skeleton(*french), *french);
+            double german_m = tip_range_m(s.skeleton(*german), *german);
+            CHECK(french_m >= 1.8 * german_m);
+            CHECK(french_m >= 0.6 * 0.434);
+            CHECK(french_m <= 1.5 * 0.434);
+            CHECK(german_m >= 0.6 * 0.179);
+            CHECK(german_m <= 1.5 * 0.179);
+        }
+}
+
+TEST_CASE("accents are prepared higher than legato strokes")
+{
+    shipped_db s;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &legato = s.db.units[u];
+        if (legato.variation != TP_LEGATO)
+            continue;
+        for (tp_variation v : {TP_ACCENT, TP_VERTICAL_ACCENT}) {
+            const tp_gesture_unit *accent =
+                tp_gesture_db_find(&s.db, legato.grip, v, legato.location, legato.performer);
+            REQUIRE(accent);
+            INFO(accent->file);
+            tp_skeleton sk = s.skeleton(legato);
+            CHECK(tip_top_m(sk, *accent) > tip_top_m(sk, legato) + 0.03);
+        }
+    }
+}
+
+TEST_CASE("staccato lifts off faster than legato and tenuto stays near the head")
+{
+    shipped_db s;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &legato = s.db.units[u];
+        if (legato.variation != TP_LEGATO)
+            continue;
+        const tp_gesture_unit *staccato = tp_gesture_db_find(
+            &s.db, legato.grip, TP_STACCATO, legato.location, legato.performer);
+        const tp_gesture_unit *tenuto = tp_gesture_db_find(
+            &s.db, legato.grip, TP_TENUTO, legato.location, legato.performer);
+        REQUIRE(staccato);
+        REQUIRE(tenuto);
+        INFO(legato.file);
+        tp_skeleton sk = s.skeleton(legato);
+        int after = (int)std::lround(0.08 * legato.frame_rate_hz);
+        CHECK(tip_height(sk, *staccato, staccato->impact_frame + after) >
+              tip_height(sk, legato, legato.impact_frame + after) + 0.02);
+        for (int f = tenuto->impact_frame; f < tenuto->impact_frame + 2 * after; f++)
+            CHECK(tip_height(sk, *tenuto, f) - TP_MALLET_RADIUS_M < 0.03);
+    }
+}
+
+TEST_CASE("at the usual beating spot the German stroke keeps the shoulder stiller than the French")
+{
+    shipped_db s;
+    const double deg = M_PI / 180.0;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &german = s.db.units[u];
+        if (german.grip != TP_GERMAN || german.variation != TP_LEGATO ||
+            german.location != TP_ONE_THIRD)
+            continue;
+        const tp_gesture_unit *french = tp_gesture_db_find(
+            &s.db, TP_FRENCH, TP_LEGATO, german.location, german.performer);
+        REQUIRE(french);
+        INFO(german.file);
+        double german_shoulder = 0, french_shoulder = 0;
+        for (int dof = TP_SHOULDER_Z; dof <= TP_SHOULDER_X; dof++) {
+            /* Bouenard ENACTIVE 2008: German shoulder ranges 8, 3, 12 deg */
+            CHECK(joint_range_rad(german, dof) < 12 * deg);
+            german_shoulder += joint_range_rad(german, dof);
+            french_shoulder += joint_range_rad(*french, dof);
+        }
+        CHECK(french_shoulder > 1.1 * german_shoulder);
+    }
+}
+
+TEST_CASE("every unit of a performer and grip starts and ends at the same ready pose")
+{
+    shipped_db s;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &unit = s.db.units[u];
+        const tp_gesture_unit *ready = tp_gesture_db_find(&s.db, unit.grip, TP_LEGATO,
+                                                          TP_ONE_THIRD, unit.performer);
+        REQUIRE(ready);
+        INFO(unit.file);
+        const double *last = unit.angles_rad + (size_t)(unit.frame_count - 1) * TP_ARM_DOF;
+        for (int i = 0; i < TP_ARM_DOF; i++) {
+            CHECK(unit.angles_rad[i] == Approx(ready->angles_rad[i]).margin(1e-4));
+            CHECK(last[i] == Approx(ready->angles_rad[i]).margin(0.01));
+        }
+    }
+}
+
+TEST_CASE("the preparation height shrinks with tempo and grows with the dynamic")
+{
+    for (int g = 0; g < TP_GRIP_COUNT; g++) {
+        tp_grip grip = (tp_grip)g;
+        double slow = tp_stroke_preparation_height_m(grip, TP_LEGATO, TP_MF, 50);
+        double medium = tp_stroke_preparation_height_m(grip, TP_LEGATO, TP_MF, 90);
+        double fast = tp_stroke_preparation_height_m(grip, TP_LEGATO, TP_MF, 120);
+        CHECK(slow > medium);
+        CHECK(medium > fast);
+        CHECK(tp_stroke_preparation_height_m(grip, TP_LEGATO, TP_PP, 90) < medium);
+        CHECK(tp_stroke_preparation_height_m(grip, TP_LEGATO, TP_FF, 90) > medium);
+        CHECK(tp_stroke_preparation_height_m(grip, TP_ACCENT, TP_MF, 90) > medium);
+    }
+    /* FACTS.md: bead travel about 0.35-0.4 m at 50 bpm (the mean of the grips) */
+    double slow_mean = 0.5 * (tp_stroke_preparation_height_m(TP_FRENCH, TP_LEGATO, TP_MF, 50) +
+                              tp_stroke_preparation_height_m(TP_GERMAN, TP_LEGATO, TP_MF, 50));
+    CHECK(slow_mean > 0.3);
+    CHECK(slow_mean < 0.45);
+}
+
+TEST_CASE("the designed tip path is continuous in height and velocity")
+{
+    for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (int g = 0; g < TP_GRIP_COUNT; g++) {
+            tp_stroke_shape shape;
+            tp_stroke_style style = {1.0, 0.1};
+            const double ready_xy[2] = {0.22, 0.04}, spot_xy[2] = {0.0, 0.0};
+            tp_stroke_shape_make(&shape, (tp_grip)g, (tp_variation)v, TP_MF, 90, &style,
+                                 -0.667, 0.333, 0.08, ready_xy, spot_xy);
+            INFO(tp_variation_name((tp_variation)v) << " " << tp_grip_name((tp_grip)g));
+            const double dt = 1e-6;
+            double max_jump_m = 0, max_rate_jump = 0, h0, r0;
+            tp_stroke_height(&shape, shape.start_s, &h0, &r0);
+            CHECK(h0 == Approx(0.08));
+            CHECK(r0 == Approx(0.0).margin(1e-9));
+            for (double t = shape.start_s + dt; t <= shape.end_s; t += dt) {
+                double h, r;
+                tp_stroke_height(&shape, t, &h, &r);
+                max_jump_m = std::max(max_jump_m, std::fabs(h - h0));
+                max_rate_jump = std::max(max_rate_jump, std::fabs(r - r0));
+                h0 = h;
+                r0 = r;
+            }
+            /* 17 m/s and 0.5 m/s^2 per microsecond bound a smooth path here */
+            CHECK(max_jump_m < 17.0 * dt);
+            CHECK(max_rate_jump < 2e6 * dt);
+            CHECK(h0 == Approx(0.08));
+            double h, r;
+            tp_stroke_height(&shape, 0.0, &h, &r);
+            CHECK(h == Approx(-TP_STROKE_AIM_DEPTH_M));
+            tp_stroke_height(&shape, shape.contact_s, &h, &r);
+            CHECK(h == Approx(0.0).margin(1e-9));
+            CHECK(-r == Approx(shape.striking_speed_mps));
+        }
+}
+
+namespace {
+
+const char *const unit_bvh = "boris-german-legato-one_third.bvh";
+const char *const header =
+    "file\tgrip\tvariation\tlocation\tperformer\thand\tframe_rate_hz\tframes\t"
+    "impact_frame\ttempo_bpm\theight_m\tmass_kg\n";
+const char *const good_row = "boris-german-legato-one_third.bvh\tgerman\tlegato\tone_third\t"
+                             "boris\tright\t240\t241\t160\t90\t1.76\t74.0\n";
+
+std::string slurp(const std::string &path)
+{
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+/* A scratch database directory with an index and some files. */
+struct scratch_db {
+    std::string dir;
+    std::vector<std::string> files;
+    scratch_db()
+    {
+        char pattern[] = "/tmp/tp-gesture-db-XXXXXX";
+        const char *made = mkdtemp(pattern);
+        dir = made ? made : "/tmp";
+    }
+    ~scratch_db()
+    {
+        for (const auto &f : files)
+            std::remove((dir + "/" + f).c_str());
+        rmdir(dir.c_str());
+    }
+    void write(const std::string &name, const std::string &text)
+    {
+        std::ofstream(dir + "/" + name, std::ios::binary) << text;
+        files.push_back(name);
+    }
+    void copy_shipped(const std::string &name, const std::string &as)
+    {
+        write(as, slurp(std::string(shipped_dir) + "/" + name));
+    }
+    int load(tp_gesture_db *db, tp_error *err) { return tp_gesture_db_load(dir.c_str(), db, err); }
+};
+
+/* Loads the scratch database expecting failure; returns the formatted error. */
+std::string load_error(scratch_db &scratch, int *line = nullptr)
+{
+    tp_gesture_db db;
+    tp_error err;
+    tp_error_clear(&err);
+    int status = scratch.load(&db, &err);
+    if (status == 0)
+        tp_gesture_db_free(&db);
+    REQUIRE(status == -1);
+    if (line)
+        *line = err.line;
+    char message[512];
+    return tp_error_format(&err, message, sizeof message);
+}
+
+std::string replaced(std::string text, const std::string &from, const std::string &to)
+{
+    size_t at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    return text.replace(at, from.size(), to);
+}
+
+} // namespace
+
+TEST_CASE("a database of one copied unit loads with the unit's angles")
+{
+    scratch_db scratch;
+    scratch.copy_shipped(unit_bvh, unit_bvh);
+    scratch.write("index.tsv", std::string("# a comment line\n") + header + good_row);
+    tp_gesture_db db;
+    tp_error err;
+    REQUIRE(scratch.load(&db, &err) == 0);
+    CHECK(db.unit_count == 1);
+    CHECK(tp_gesture_db_performer(&db, "boris") == 0);
+    CHECK(tp_gesture_db_performer(&db, "nobody") == -1);
+    const char *names[1];
+    tp_gesture_db_performer_names(&db, names);
+    CHECK(std::string(names[0]) == "boris");
+    CHECK(db.units[0].impact_frame == 160);
+    tp_gesture_db_free(&db);
+}
+
+TEST_CASE("a left-hand capture is mirrored into the right-arm convention")
+{
+    /* The shipped left arm holds the mirrored ready pose: read as a left-hand
+     * stroke it must give the right arm's ready pose in every frame. */
+    scratch_db scratch;
+    scratch.copy_shipped(unit_bvh, unit_bvh);
+    scratch.write("index.tsv", header + replaced(good_row, "\tright\t", "\tleft\t"));
+    tp_gesture_db db;
+    tp_error err;
+    REQUIRE(scratch.load(&db, &err) == 0);
+    shipped_db s;
+    const tp_gesture_unit *right =
+        tp_gesture_db_find(&s.db, TP_GERMAN, TP_LEGATO, TP_ONE_THIRD, 1);
+    REQUIRE(right);
+    for (int f = 0; f < db.units[0].frame_count; f += 40)
+        for (int i = 0; i < TP_ARM_DOF; i++)
+            CHECK(db.units[0].angles_rad[f * TP_ARM_DOF + i] ==
+                  Approx(right->angles_rad[i]).margin(1e-4));
+    tp_gesture_db_free(&db);
+}
+
+/* The stick tip of the right arm by the generic BVH forward kinematics. */
+static void bvh_right_tip(const tp_bvh &bvh, int frame, double tip[3])
+{
+    std::vector<double> position(3 * bvh.joint_count), rotation(9 * bvh.joint_count);
+    tp_bvh_forward_kinematics(&bvh, frame, (double(*)[3])position.data(),
+                              (double(*)[9])rotation.data());
+    for (int j = 0; j < bvh.joint_count; j++)
+        if (bvh.joints[j].end_site &&
+            std::string(bvh.joints[bvh.joints[j].parent].name) == "RightStick")
+            for (int k = 0; k < 3; k++)
+                tip[k] = position[3 * j + k];
+}
+
+TEST_CASE("a capture with another channel order and no forearm joint gives the same tips")
+{
+    /* RightShoulder's values read as X, Y, Z rotations instead of Z, Y, X
+     * (the loader must decompose the rotation into the model's Z, Y, X), and
+     * the forearm roll carried by the elbow (Yrotation Xrotation, no
+     * RightForearm joint). */
+    std::string text = slurp(std::string(shipped_dir) + "/" + unit_bvh);
+    text = replaced(text, "CHANNELS 3 Zrotation Yrotation Xrotation\n    JOINT RightElbow",
+                    "CHANNELS 3 Xrotation Yrotation Zrotation\n    JOINT RightElbow");
+    text = replaced(text,
+                    "CHANNELS 1 Yrotation\n      JOINT RightForearm\n      {\n"
+                    "        OFFSET -0.13592 0.00000 0.00000\n        CHANNELS 1 Xrotation\n"
+                    "        JOINT RightWrist\n        {\n          OFFSET -0.13592",
+                    "CHANNELS 2 Yrotation Xrotation\n        JOINT RightWrist\n        {\n"
+                    "          OFFSET -0.27184");
+    text = replaced(text, "    }\n  }\n  JOINT LeftShoulder", "  }\n  JOINT LeftShoulder");
+    scratch_db scratch;
+    scratch.write(unit_bvh, text);
+    scratch.write("index.tsv", std::string(header) + good_row);
+    tp_gesture_db db;
+    tp_error err;
+    REQUIRE(scratch.load(&db, &err) == 0);
+    tp_bvh bvh;
+    REQUIRE(tp_bvh_read((scratch.dir + "/" + unit_bvh).c_str(), &bvh, &err) == 0);
+    CHECK(tp_bvh_find_joint(&bvh, "RightForearm") == -1);
+    tp_skeleton sk;
+    tp_skeleton_build(&sk, 1.76, 74.0, TP_GERMAN);
+    for (int f = 0; f < bvh.frame_count; f += 20) {
+        double expected[3];
+        bvh_right_tip(bvh, f, expected);
+        tp_arm_pose pose;
+        tp_arm_fk(&sk, TP_RIGHT, db.units[0].angles_rad + f * TP_ARM_DOF, &pose);
+        for (int k = 0; k < 3; k++)
+            CHECK(pose.tip_m[k] == Approx(expected[k]).margin(1e-4));
+    }
+    tp_bvh_free(&bvh);
+    tp_gesture_db_free(&db);
+}
+
+TEST_CASE("an index without a needed column is an error on its header line")
+{
+    scratch_db scratch;
+    scratch.copy_shipped(unit_bvh, unit_bvh);
+    scratch.write("index.tsv", replaced(header, "\ttempo_bpm", "\ttempo") + good_row);
+    int line = 0;
+    std::string message = load_error(scratch, &line);
+    CHECK(line == 1);
+    CHECK(message.find("index.tsv:1: error: the header lacks the column 'tempo_bpm'") !=
+          std::string::npos);
+}
+
+TEST_CASE("an unknown grip, variation, location or hand is an error at its field")
+{
+    scratch_db scratch;
+    scratch.copy_shipped(unit_bvh, unit_bvh);
+    const char *const cases[4][2] = {{"\tgerman\t", "\tamerican\t"},
+                                     {"\tlegato\t", "\tlegatissimo\t"},
+                                     {"\tone_third\t", "\tedge\t"},
+                                     {"\tright\t", "\tboth\t"}};
+    const char *const words[4] = {"grip 'american'", "variation 'legatissimo'",
+                                  "location 'edge'", "hand 'both'"};
+    for (int c = 0; c < 4; c++) {
+        scratch.write("index.tsv", header + replaced(good_row, cases[c][0], cases[c][1]));
+        int line = 0;
+        std::string message = load_error(scratch, &line);
+        INFO(message);
+        CHECK(line == 2);
+        CHECK(message.find(std::string("unknown ") + words[c]) != std::string::npos);
+    }
+}
+
+TEST_CASE("a non-number or an impact outside the unit is an error on its row")
+{
+    scratch_db scratch;
+    scratch.copy_shipped(unit_bvh, unit_bvh);
+    scratch.write("index.tsv", header + replaced(good_row, "\t90\t", "\tfast\t"));
+    std::string message = load_error(scratch);
+    CHECK(message.find("index.tsv:2:") != std::string::npos);
+    CHECK(message.find("tempo_bpm: expected a non-negative number, found 'fast'") !=
+          std::string::npos);
+    scratch.write("index.tsv", header + replaced(good_row, "\t160\t", "\t241\t"));
+    message = load_error(scratch);
+    CHECK(message.find("impact_frame 241: expected a frame inside") != std::string::npos);
+}
+
+TEST_CASE("a row with too few fields is an error on its line")
+{
+    scratch_db scratch;
+    scratch.write("index.tsv", std::string(header) + "only\tthree\tfields\n");
+    int line = 0;
+    std::string message = load_error(scratch, &line);
+    CHECK(line == 2);
+    CHECK(message.find("lacking") != std::string::npos);
+}
+
+TEST_CASE("a missing BVH file is an error on the index line that names it")
+{
+    scratch_db scratch;
+    scratch.write("index.tsv", std::string(header) + good_row);
+    int line = 0;
+    std::string message = load_error(scratch, &line);
+    CHECK(line == 2);
+    CHECK(message.find("cannot open boris-german-legato-one_third.bvh") != std::string::npos);
+}
+
+TEST_CASE("a BVH lacking a needed joint is an error on the index line")
+{
+    scratch_db scratch;
+    std::string text = slurp(std::string(shipped_dir) + "/" + unit_bvh);
+    scratch.write(unit_bvh, replaced(text, "JOINT RightWrist", "JOINT RightHand"));
+    scratch.write("index.tsv", std::string(header) + good_row);
+    int line = 0;
+    std::string message = load_error(scratch, &line);
+    CHECK(line == 2);
+    CHECK(message.find("lacks the joint RightWrist") != std::string::npos);
+}
+
+TEST_CASE("a malformed BVH is an error at its own line, naming the index row")
+{
+    scratch_db scratch;
+    std::string text = slurp(std::string(shipped_dir) + "/" + unit_bvh);
+    scratch.write(unit_bvh, replaced(text, "OFFSET -0.02000", "OFFSET minus"));
+    scratch.write("index.tsv", std::string(header) + good_row);
+    std::string message = load_error(scratch);
+    CHECK(message.find(unit_bvh + std::string(":8:")) != std::string::npos);
+    CHECK(message.find("(index.tsv line 2)") != std::string::npos);
+}
+
+TEST_CASE("frames or frame rate that disagree with the BVH are errors")
+{
+    scratch_db scratch;
+    scratch.copy_shipped(unit_bvh, unit_bvh);
+    scratch.write("index.tsv", header + replaced(good_row, "\t241\t", "\t240\t"));
+    CHECK(load_error(scratch).find("frames 240: the BVH file has 241") != std::string::npos);
+    scratch.write("index.tsv", header + replaced(good_row, "\t240\t", "\t120\t"));
+    CHECK(load_error(scratch).find("frame_rate_hz 120") != std::string::npos);
+}
+
+TEST_CASE("a unit listed twice and a performer with two builds are errors")
+{
+    scratch_db scratch;
+    scratch.copy_shipped(unit_bvh, unit_bvh);
+    scratch.write("index.tsv", std::string(header) + good_row + good_row);
+    int line = 0;
+    CHECK(load_error(scratch, &line).find("already listed") != std::string::npos);
+    CHECK(line == 3);
+    scratch.write("index.tsv", std::string(header) + good_row +
+                                   replaced(replaced(good_row, "legato", "tenuto"), "1.76",
+                                            "1.80"));
+    CHECK(load_error(scratch).find("height and mass differ") != std::string::npos);
+}
+
+TEST_CASE("an empty index or a missing directory is an error")
+{
+    scratch_db scratch;
+    scratch.write("index.tsv", "");
+    CHECK(load_error(scratch).find("no header row") != std::string::npos);
+    scratch.write("index.tsv", header);
+    CHECK(load_error(scratch).find("no units listed") != std::string::npos);
+    tp_gesture_db db;
+    tp_error err;
+    CHECK(tp_gesture_db_load("/nonexistent/gestures", &db, &err) == -1);
+    CHECK(std::string(err.file) == "/nonexistent/gestures/index.tsv");
+}
+
+TEST_CASE("a file path leaving the database directory is refused")
+{
+    scratch_db scratch;
+    scratch.write("index.tsv", header + replaced(good_row, unit_bvh, "../secret.bvh"));
+    CHECK(load_error(scratch).find("expected a relative path inside") != std::string::npos);
 }
