@@ -20,12 +20,15 @@ double tps_bessel_j_derivative(int m, double x)
     return 0.5 * (jn(m - 1, x) - jn(m + 1, x));
 }
 
-/* The zero of J_m in (lo, hi), where J_m changes sign exactly once. */
+/* The zero of J_m in (lo, hi), where J_m changes sign exactly once: Newton
+ * steps (J_m' = J_m-1 - m J_m / x, one more evaluation) kept inside the
+ * shrinking bracket, bisection when a step would leave it. */
 static double zero_in_bracket(int m, double lo, double hi)
 {
+    const double tolerance = 1e-13;
     double f_lo = tps_bessel_j(m, lo);
     double x = 0.5 * (lo + hi);
-    for (int iteration = 0; iteration < 100 && hi - lo > 1e-14 * hi; iteration++) {
+    for (int iteration = 0; iteration < 100; iteration++) {
         double f = tps_bessel_j(m, x);
         if (f == 0.0)
             return x;
@@ -35,11 +38,11 @@ static double zero_in_bracket(int m, double lo, double hi)
         } else {
             hi = x;
         }
-        double step = f / tps_bessel_j_derivative(m, x);
-        double next = x - step;
+        double derivative = m == 0 ? -tps_bessel_j(1, x) : tps_bessel_j(m - 1, x) - m * f / x;
+        double next = x - f / derivative;
         if (!(next > lo && next < hi))
             next = 0.5 * (lo + hi);
-        if (fabs(next - x) < 1e-15 * x)
+        if (fabs(next - x) < tolerance * x || hi - lo < tolerance * x)
             return next;
         x = next;
     }

@@ -32,6 +32,8 @@ struct tps_membrane {
     enum tps_membrane_model model;
     int mode_count, lanes;
     struct tps_membrane_mode *modes;
+    struct tps_bessel_zero *zeros; /* the lowest zero_count zeros, kept for reuse */
+    int zero_count;
     float *re, *im; /* each mode's phasor state; the output is sum(im) */
     float *c, *s;   /* r cos w, r sin w */
 };
@@ -109,45 +111,80 @@ static int compare_modes(const void *a, const void *b)
     return p->n - q->n;
 }
 
-/* The `count` lowest modes of `model`, sorted by frequency, in *out. */
-static int lowest_modes(enum tps_membrane_model model, int count,
-                        struct tps_membrane_mode **out)
+/* The pool of Bessel zeros holds at least `count` (computed once, reused
+ * by every later change of mode count or model that fits in it). */
+static int ensure_zeros(tps_membrane *mb, int count)
 {
-    /* the timpani model reorders the ideal modes: draw from a larger pool */
-    int pool = model == TPS_MEMBRANE_IDEAL ? count : count + count / 2 + 16;
-    struct tps_bessel_zero *zeros = malloc(sizeof *zeros * (size_t)pool);
-    struct tps_membrane_mode *modes = malloc(sizeof *modes * (size_t)pool);
-    if (!zeros || !modes || tps_bessel_zeros_sorted(pool, zeros) != 0) {
+    if (count <= mb->zero_count)
+        return 0;
+    struct tps_bessel_zero *zeros = malloc(sizeof *zeros * (size_t)count);
+    if (!zeros || tps_bessel_zeros_sorted(count, zeros) != 0) {
         free(zeros);
-        free(modes);
         return -1;
     }
+    free(mb->zeros);
+    mb->zeros = zeros;
+    mb->zero_count = count;
+    return 0;
+}
+
+/* How many of the lowest ideal modes hold the `count` lowest of `model`:
+ * the timpani model reorders them, so it draws from a larger pool. */
+static int pool_size(enum tps_membrane_model model, int count)
+{
+    return model == TPS_MEMBRANE_IDEAL ? count : count + count / 2 + 16;
+}
+
+/* The `count` lowest modes of `model`, sorted by frequency, in *out (the
+ * zero pool must hold pool_size(model, count)). */
+static int lowest_modes(const tps_membrane *mb, enum tps_membrane_model model, int count,
+                        struct tps_membrane_mode **out)
+{
+    int pool = pool_size(model, count);
+    struct tps_membrane_mode *modes = malloc(sizeof *modes * (size_t)pool);
+    if (!modes)
+        return -1;
     for (int i = 0; i < pool; i++) {
-        modes[i] = (struct tps_membrane_mode){zeros[i].m, zeros[i].n, zeros[i].j, 0, 0};
-        modes[i].freq_hz = ratio_to_principal(model, zeros[i].m, zeros[i].n, zeros[i].j);
+        const struct tps_bessel_zero *z = &mb->zeros[i];
+        modes[i] = (struct tps_membrane_mode){z->m, z->n, z->j, 0, 0};
+        modes[i].freq_hz = ratio_to_principal(model, z->m, z->n, z->j);
     }
     qsort(modes, (size_t)pool, sizeof *modes, compare_modes);
-    free(zeros);
     *out = modes;
     return 0;
 }
 
-/* The old state of mode (m, n) moves to its new index k. */
+/* The old state of mode (m, n) moves to its new index, through a table
+ * indexed by (m, n) of the old modes. */
 static void carry_state(const tps_membrane *old, tps_membrane *mb)
 {
+    int max_m = 0, max_n = 0;
+    for (int i = 0; i < old->mode_count; i++) {
+        max_m = old->modes[i].m > max_m ? old->modes[i].m : max_m;
+        max_n = old->modes[i].n > max_n ? old->modes[i].n : max_n;
+    }
+    int *index = malloc(sizeof *index * (size_t)(max_m + 1) * (size_t)(max_n + 1));
+    if (!index)
+        return; /* the new modes start silent */
+    for (int i = 0; i < (max_m + 1) * (max_n + 1); i++)
+        index[i] = -1;
+    for (int i = 0; i < old->mode_count; i++)
+        index[old->modes[i].m * (max_n + 1) + old->modes[i].n] = i;
     for (int k = 0; k < mb->mode_count; k++) {
-        for (int i = 0; i < old->mode_count; i++) {
-            if (old->modes[i].m == mb->modes[k].m && old->modes[i].n == mb->modes[k].n) {
-                mb->re[k] = old->re[i];
-                mb->im[k] = old->im[i];
-                break;
-            }
+        int m = mb->modes[k].m, n = mb->modes[k].n;
+        int i = m <= max_m && n <= max_n ? index[m * (max_n + 1) + n] : -1;
+        if (i >= 0) {
+            mb->re[k] = old->re[i];
+            mb->im[k] = old->im[i];
         }
     }
+    free(index);
 }
 
 static int rebuild_modes(tps_membrane *mb, enum tps_membrane_model model, int count)
 {
+    if (ensure_zeros(mb, pool_size(model, count)) != 0)
+        return -1;
     tps_membrane next = *mb;
     next.model = model;
     next.mode_count = count;
@@ -156,7 +193,7 @@ static int rebuild_modes(tps_membrane *mb, enum tps_membrane_model model, int co
     next.im = lane_array(next.lanes);
     next.c = lane_array(next.lanes);
     next.s = lane_array(next.lanes);
-    if (!next.re || !next.im || !next.c || !next.s || lowest_modes(model, count, &next.modes)) {
+    if (!next.re || !next.im || !next.c || !next.s || lowest_modes(mb, model, count, &next.modes)) {
         next.modes = NULL;
         free_modes(&next);
         return -1;
@@ -179,7 +216,7 @@ tps_membrane *tps_membrane_create(double sample_rate_hz)
     mb->density_kgpm2 = TPS_MEMBRANE_DEFAULT_DENSITY_KGPM2;
     mb->resonance_s = TPS_MEMBRANE_DEFAULT_RESONANCE_S;
     if (rebuild_modes(mb, TPS_MEMBRANE_TIMPANI, TPS_MEMBRANE_DEFAULT_MODES) != 0) {
-        free(mb);
+        tps_membrane_destroy(mb);
         return NULL;
     }
     return mb;
@@ -206,6 +243,7 @@ void tps_membrane_destroy(tps_membrane *membrane)
     if (!membrane)
         return;
     free_modes(membrane);
+    free(membrane->zeros);
     free(membrane);
 }
 
