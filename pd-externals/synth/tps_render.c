@@ -66,7 +66,8 @@ static int open_membrane(const struct tps_render_options *o, struct feedback *fb
     *fb = (struct feedback){mb, membrane_strike, membrane_process, membrane_destroy};
     if (!mb)
         return tps_error_set(err, "", 0, 0, "out of memory for the membrane");
-    return tps_membrane_set_model(mb, o->model, err) || tps_membrane_set_radius(mb, o->radius_m, err) ||
+    return tps_membrane_set_model(mb, o->model, err) ||
+                   tps_membrane_set_radius(mb, o->radius_m, err) ||
                    tps_membrane_set_tension(mb, o->tension_npm, err) ||
                    tps_membrane_set_density(mb, o->density_kgpm2, err) ||
                    tps_membrane_set_resonance(mb, o->resonance_s, err) ||
@@ -165,7 +166,8 @@ static void run_feedback(struct feedback *fb, const struct tps_render_event **or
         }
         if (i < count) {
             const struct tps_render_event *e = order[i];
-            struct tps_strike hit = {e->r, e->theta_rad, e->velocity_mps, e->force_n, e->contact_ms};
+            struct tps_strike hit = {e->r, e->theta_rad, e->velocity_mps, e->force_n,
+                                     e->contact_ms};
             fb->strike(fb->unit, &hit);
         }
     }

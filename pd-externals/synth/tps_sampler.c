@@ -326,7 +326,8 @@ int tps_sample_set_choose(const tps_sample_set *set, const struct tps_strike *st
     for (int i = 0; i < set->count; i++) {
         const struct tps_sample_info *info = &set->samples[i].info;
         double pitch_off = info->pitch < 0 || want_pitch < 0 ? 0 : fabs(info->pitch - want_pitch);
-        double location_off = info->location == TPS_LAYER_ANY ? 0 : abs(info->location - want_location);
+        double location_off =
+            info->location == TPS_LAYER_ANY ? 0 : abs(info->location - want_location);
         double velocity_off = fabs(info->velocity - want_velocity);
         /* lexicographic: pitch, then location, then velocity (< 128 apart) */
         double cost = pitch_off * 1e6 + location_off * 1e3 + velocity_off;
@@ -380,8 +381,9 @@ int tps_sampler_set_pitch(tps_sampler *sampler, double pitch, struct tps_error *
     sampler->pitch = tps_clamp(pitch, 0.0, 127.0, -1.0, &clamped);
     if (!clamped)
         return 0;
-    return tps_error_set(err, "", 0, 0, "pitch %g: expected a MIDI note 0..127 (negative: the middle one), using %g",
-                         pitch, sampler->pitch);
+    return tps_error_set(err, "", 0, 0,
+                         "pitch %g: expected a MIDI note 0..127 (negative: the middle one), "
+                         "using %g", pitch, sampler->pitch);
 }
 
 static struct voice *free_or_oldest_voice(tps_sampler *sampler)

@@ -37,7 +37,12 @@ extern "C" {
 /* The force at which a stroke plays at the level it was recorded, N. */
 #define TPS_SAMPLER_REFERENCE_FORCE_N TPS_REFERENCE_FORCE_N
 
-enum tps_location_layer { TPS_LAYER_ANY = -1, TPS_LAYER_CENTRE, TPS_LAYER_ONE_THIRD, TPS_LAYER_RIM };
+enum tps_location_layer {
+    TPS_LAYER_ANY = -1, /* a file with no location: fits every strike */
+    TPS_LAYER_CENTRE,
+    TPS_LAYER_ONE_THIRD,
+    TPS_LAYER_RIM
+};
 
 struct tps_sample_info {
     char name[256];   /* the file's name without its directory */

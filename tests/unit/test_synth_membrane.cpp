@@ -126,7 +126,8 @@ TEST_CASE("an off-centre strike excites mode (m,n) in proportion to J_m(j_mn r) 
         struct tps_membrane_mode mode;
         tps_membrane_mode(mb, k, &mode);
         double shape = std::fabs(jn(mode.m, mode.bessel_zero * 0.6) * std::cos(mode.m * 0.3));
-        double spectrum = tps_contact_spectrum(mode.freq_hz, 0.5) / tps_contact_spectrum(first.freq_hz, 0.5);
+        double spectrum =
+            tps_contact_spectrum(mode.freq_hz, 0.5) / tps_contact_spectrum(first.freq_hz, 0.5);
         CHECK(tps_membrane_mode_level(mb, k) == Approx(reference * shape * spectrum).epsilon(1e-4));
     }
     tps_membrane_destroy(mb);
@@ -223,7 +224,7 @@ TEST_CASE("decays match the T60 of the loss model within 5 %")
     tps_membrane_destroy(mb);
 }
 
-TEST_CASE("the timpani model has the (m,1) series at 1 : 1.50 : 1.98 : 2.44 : 2.9 and short (0,n) modes")
+TEST_CASE("the timpani model has (m,1) modes at 1 : 1.50 : 1.98 : 2.44 : 2.9, short (0,n) modes")
 {
     tps_membrane *mb = tps_membrane_create(rate_hz);
     REQUIRE(tps_membrane_set_modes(mb, 64, nullptr) == 0);

@@ -53,9 +53,11 @@ TEST_CASE("the renderer writes a readable 48 kHz mono file covering every impact
         std::vector<float> data(info.frames);
         sf_readf_float(file, data.data(), info.frames);
         sf_close(file);
-        double before = 0.0, after = 0.0;
-        for (long t = 0; t < info.frames; t++)
-            (t < 24000 ? before : after) = std::fmax(t < 24000 ? before : after, std::fabs(data[t]));
+        double before = 0.0, after = 0.0; /* the peaks before and after the first impact */
+        for (long t = 0; t < info.frames; t++) {
+            double &peak = t < 24000 ? before : after;
+            peak = std::fmax(peak, std::fabs(data[t]));
+        }
         CHECK(before == 0.0);
         CHECK(after > 0.05);
         CHECK(after <= TPS_RENDER_PEAK + 1e-4);
@@ -106,4 +108,26 @@ TEST_CASE("the renderer reports bad requests as errors")
     CHECK(tps_sound_from_name("signal", &sound) == 0);
     CHECK(sound == TPS_SOUND_SIGNAL);
     CHECK(tps_sound_from_name("fm", &sound) == -1);
+}
+
+TEST_CASE("the sample feedback renders impacts with the default sample set")
+{
+    std::string source = __FILE__;
+    std::string dir = source.substr(0, source.rfind("tests/unit/")) + "data/samples";
+    tps_render_options options;
+    tps_render_options_default(&options);
+    options.sound = TPS_SOUND_SAMPLE;
+    options.tail_s = 2.0;
+    std::snprintf(options.samples_path, sizeof options.samples_path, "%s", dir.c_str());
+    float *samples = nullptr;
+    long frames = 0;
+    tps_error err;
+    REQUIRE(tps_render_audio(impacts, 3, &options, &samples, &frames, &err) == 0);
+    CHECK(frames == 3 * 48000);
+    double early = 0.0, late = 0.0;
+    for (long t = 0; t < frames; t++)
+        (t < 24000 ? early : late) += std::fabs(samples[t]);
+    CHECK(early == 0.0);
+    CHECK(late > 100.0);
+    std::free(samples);
 }

@@ -137,7 +137,8 @@ TEST_CASE("eight overlapping strokes all sound, each at a level that follows for
         for (int i = 0; i < 8; i++) {
             long local = (long)t - 640 * i;
             if (local >= 0 && local < 48000)
-                expected += reference * 5.0 * (i + 1) * std::sin(2.0 * M_PI * 300.0 * local / 48000.0);
+                expected += reference * 5.0 * (i + 1) *
+                            std::sin(2.0 * M_PI * 300.0 * local / 48000.0);
         }
         REQUIRE(out[t] == Approx(expected).margin(2e-3));
     }
@@ -167,5 +168,36 @@ TEST_CASE("a missing path or unreadable files give an error; readable ones still
     float block[64];
     tps_sampler_process(sampler, block, 64);
     CHECK(block[10] == 0.0f);
+    tps_sampler_destroy(sampler);
+}
+
+TEST_CASE("the default sample set has 3 pitches x 4 velocity layers, louder with velocity")
+{
+    /* data/samples, found from this file's path (the tests run from the top) */
+    std::string source = __FILE__;
+    std::string dir = source.substr(0, source.rfind("tests/unit/")) + "data/samples";
+    tps_error err;
+    tps_sample_set *set = tps_sample_set_load(dir.c_str(), 48000.0, &err);
+    REQUIRE(set != nullptr);
+    REQUIRE(tps_sample_set_count(set) == 12);
+    tps_sampler *sampler = tps_sampler_create(48000.0);
+    tps_sampler_use_set(sampler, set);
+    for (double pitch : {41.0, 45.0, 50.0}) {
+        tps_sampler_set_pitch(sampler, pitch, nullptr);
+        double previous_peak = 0.0;
+        for (double velocity_mps : {2.4, 4.7, 7.1, 9.4}) { /* the layers 30, 60, 90, 120 */
+            tps_strike hit = {0.667, 0.0, velocity_mps, TPS_SAMPLER_REFERENCE_FORCE_N, 0.0};
+            struct tps_sample_info info;
+            tps_sample_set_info(set, tps_sample_set_choose(set, &hit, pitch), &info);
+            CHECK(info.pitch == (int)pitch);
+            CHECK(info.frames <= 2 * 48000);
+            tps_sampler_strike(sampler, &hit);
+            /* the whole 2 s stroke: the voice is free again afterwards */
+            std::vector<float> out =
+                render([sampler](float *o, int n) { tps_sampler_process(sampler, o, n); }, 96000);
+            CHECK(peak_abs(out) > 1.5 * previous_peak);
+            previous_peak = peak_abs(out);
+        }
+    }
     tps_sampler_destroy(sampler);
 }
