@@ -33,7 +33,7 @@ run --help
 missing=""
 for word in serve render check --port --bind --data --scores --rate --verbose \
     --events --trajectory --audio --sound sample signal modal --motion --seed \
-    --kinematic --version 9000 127.0.0.1 TIMPANIST_DATA /impact /hit /subscribe \
+    --kinematic --gains --version 9000 127.0.0.1 TIMPANIST_DATA /impact /hit /subscribe \
     'FILE:LINE:COL' '0 success' '1 runtime failure' '2 bad usage'; do
     grep -qF -- "$word" "$tmp/out" || missing="$missing $word"
 done
