@@ -20,7 +20,9 @@
 #include "planner.h"
 #include "score.h"
 #include "shells.h"
+#include "simulation.h"
 #include "skeleton.h"
+#include "tps_render.h"
 
 /* The trajectory CSV's rate, Hz (DESIGN.md: 100 Hz or more). */
 #define TRAJECTORY_RATE_HZ 200
@@ -231,6 +233,13 @@ static int load_inputs(const struct render_options *opt, struct tp_gesture_db *d
         return 2;
     }
     return 0;
+}
+
+/* The performer and grip the score opens with. */
+static void score_player(const struct tp_score *score, int *performer, enum tp_grip *grip)
+{
+    *performer = score->note_count > 0 ? score->notes[0].performer : 0;
+    *grip = score->note_count > 0 ? score->notes[0].grip : TP_GERMAN;
 }
 
 /* ---- output files ------------------------------------------------------- */
@@ -457,14 +466,272 @@ static int write_plan_motion(const struct render_options *opt, const struct tp_g
     return status;
 }
 
-/* ---- the kinematic plan -------------------------------------------------- */
+/* ---- the physics --------------------------------------------------------- */
 
-/* The performer and grip the score opens with. */
-static void score_player(const struct tp_score *score, int *performer, enum tp_grip *grip)
+/* The contacts of a run, in the order their peak force became known; the
+ * open contact of each hand gets its duration and impulse when it ends. */
+struct contact_log {
+    struct tp_impact *rows;
+    int count, capacity;
+    int open[TP_HAND_COUNT];
+};
+
+static int log_contact(struct contact_log *log, const struct tp_event *event)
 {
-    *performer = score->note_count > 0 ? score->notes[0].performer : 0;
-    *grip = score->note_count > 0 ? score->notes[0].grip : TP_GERMAN;
+    const struct tp_impact *impact = &event->impact;
+    int hand = impact->hand == TP_LEFT ? TP_LEFT : TP_RIGHT;
+    if (event->kind == TP_EVENT_CONTACT_END && log->open[hand] >= 0) {
+        struct tp_impact *row = &log->rows[log->open[hand]];
+        row->contact_ms = impact->contact_ms;
+        row->impulse_ns = impact->impulse_ns;
+        row->force_n = fmax(row->force_n, impact->force_n);
+        log->open[hand] = -1;
+        return 0;
+    }
+    if (log->count == log->capacity) {
+        int capacity = log->capacity ? 2 * log->capacity : 256;
+        struct tp_impact *rows = realloc(log->rows, capacity * sizeof *rows);
+        if (!rows)
+            return -1;
+        log->rows = rows;
+        log->capacity = capacity;
+    }
+    log->rows[log->count] = *impact;
+    log->open[hand] = event->kind == TP_EVENT_IMPACT ? log->count : -1;
+    log->count++;
+    return 0;
 }
+
+static int by_onset(const void *a, const void *b)
+{
+    const struct tp_impact *x = a, *y = b;
+    if (x->time_s != y->time_s)
+        return x->time_s < y->time_s ? -1 : 1;
+    return (int)x->hand - (int)y->hand;
+}
+
+static int write_events(struct contact_log *log, const char *path)
+{
+    char partial[4200];
+    FILE *file = open_partial(path, partial, sizeof partial);
+    if (!file)
+        return 1;
+    qsort(log->rows, log->count, sizeof *log->rows, by_onset);
+    fputs("time,hand,note,primary,x,y,r,theta,velocity,force,contact_ms,impulse\n", file);
+    for (int i = 0; i < log->count; i++) {
+        const struct tp_impact *c = &log->rows[i];
+        fprintf(file, "%.4f,%s,%d,%d,%.5f,%.5f,%.4f,%.4f,%.4f,%.3f,%.2f,%.6f\n", c->time_s,
+                tp_hand_name(c->hand), c->note, c->primary, c->x_m, c->y_m, c->r,
+                c->theta_rad, c->velocity_mps, c->force_n, c->contact_ms, c->impulse_ns);
+    }
+    return finish_partial(file, partial, path);
+}
+
+/* What a physics run records besides the contacts. */
+struct physics_run {
+    struct tp_simulation *sim;
+    FILE *trajectory;
+    char trajectory_partial[4200];
+    long trajectory_rows;
+    struct motion_take take;
+    int take_capacity;
+    struct contact_log contacts;
+};
+
+/* Records the tips and the angles when their next sample is due. */
+static int record_samples(struct physics_run *run, int want_motion)
+{
+    double t_s = tp_simulation_time_s(run->sim);
+    double half_step_s = 0.5 * tp_simulation_step_s(run->sim);
+    if (run->trajectory && t_s + half_step_s >= (double)run->trajectory_rows / TRAJECTORY_RATE_HZ) {
+        double left[3], right[3];
+        tp_simulation_tips(run->sim, left, right);
+        write_tips_row(run->trajectory, t_s, left, right);
+        run->trajectory_rows++;
+    }
+    struct motion_take *take = &run->take;
+    if (want_motion && t_s + half_step_s >= (double)take->frame_count / MOTION_RATE_HZ) {
+        if (take->frame_count == run->take_capacity) {
+            int capacity = run->take_capacity ? 2 * run->take_capacity : 1024;
+            void *grown = realloc(take->angles_rad, capacity * sizeof *take->angles_rad);
+            if (!grown)
+                return -1;
+            take->angles_rad = grown;
+            run->take_capacity = capacity;
+        }
+        tp_simulation_angles(run->sim, take->angles_rad[take->frame_count++]);
+    }
+    return 0;
+}
+
+/* Steps until end_s, taking the events after every step. Returns 0 or 1
+ * (the watchdog fired, or memory ran out). */
+static int simulate(struct physics_run *run, double end_s, int want_motion)
+{
+    if (record_samples(run, want_motion) != 0)
+        return 1;
+    while (tp_simulation_time_s(run->sim) < end_s) {
+        tp_simulation_step(run->sim);
+        struct tp_event event;
+        while (tp_simulation_next_event(run->sim, &event)) {
+            if (event.kind == TP_EVENT_WATCHDOG) {
+                fprintf(stderr, "timpanistd render: the simulation was reset at %.3f s: %s\n",
+                        tp_simulation_time_s(run->sim), event.message);
+                return 1;
+            }
+            if (log_contact(&run->contacts, &event) != 0)
+                return 1;
+        }
+        if (record_samples(run, want_motion) != 0)
+            return 1;
+    }
+    return 0;
+}
+
+/* A simulation of the score's player, with the gains asked for, playing. */
+static struct tp_simulation *start_simulation(const struct render_options *opt,
+                                              const struct tp_gesture_db *db,
+                                              const struct tp_score *score, int *status)
+{
+    struct tp_simulation_config config;
+    tp_simulation_config_default(&config, db);
+    config.rate_hz = opt->rate_hz;
+    config.seed = opt->seed;
+    score_player(score, &config.performer, &config.grip);
+    struct tp_error err;
+    struct tp_simulation *sim = tp_simulation_new(&config, &err);
+    *status = 1;
+    if (!sim) {
+        print_error(&err);
+        return NULL;
+    }
+    for (int i = 0; i < opt->gain_count; i++) {
+        const struct gain_override *g = &opt->gains[i];
+        if (tp_simulation_set_gains(sim, g->joint, g->ks, g->kd, &err) != 0) {
+            print_error(&err);
+            *status = 2;
+            tp_simulation_free(sim);
+            return NULL;
+        }
+    }
+    if (tp_simulation_play_score(sim, score, 0.0, &err) != 0) {
+        snprintf(err.file, sizeof err.file, "%s", opt->score);
+        print_error(&err);
+        *status = 2;
+        tp_simulation_free(sim);
+        return NULL;
+    }
+    *status = 0;
+    return sim;
+}
+
+/* ---- audio ------------------------------------------------------------ */
+
+/* path with ".partial" before its extension (the writer picks the format by
+ * the extension). */
+static void partial_audio_name(const char *path, char *out, size_t size)
+{
+    const char *dot = strrchr(path, '.');
+    const char *slash = strrchr(path, '/');
+    if (!dot || (slash && dot < slash))
+        dot = path + strlen(path);
+    snprintf(out, size, "%.*s.partial%s", (int)(dot - path), path, dot);
+}
+
+/* Every contact rendered by the chosen sound feedback into opt->audio. */
+static int write_audio(const struct render_options *opt, const struct contact_log *log)
+{
+    struct tps_render_options options;
+    tps_render_options_default(&options);
+    tps_sound_from_name(opt->sound, &options.sound);
+    snprintf(options.samples_path, sizeof options.samples_path, "%s/samples", opt->data_dir);
+    struct tps_render_event *events = calloc(log->count + 1, sizeof *events);
+    if (!events) {
+        fprintf(stderr, "timpanistd render: out of memory for --audio\n");
+        return 1;
+    }
+    for (int i = 0; i < log->count; i++) {
+        const struct tp_impact *c = &log->rows[i];
+        events[i] = (struct tps_render_event){c->time_s, c->r, c->theta_rad,
+                                              c->velocity_mps, c->force_n, c->contact_ms};
+    }
+    char partial[4200];
+    partial_audio_name(opt->audio, partial, sizeof partial);
+    struct tps_error err;
+    int status = tps_render_file(partial, events, log->count, &options, &err);
+    free(events);
+    if (status != 0) {
+        char text[512];
+        fprintf(stderr, "timpanistd render: %s\n", tps_error_format(&err, text, sizeof text));
+        remove(partial);
+        return 1;
+    }
+    if (rename(partial, opt->audio) != 0) {
+        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", opt->audio,
+                strerror(errno));
+        remove(partial);
+        return 1;
+    }
+    return 0;
+}
+
+/* Writes the files asked for from a finished run. */
+static int write_physics_outputs(const struct render_options *opt,
+                                 const struct tp_gesture_db *db, const struct tp_score *score,
+                                 struct physics_run *run)
+{
+    int status = 0;
+    if (opt->trajectory) {
+        status |= finish_partial(run->trajectory, run->trajectory_partial, opt->trajectory);
+        run->trajectory = NULL;
+    }
+    if (opt->events)
+        status |= write_events(&run->contacts, opt->events);
+    if (opt->motion) {
+        int performer;
+        enum tp_grip grip;
+        score_player(score, &performer, &grip);
+        status |= write_motion(opt, db, performer, grip, &run->take);
+    }
+    if (opt->audio)
+        status |= write_audio(opt, &run->contacts);
+    return status ? 1 : 0;
+}
+
+static int render_physics(const struct render_options *opt, const struct tp_gesture_db *db,
+                          const struct tp_score *score)
+{
+    struct physics_run run;
+    memset(&run, 0, sizeof run);
+    run.contacts.open[TP_LEFT] = run.contacts.open[TP_RIGHT] = -1;
+    int status;
+    run.sim = start_simulation(opt, db, score, &status);
+    if (!run.sim)
+        return status;
+    if (opt->trajectory) {
+        run.trajectory = open_partial(opt->trajectory, run.trajectory_partial,
+                                      sizeof run.trajectory_partial);
+        if (!run.trajectory)
+            status = 1;
+        else
+            fputs(trajectory_header, run.trajectory);
+    }
+    double end_s = fmax(score->end_s, tp_simulation_score_end_s(run.sim)) + TAIL_S;
+    if (status == 0)
+        status = simulate(&run, end_s, opt->motion != NULL);
+    if (status == 0)
+        status = write_physics_outputs(opt, db, score, &run);
+    if (run.trajectory) {
+        fclose(run.trajectory);
+        remove(run.trajectory_partial);
+    }
+    free(run.take.angles_rad);
+    free(run.contacts.rows);
+    tp_simulation_free(run.sim);
+    return status;
+}
+
+/* ---- the kinematic plan -------------------------------------------------- */
 
 static int render_kinematic(const struct render_options *opt, const struct tp_gesture_db *db,
                             const struct tp_score *score)
@@ -514,9 +781,7 @@ int tp_render_command(int argc, char **argv, struct tp_cli *cli)
     if (opt.kinematic) {
         status = render_kinematic(&opt, &db, &score);
     } else {
-        fprintf(stderr, "timpanistd render: physics not available in this build: "
-                        "render the plan alone with --kinematic\n");
-        status = 1;
+        status = render_physics(&opt, &db, &score);
     }
     tp_score_free(&score);
     tp_gesture_db_free(&db);

@@ -108,4 +108,42 @@ run render "$work/two-hands.score" --kinematic --trajectory "$work/again.csv" \
 check "two renders of the same score are byte-identical" \
     bash -c "cmp -s '$traj' '$work/again.csv' && cmp -s '$bvh' '$work/again.bvh'"
 
+# --- the physics -------------------------------------------------------------
+events=$work/sim-events.csv
+run render "$work/two-hands.score" --events "$events" --trajectory "$work/sim.csv" \
+    --motion "$work/sim.bvh" --audio "$work/sim.wav"
+check "render with the physics exits 0" test $? -eq 0
+check "the events have the contract's columns" \
+    test "$(head -n 1 "$events")" = "time,hand,note,primary,x,y,r,theta,velocity,force,contact_ms,impulse"
+check "every note has exactly one primary contact" awk -F, '
+    NR > 1 && $4 == 1 && $3 >= 0 { seen[$3]++ }
+    END { for (n = 0; n < 6; n++) if (seen[n] != 1) exit 1 }' "$events"
+check "the contacts are in time order with positive speed, force and duration" awk -F, '
+    NR > 1 && ($1 < previous || $9 <= 0 || $10 <= 0 || $11 <= 0) { bad = 1 }
+    NR > 1 { previous = $1 }
+    END { exit bad }' "$events"
+check "each primary contact is by the scored hand" awk -F, '
+    NR > 1 && $4 == 1 && $3 >= 0 { hand[$3] = $2 }
+    END { exit !(hand[0] == "right" && hand[1] == "left" && hand[2] == "right" &&
+                 hand[3] == "left" && hand[4] == "right" && hand[5] == "left") }' "$events"
+check "the simulated trajectory is at 200 Hz" awk -F, '
+    NR > 2 && ($1 - previous < 0.00499 || $1 - previous > 0.00501) { exit 1 }
+    NR > 1 { previous = $1 }' "$work/sim.csv"
+check "the audio is a 48 kHz WAV file" \
+    bash -c "head -c 4 '$work/sim.wav' | grep -q RIFF && test \$(stat -c %s '$work/sim.wav') -gt 48000"
+run render "$work/two-hands.score" --events "$work/sim-again.csv" --trajectory "$work/sim-again-t.csv" \
+    --motion "$work/sim-again.bvh" --audio "$work/sim-again.wav"
+check "two physics renders are byte-identical" bash -c "cmp -s '$events' '$work/sim-again.csv' &&
+    cmp -s '$work/sim.csv' '$work/sim-again-t.csv' && cmp -s '$work/sim.bvh' '$work/sim-again.bvh' &&
+    cmp -s '$work/sim.wav' '$work/sim-again.wav'"
+run render "$work/two-hands.score" --events "$work/soft.csv" --gains wrist_flex:1:0
+check "--gains changes the simulated strokes" \
+    bash -c "test $? -eq 0 && ! cmp -s '$events' '$work/soft.csv'"
+run render "$work/two-hands.score" --events "$work/wild.csv" --gains shoulder_y:5:0 \
+    --gains elbow_flex:5:0
+status=$?
+check "when the watchdog resets the body the render fails (exit 1) and says why" \
+    test $status -eq 1 -a -n "$(grep -i 'reset' "$work/stderr")"
+check "a failed render leaves no file behind" test ! -e "$work/wild.csv"
+
 exit $((failures > 0))
