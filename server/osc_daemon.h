@@ -1,0 +1,153 @@
+/* osc_daemon.h — the records the daemon's threads pass each other
+ * (DESIGN.md, "Real time"): commands from the OSC thread to the step loop,
+ * and what the loop has to say, from the loop to the sender thread. Plain
+ * fixed-size data, so that they travel through the lock-free queues of
+ * queue.h by copy.
+ */
+#ifndef TP_OSC_DAEMON_H
+#define TP_OSC_DAEMON_H
+
+#include <semaphore.h>
+#include <signal.h>
+#include <stdatomic.h>
+
+#include "osc_clock.h"
+#include "osc_protocol.h"
+#include "osc_subscribers.h"
+#include "queue.h"
+#include "simulation.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TP_OSC_PORT_TEXT_MAX 8   /* "65535" and the NUL */
+#define TP_OSC_SCORE_NOTES_MAX 4096
+
+/* Where a reply goes: a command's sender, or every subscriber when host is "". */
+struct tp_osc_reply_to {
+    char host[TP_OSC_HOST_MAX];
+    char port[TP_OSC_PORT_TEXT_MAX];
+};
+
+/* OSC thread -> step loop. */
+struct tp_osc_loop_command {
+    struct tp_osc_command osc;   /* osc.text is NULL: the text stays on the OSC thread */
+    struct tp_score *score;      /* /score/load, /score/text: parsed, owned from now on by the loop */
+    double received_mono_s;      /* CLOCK_MONOTONIC when the message arrived */
+    double wanted_mono_s;        /* a bundle's timetag on CLOCK_MONOTONIC, < 0 for none */
+    struct tp_osc_reply_to reply;
+};
+
+/* The daemon's state as /status reports it. */
+struct tp_osc_status {
+    int playing;                 /* a score is playing */
+    int looping, tips_on;
+    double time_s, rate_hz;
+    long steps, steps_late, steps_skipped;
+    double worst_late_ms, p99_late_ms;
+    long commands_refused, outgoing_dropped, impacts, watchdog_resets;
+    int loaded_notes;
+    enum tp_grip grip;
+    enum tp_variation variation;
+    enum tp_location location;
+    enum tp_dynamic dynamic;
+    double tempo_bpm;
+    double preparation_ms[TP_VARIATION_COUNT]; /* planned /hit -> impact time */
+    double latency_ms[TP_VARIATION_COUNT];     /* the last measured one, < 0 none */
+    long timetag_hits;                         /* timetagged hits that were on time */
+    double timetag_error_ms, timetag_worst_ms; /* impact onset - timetag */
+};
+
+enum tp_osc_outgoing_kind {
+    TP_OSC_OUT_IMPACT,        /* /impact to subscribers */
+    TP_OSC_OUT_CONTACT_END,   /* /contact/end to subscribers */
+    TP_OSC_OUT_TIPS,          /* /tip, one per hand, to subscribers */
+    TP_OSC_OUT_POSE,          /* /pose, one per arm, to the sender */
+    TP_OSC_OUT_STATUS,        /* /status to the sender */
+    TP_OSC_OUT_HIT_PLANNED,   /* /hit/planned to the sender */
+    TP_OSC_OUT_SCORE_LOADED,  /* /score/loaded to the sender */
+    TP_OSC_OUT_ERROR,         /* /error to the sender */
+    TP_OSC_OUT_LOG,           /* a line for stderr */
+    TP_OSC_OUT_RETIRE_SCORE   /* a score the loop no longer needs, to free */
+};
+
+/* Step loop -> sender thread. */
+struct tp_osc_outgoing {
+    enum tp_osc_outgoing_kind kind;
+    struct tp_osc_reply_to to;
+    union {
+        struct tp_impact impact;
+        double tips_m[TP_HAND_COUNT][3];
+        struct tp_arm_pose pose[TP_HAND_COUNT];
+        struct tp_osc_status status;
+        struct {
+            enum tp_hand hand;
+            double in_ms;    /* from the command to the planned impact */
+            double late_ms;  /* planned impact - timetag, 0 when on time or untimed */
+        } planned;
+        struct {
+            int notes;
+            double duration_s;
+        } loaded;
+        char text[sizeof(struct tp_error)];
+        struct tp_score *score;
+    } u;
+};
+
+/* A live stroke whose impact has not come yet, to measure its latency. */
+struct tp_osc_pending_hit {
+    int active;
+    enum tp_variation variation;
+    double received_s;  /* simulated time of the command's arrival */
+    double wanted_s;    /* the timetag in simulated time, < 0 for none */
+    int on_time;        /* the planned impact is the wanted one */
+};
+
+/* What the step loop owns. */
+struct tp_osc_live {
+    enum tp_grip grip;
+    enum tp_variation variation;
+    enum tp_location location;
+    enum tp_dynamic dynamic;
+    double tempo_bpm;
+    struct tp_score *loaded;   /* the score /score/play plays */
+    struct tp_score *playing;  /* the score being played, NULL when none */
+    double score_offset_s;     /* simulated time of the playing score's time 0 */
+    int looping, tips_on;
+    long impacts;
+    struct tp_osc_pending_hit pending[TP_HAND_COUNT];
+    double latency_ms[TP_VARIATION_COUNT];
+    long timetag_hits;
+    double timetag_error_ms, timetag_worst_ms;
+};
+
+struct tp_osc_daemon {
+    int verbose;
+    struct tp_simulation *sim;
+    struct tp_queue *commands;  /* OSC thread -> loop, of struct tp_osc_loop_command */
+    struct tp_queue *outgoing;  /* loop -> sender, of struct tp_osc_outgoing */
+    sem_t outgoing_ready;       /* posted after each push to outgoing */
+    struct tp_subscribers subscribers;
+    struct tp_loop_clock clock;
+    atomic_long commands_refused; /* the command queue was full */
+    atomic_long outgoing_dropped; /* the outgoing queue was full */
+    volatile sig_atomic_t *stop;  /* set by SIGINT / SIGTERM */
+    struct tp_osc_live live;
+};
+
+/* Sets the live defaults (german grip, legato, one_third, mf, 90 bpm). */
+void tp_osc_live_init(struct tp_osc_live *live);
+
+/* The step loop: steps the simulation at the clock's rate until *stop,
+ * applying commands between steps and pushing events to outgoing. */
+void tp_osc_loop_run(struct tp_osc_daemon *daemon);
+
+/* Pushes a record for the sender thread; counts it dropped when full. */
+void tp_osc_push_outgoing(struct tp_osc_daemon *daemon, const struct tp_osc_outgoing *record);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

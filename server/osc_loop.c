@@ -1,0 +1,364 @@
+/* osc_loop.c — the daemon's real-time step loop (DESIGN.md, "Real time"):
+ * the simulation of simulation.h stepped at a fixed rate against
+ * CLOCK_MONOTONIC, the live end of the paper's Figure 1.
+ *
+ * In: commands from the OSC thread (a lock-free queue), applied between
+ * steps. Out: impacts, contact ends, tips, poses and replies as records for
+ * the sender thread (a second lock-free queue). Nothing here allocates,
+ * locks, blocks or does I/O, except what the simulation does when a score
+ * starts or the grip changes.
+ *
+ * Simulated time t falls at CLOCK_MONOTONIC origin + t (osc_clock.h), which
+ * is how a bundle's timetag becomes an impact time.
+ */
+#include "osc_daemon.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "score.h"
+
+/* Commands applied before one step at most, so that a burst cannot stall it. */
+#define TP_OSC_COMMANDS_PER_STEP 32
+/* The /tip stream's rate (DESIGN.md: 100 Hz). */
+#define TP_OSC_TIP_RATE_HZ 100.0
+
+void tp_osc_live_init(struct tp_osc_live *live)
+{
+    memset(live, 0, sizeof *live);
+    live->grip = TP_GERMAN;
+    live->variation = TP_LEGATO;
+    live->location = TP_ONE_THIRD;
+    live->dynamic = TP_MF;
+    live->tempo_bpm = 90.0;
+    for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        live->latency_ms[v] = -1.0;
+}
+
+void tp_osc_push_outgoing(struct tp_osc_daemon *daemon, const struct tp_osc_outgoing *record)
+{
+    if (tp_queue_push(daemon->outgoing, record) != 0) {
+        atomic_fetch_add_explicit(&daemon->outgoing_dropped, 1, memory_order_relaxed);
+        return;
+    }
+    sem_post(&daemon->outgoing_ready);
+}
+
+static void push_error(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
+                       const char *address, const struct tp_error *err)
+{
+    struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_ERROR, .to = *to};
+    char formatted[sizeof record.u.text - 32];
+    tp_error_format(err, formatted, sizeof formatted);
+    snprintf(record.u.text, sizeof record.u.text, "%.24s: %s", address, formatted);
+    tp_osc_push_outgoing(daemon, &record);
+}
+
+static void push_message(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
+                         const char *address, const char *message)
+{
+    struct tp_error err;
+    tp_error_set(&err, "", 0, 0, "%s", message);
+    push_error(daemon, to, address, &err);
+}
+
+/* Hands a score the loop no longer needs to the sender thread to free. */
+static void retire_score(struct tp_osc_daemon *daemon, struct tp_score *score)
+{
+    if (!score)
+        return;
+    struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_RETIRE_SCORE};
+    record.u.score = score;
+    if (tp_queue_push(daemon->outgoing, &record) == 0) {
+        sem_post(&daemon->outgoing_ready);
+        return;
+    }
+    tp_score_free(score);
+    free(score);
+}
+
+static double now_s(const struct tp_osc_daemon *daemon)
+{
+    return tp_simulation_time_s(daemon->sim);
+}
+
+static double monotonic_to_sim_s(const struct tp_osc_daemon *daemon, double mono_s)
+{
+    return mono_s - (double)daemon->clock.origin_ns * 1e-9;
+}
+
+static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
+{
+    struct tp_osc_live *live = &daemon->live;
+    const struct tp_osc_hit *asked = &command->osc.hit;
+    struct tp_hit hit = {
+        .hand = asked->hand,
+        .variation = asked->variation < 0 ? live->variation : (enum tp_variation)asked->variation,
+        .location = asked->location < 0 ? live->location : (enum tp_location)asked->location,
+        .dynamic = asked->dynamic < 0 ? live->dynamic : (enum tp_dynamic)asked->dynamic,
+        .tempo_bpm = live->tempo_bpm,
+        .impact_s = -1.0,
+    };
+    if (command->wanted_mono_s >= 0)
+        hit.impact_s = monotonic_to_sim_s(daemon, command->wanted_mono_s);
+    double planned_s = 0;
+    struct tp_error err;
+    if (tp_simulation_hit(daemon->sim, &hit, &planned_s, &err) != 0) {
+        push_error(daemon, &command->reply, "/hit", &err);
+        return;
+    }
+    double late_s = hit.impact_s >= 0 ? fmax(0.0, planned_s - hit.impact_s) : 0.0;
+    live->pending[hit.hand] = (struct tp_osc_pending_hit){
+        .active = 1,
+        .variation = hit.variation,
+        .received_s = monotonic_to_sim_s(daemon, command->received_mono_s),
+        .wanted_s = hit.impact_s,
+        .on_time = hit.impact_s >= 0 && late_s < 1e-4,
+    };
+    struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_HIT_PLANNED, .to = command->reply};
+    record.u.planned.hand = hit.hand;
+    record.u.planned.in_ms = (planned_s - now_s(daemon)) * 1e3;
+    record.u.planned.late_ms = late_s * 1e3;
+    tp_osc_push_outgoing(daemon, &record);
+}
+
+static void loop_score_loaded(struct tp_osc_daemon *daemon,
+                              const struct tp_osc_loop_command *command)
+{
+    struct tp_osc_live *live = &daemon->live;
+    if (live->loaded != live->playing)
+        retire_score(daemon, live->loaded);
+    live->loaded = command->score;
+    struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_SCORE_LOADED, .to = command->reply};
+    record.u.loaded.notes = command->score->note_count;
+    record.u.loaded.duration_s = command->score->end_s;
+    tp_osc_push_outgoing(daemon, &record);
+}
+
+/* Stops the score being played and lets go of it: the simulation is told
+ * to stop before the score is freed, so that it cannot read it again. */
+static void stop_playing(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_live *live = &daemon->live;
+    if (!live->playing)
+        return;
+    tp_simulation_stop_score(daemon->sim);
+    if (live->playing != live->loaded)
+        retire_score(daemon, live->playing);
+    live->playing = NULL;
+}
+
+static int start_score(struct tp_osc_daemon *daemon, struct tp_error *err)
+{
+    struct tp_osc_live *live = &daemon->live;
+    double offset_s = now_s(daemon);
+    if (tp_simulation_play_score(daemon->sim, live->loaded, offset_s, err) != 0)
+        return -1;
+    if (live->playing && live->playing != live->loaded)
+        retire_score(daemon, live->playing);
+    live->playing = live->loaded;
+    live->score_offset_s = offset_s;
+    return 0;
+}
+
+static void loop_score_play(struct tp_osc_daemon *daemon,
+                            const struct tp_osc_loop_command *command)
+{
+    struct tp_error err;
+    if (!daemon->live.loaded) {
+        push_message(daemon, &command->reply, "/score/play",
+                     "no score loaded: send /score/load or /score/text first");
+        return;
+    }
+    if (start_score(daemon, &err) != 0)
+        push_error(daemon, &command->reply, "/score/play", &err);
+}
+
+/* Ends or loops the playing score once its last event is over. */
+static void loop_score_progress(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_live *live = &daemon->live;
+    if (!live->playing)
+        return;
+    double t = now_s(daemon);
+    if (t < live->score_offset_s + live->playing->end_s)
+        return;
+    struct tp_error err;
+    if (live->looping && live->playing == live->loaded) {
+        if (start_score(daemon, &err) != 0) {
+            push_message(daemon, &(struct tp_osc_reply_to){"", ""}, "/score/loop", err.msg);
+            stop_playing(daemon);
+        }
+        return;
+    }
+    if (tp_simulation_score_end_s(daemon->sim) < t)
+        stop_playing(daemon);
+}
+
+static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *status)
+{
+    const struct tp_osc_live *live = &daemon->live;
+    const struct tp_loop_clock *clock = &daemon->clock;
+    struct tp_simulation_stats stats;
+    tp_simulation_stats(daemon->sim, &stats);
+    memset(status, 0, sizeof *status);
+    status->playing = live->playing != NULL;
+    status->looping = live->looping;
+    status->tips_on = live->tips_on;
+    status->time_s = now_s(daemon);
+    status->rate_hz = clock->rate_hz;
+    status->steps = clock->step;
+    status->steps_late = clock->steps_late;
+    status->steps_skipped = clock->steps_skipped;
+    status->worst_late_ms = clock->worst_late_s * 1e3;
+    status->p99_late_ms = tp_loop_clock_quantile_s(clock, 0.99) * 1e3;
+    status->commands_refused = atomic_load(&daemon->commands_refused);
+    status->outgoing_dropped = atomic_load(&daemon->outgoing_dropped);
+    status->impacts = live->impacts;
+    status->watchdog_resets = stats.watchdog_resets;
+    status->loaded_notes = live->loaded ? live->loaded->note_count : 0;
+    status->grip = live->grip;
+    status->variation = live->variation;
+    status->location = live->location;
+    status->dynamic = live->dynamic;
+    status->tempo_bpm = live->tempo_bpm;
+    for (int v = 0; v < TP_VARIATION_COUNT; v++) {
+        status->preparation_ms[v] = 1e3 * tp_simulation_hit_latency_s(
+            daemon->sim, (enum tp_variation)v, live->dynamic, live->tempo_bpm);
+        status->latency_ms[v] = live->latency_ms[v];
+    }
+    status->timetag_hits = live->timetag_hits;
+    status->timetag_error_ms = live->timetag_error_ms;
+    status->timetag_worst_ms = live->timetag_worst_ms;
+}
+
+static void loop_status(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
+{
+    struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_STATUS, .to = command->reply};
+    fill_status(daemon, &record.u.status);
+    tp_osc_push_outgoing(daemon, &record);
+}
+
+static void loop_pose(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
+{
+    struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_POSE, .to = command->reply};
+    tp_simulation_pose(daemon->sim, record.u.pose);
+    tp_osc_push_outgoing(daemon, &record);
+}
+
+static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
+{
+    struct tp_osc_live *live = &daemon->live;
+    const struct tp_osc_command *osc = &command->osc;
+    struct tp_error err;
+    switch (osc->kind) {
+    case TP_OSC_GRIP:
+        if (tp_simulation_set_grip(daemon->sim, osc->grip, &err) != 0)
+            push_error(daemon, &command->reply, "/grip", &err);
+        else
+            live->grip = osc->grip;
+        break;
+    case TP_OSC_VARIATION: live->variation = osc->variation; break;
+    case TP_OSC_LOCATION: live->location = osc->location; break;
+    case TP_OSC_DYNAMIC: live->dynamic = osc->dynamic; break;
+    case TP_OSC_TEMPO: live->tempo_bpm = osc->tempo_bpm; break;
+    case TP_OSC_SCORE_LOOP: live->looping = osc->on; break;
+    case TP_OSC_TIPS: live->tips_on = osc->on; break;
+    case TP_OSC_GAINS:
+        if (tp_simulation_set_gains(daemon->sim, osc->joint, osc->ks, osc->kd, &err) != 0)
+            push_error(daemon, &command->reply, "/gains", &err);
+        break;
+    case TP_OSC_GAINS_AUTO: tp_simulation_auto_gains(daemon->sim); break;
+    default: break;
+    }
+}
+
+static void loop_command(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
+{
+    switch (command->osc.kind) {
+    case TP_OSC_HIT: loop_hit(daemon, command); break;
+    case TP_OSC_SCORE_LOAD:
+    case TP_OSC_SCORE_TEXT: loop_score_loaded(daemon, command); break;
+    case TP_OSC_SCORE_PLAY: loop_score_play(daemon, command); break;
+    case TP_OSC_SCORE_STOP: stop_playing(daemon); break;
+    case TP_OSC_STATUS: loop_status(daemon, command); break;
+    case TP_OSC_POSE: loop_pose(daemon, command); break;
+    default: loop_settings(daemon, command); break;
+    }
+}
+
+/* A live hit's first contact: its latency, and its timing error when it
+ * was timetagged. */
+static void note_live_impact(struct tp_osc_live *live, const struct tp_impact *impact)
+{
+    struct tp_osc_pending_hit *pending = &live->pending[impact->hand];
+    if (!pending->active || !impact->primary || impact->note >= 0)
+        return;
+    pending->active = 0;
+    live->latency_ms[pending->variation] = (impact->time_s - pending->received_s) * 1e3;
+    if (!pending->on_time)
+        return;
+    double error_ms = (impact->time_s - pending->wanted_s) * 1e3;
+    live->timetag_hits++;
+    live->timetag_error_ms = error_ms;
+    if (fabs(error_ms) > fabs(live->timetag_worst_ms))
+        live->timetag_worst_ms = error_ms;
+}
+
+static void loop_events(struct tp_osc_daemon *daemon)
+{
+    struct tp_event event;
+    while (tp_simulation_next_event(daemon->sim, &event)) {
+        struct tp_osc_outgoing record = {.to = {"", ""}};
+        switch (event.kind) {
+        case TP_EVENT_IMPACT:
+            daemon->live.impacts++;
+            note_live_impact(&daemon->live, &event.impact);
+            record.kind = TP_OSC_OUT_IMPACT;
+            record.u.impact = event.impact;
+            break;
+        case TP_EVENT_CONTACT_END:
+            record.kind = TP_OSC_OUT_CONTACT_END;
+            record.u.impact = event.impact;
+            break;
+        default:
+            record.kind = TP_OSC_OUT_LOG;
+            snprintf(record.u.text, sizeof record.u.text, "watchdog: %s", event.message);
+            break;
+        }
+        tp_osc_push_outgoing(daemon, &record);
+    }
+}
+
+static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)
+{
+    if (!daemon->live.tips_on || daemon->clock.step % tip_every_steps != 0)
+        return;
+    struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_TIPS, .to = {"", ""}};
+    tp_simulation_tips(daemon->sim, record.u.tips_m[TP_LEFT], record.u.tips_m[TP_RIGHT]);
+    tp_osc_push_outgoing(daemon, &record);
+}
+
+void tp_osc_loop_run(struct tp_osc_daemon *daemon)
+{
+    long tip_every_steps = lround(daemon->clock.rate_hz / TP_OSC_TIP_RATE_HZ);
+    if (tip_every_steps < 1)
+        tip_every_steps = 1;
+    struct tp_osc_loop_command command;
+    tp_loop_clock_start(&daemon->clock, daemon->clock.rate_hz);
+    while (!*daemon->stop) {
+        tp_loop_clock_wait(&daemon->clock);
+        for (int i = 0; i < TP_OSC_COMMANDS_PER_STEP; i++) {
+            if (!tp_queue_pop(daemon->commands, &command))
+                break;
+            loop_command(daemon, &command);
+        }
+        tp_simulation_step(daemon->sim);
+        loop_events(daemon);
+        loop_tips(daemon, tip_every_steps);
+        loop_score_progress(daemon);
+    }
+    stop_playing(daemon);
+}
