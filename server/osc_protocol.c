@@ -11,6 +11,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -34,14 +35,25 @@ static int is_number_tag(char tag)
     return tag == 'i' || tag == 'h' || tag == 'f' || tag == 'd';
 }
 
+/* liblo's arguments are only 4-byte aligned inside the message: read them
+ * by copy, never through the union. */
 static double number_value(char tag, const lo_arg *arg)
 {
+    int32_t i32;
+    int64_t i64;
+    float f32;
+    double f64;
     switch (tag) {
-    case 'i': return arg->i;
-    case 'h': return (double)arg->h;
-    case 'f': return arg->f;
-    default: return arg->d;
+    case 'i': memcpy(&i32, arg, sizeof i32); return i32;
+    case 'h': memcpy(&i64, arg, sizeof i64); return (double)i64;
+    case 'f': memcpy(&f32, arg, sizeof f32); return f32;
+    default: memcpy(&f64, arg, sizeof f64); return f64;
     }
+}
+
+static const char *string_arg(lo_arg **argv, int index)
+{
+    return (const char *)argv[index];
 }
 
 static int kind_matches(char kind, char tag, const lo_arg *arg)
@@ -122,9 +134,9 @@ static int parse_host_port(lo_arg **argv, const char *types, int argc,
                            struct tp_osc_command *command, struct tp_error *err)
 {
     (void)argc;
-    if (check_host(&argv[0]->s, err) != 0)
+    if (check_host(string_arg(argv, 0), err) != 0)
         return -1;
-    snprintf(command->host, sizeof command->host, "%s", &argv[0]->s);
+    snprintf(command->host, sizeof command->host, "%s", string_arg(argv, 0));
     command->port = (int)number_arg(argv, types, 1);
     return check_port(number_arg(argv, types, 1), err);
 }
@@ -133,9 +145,9 @@ static int parse_grip(lo_arg **argv, const char *types, int argc,
                       struct tp_osc_command *command, struct tp_error *err)
 {
     (void)types, (void)argc;
-    if (tp_grip_parse(&argv[0]->s, &command->grip) != 0)
+    if (tp_grip_parse(string_arg(argv, 0), &command->grip) != 0)
         return tp_error_set(err, "", 0, 0, "unknown grip '%.40s': expected german or french",
-                            &argv[0]->s);
+                            string_arg(argv, 0));
     return 0;
 }
 
@@ -177,7 +189,7 @@ static int parse_variation(lo_arg **argv, const char *types, int argc,
 {
     (void)types, (void)argc;
     int value = 0;
-    if (parse_variation_word(&argv[0]->s, &value, err) != 0)
+    if (parse_variation_word(string_arg(argv, 0), &value, err) != 0)
         return -1;
     command->variation = (enum tp_variation)value;
     return 0;
@@ -188,7 +200,7 @@ static int parse_location(lo_arg **argv, const char *types, int argc,
 {
     (void)types, (void)argc;
     int value = 0;
-    if (parse_location_word(&argv[0]->s, &value, err) != 0)
+    if (parse_location_word(string_arg(argv, 0), &value, err) != 0)
         return -1;
     command->location = (enum tp_location)value;
     return 0;
@@ -199,7 +211,7 @@ static int parse_dynamic(lo_arg **argv, const char *types, int argc,
 {
     (void)types, (void)argc;
     int value = 0;
-    if (parse_dynamic_word(&argv[0]->s, &value, err) != 0)
+    if (parse_dynamic_word(string_arg(argv, 0), &value, err) != 0)
         return -1;
     command->dynamic = (enum tp_dynamic)value;
     return 0;
@@ -221,15 +233,15 @@ static int parse_hit(lo_arg **argv, const char *types, int argc,
 {
     (void)types;
     struct tp_osc_hit *hit = &command->hit;
-    if (tp_hand_parse(&argv[0]->s, &hit->hand) != 0)
+    if (tp_hand_parse(string_arg(argv, 0), &hit->hand) != 0)
         return tp_error_set(err, "", 0, 0, "unknown hand '%.40s': expected L, R, left or right",
-                            &argv[0]->s);
+                            string_arg(argv, 0));
     hit->variation = hit->location = hit->dynamic = -1;
-    if (argc > 1 && parse_variation_word(&argv[1]->s, &hit->variation, err) != 0)
+    if (argc > 1 && parse_variation_word(string_arg(argv, 1), &hit->variation, err) != 0)
         return -1;
-    if (argc > 2 && parse_location_word(&argv[2]->s, &hit->location, err) != 0)
+    if (argc > 2 && parse_location_word(string_arg(argv, 2), &hit->location, err) != 0)
         return -1;
-    if (argc > 3 && parse_dynamic_word(&argv[3]->s, &hit->dynamic, err) != 0)
+    if (argc > 3 && parse_dynamic_word(string_arg(argv, 3), &hit->dynamic, err) != 0)
         return -1;
     return 0;
 }
@@ -238,11 +250,11 @@ static int parse_score_path(lo_arg **argv, const char *types, int argc,
                             struct tp_osc_command *command, struct tp_error *err)
 {
     (void)types, (void)argc;
-    size_t length = strlen(&argv[0]->s);
+    size_t length = strlen(string_arg(argv, 0));
     if (length == 0 || length >= TP_OSC_PATH_MAX)
         return tp_error_set(err, "", 0, 0, "score path must be 1..%d bytes",
                             TP_OSC_PATH_MAX - 1);
-    command->text = &argv[0]->s;
+    command->text = string_arg(argv, 0);
     return 0;
 }
 
@@ -250,11 +262,11 @@ static int parse_score_text(lo_arg **argv, const char *types, int argc,
                             struct tp_osc_command *command, struct tp_error *err)
 {
     (void)types, (void)argc;
-    size_t length = strlen(&argv[0]->s);
+    size_t length = strlen(string_arg(argv, 0));
     if (length > TP_OSC_SCORE_TEXT_MAX)
         return tp_error_set(err, "", 0, 0, "score text of %zu bytes exceeds %d bytes",
                             length, TP_OSC_SCORE_TEXT_MAX);
-    command->text = &argv[0]->s;
+    command->text = string_arg(argv, 0);
     return 0;
 }
 
@@ -281,7 +293,7 @@ static int parse_gains(lo_arg **argv, const char *types, int argc,
                        struct tp_osc_command *command, struct tp_error *err)
 {
     (void)argc;
-    const char *joint = &argv[0]->s;
+    const char *joint = string_arg(argv, 0);
     char names[160] = "";
     size_t used = 0;
     int known = 0;

@@ -41,6 +41,7 @@ ln -s ../secret.txt "$OUT/root/scores/escape.score"
 start_daemon() {
     local log=$1
     shift
+    : >"$log"
     timeout -s KILL 120 "$DAEMON" serve --port 0 --scores "$OUT/root/scores" "$@" 2>"$log" &
     DPID=$!
     pids+=("$DPID")
