@@ -100,8 +100,35 @@ bench: all $(UNIT_BIN)
 samples: | deps
 	@$(MAKE) -C data/samples
 
-demo run figures install:
+demo figures:
 	@echo "make $@: not built yet" >&2; exit 1
+
+# The live setup: the daemon in the background, the main patch in Pd with
+# audio; the daemon stops when Pd quits.
+run: all
+	@if [ ! -f patches/timpanist.pd ]; then \
+	  echo "make run: patches/timpanist.pd does not exist yet" >&2; exit 1; fi
+	@$(DAEMON) serve --data data & daemon=$$!; \
+	  trap 'kill -TERM $$daemon 2>/dev/null; wait $$daemon' EXIT INT TERM; \
+	  pd -nrt -path pd-externals -open patches/timpanist.pd
+
+# make install [PREFIX=/usr/local] [DESTDIR=]: the daemon, its man page and
+# systemd unit, the Pd externals with their help and meta patches, the
+# patches and the data directory.
+PD_EXTERNALS_DIR ?= $(PREFIX)/lib/pd-externals/timpanist
+SHARE_DIR := $(PREFIX)/share/timpanist
+install: all
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 \
+	  $(DESTDIR)$(PREFIX)/lib/systemd/system $(DESTDIR)$(SHARE_DIR) $(DESTDIR)$(PD_EXTERNALS_DIR)
+	install -m 755 $(DAEMON) $(DESTDIR)$(PREFIX)/bin/timpanistd
+	install -m 644 server/timpanistd.1 $(DESTDIR)$(PREFIX)/share/man/man1/timpanistd.1
+	sed 's|@PREFIX@|$(PREFIX)|g' server/timpanistd.service \
+	  >$(DESTDIR)$(PREFIX)/lib/systemd/system/timpanistd.service
+	for f in pd-externals/*.pd_linux pd-externals/*-help.pd pd-externals/*-meta.pd; do \
+	  if [ -f "$$f" ]; then install -m 644 "$$f" $(DESTDIR)$(PD_EXTERNALS_DIR)/; fi; done
+	if [ -d patches ]; then cp -R patches $(DESTDIR)$(SHARE_DIR)/; fi
+	cp -R data $(DESTDIR)$(SHARE_DIR)/
+	find $(DESTDIR)$(SHARE_DIR)/data -name '*.o' -delete
 
 clean:
 	rm -f server/*.o server/*.a $(DAEMON) pd-externals/synth/*.o pd-externals/synth/*.a
