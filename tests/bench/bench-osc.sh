@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Benchmarks of timpanistd serve over loopback OSC (figures, never pass/fail):
+# /ping -> /pong round trip p50/p99; /hit -> /impact latency per variation;
+# the step loop's lateness at 1 kHz, idle and while 10 000 OSC messages a
+# second arrive; CPU of an idle daemon; resident memory.
+set -u
+cd "$(dirname "$0")/../.."
+DAEMON=${TIMPANISTD:-server/timpanistd}
+OUT=tests/out/bench-osc
+BENCH=$OUT/bench-osc
+mkdir -p "$OUT"
+cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$BENCH" tests/bench/osc/bench-osc.c -llo || exit 1
+pid=""
+trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null' EXIT
+
+start() {
+    : >"$OUT/serve.log"
+    "$DAEMON" serve --port 0 --rate 1000 2>"$OUT/serve.log" &
+    pid=$!
+    PORT=""
+    for _ in $(seq 100); do
+        PORT=$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$OUT/serve.log")
+        [ -n "$PORT" ] && return 0
+        sleep 0.05
+    done
+    echo "the daemon did not start" >&2
+    exit 1
+}
+stop() { kill -TERM "$pid"; wait "$pid" 2>/dev/null; pid=""; }
+cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
+
+# CPU over an idle stretch, as a percentage of one core.
+cpu_percent() {
+    local seconds=$1 before after hz
+    hz=$(getconf CLK_TCK)
+    before=$(cpu_ticks "$pid")
+    sleep "$seconds"
+    after=$(cpu_ticks "$pid")
+    awk -v t=$((after - before)) -v s="$seconds" -v hz="$hz" 'BEGIN { printf "%.1f", 100 * t / hz / s }'
+}
+
+start
+sleep 1
+echo "idle daemon at 1 kHz: CPU $(cpu_percent 5) % of one core"
+echo "resident memory: $(awk '/VmRSS/ {print $2, $3}' /proc/$pid/status) (peak $(awk '/VmHWM/ {print $2, $3}' /proc/$pid/status))"
+"$BENCH" "$PORT" status steps steps_late late_p99_ms late_worst_ms | sed 's/^/idle loop: /'
+"$BENCH" "$PORT" ping 2000
+"$BENCH" "$PORT" hits 3
+"$BENCH" "$PORT" status "latency_ms_*" "preparation_ms_*" | sed 's/^/status: /'
+stop
+
+start
+sleep 1
+before=$(cpu_ticks "$pid")
+"$BENCH" "$PORT" flood 10000 5
+after=$(cpu_ticks "$pid")
+echo "daemon CPU during the flood: $(awk -v t=$((after - before)) -v hz="$(getconf CLK_TCK)" 'BEGIN { printf "%.1f", 100 * t / hz / 5 }') % of one core"
+"$BENCH" "$PORT" status steps steps_late steps_skipped late_p99_ms late_worst_ms commands_refused events_dropped | sed 's/^/loop under flood: /'
+echo "resident memory after the flood: $(awk '/VmRSS/ {print $2, $3}' /proc/$pid/status)"
+stop

@@ -1,0 +1,201 @@
+/* bench-osc — measures timpanistd serve over loopback OSC (issue: the
+ * daemon's benchmarks). Prints figures, never pass/fail.
+ *
+ * Usage: bench-osc PORT ping N          /ping -> /pong round trips: p50, p99, max
+ *        bench-osc PORT hits N          /hit -> /impact per variation, N hits each
+ *        bench-osc PORT flood RATE S    RATE messages/s for S seconds
+ *        bench-osc PORT status KEY...   prints those /status values (KEY* a prefix)
+ */
+#include <lo/lo.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const char *const variations[] = {"legato", "tenuto", "accent", "vertical_accent",
+                                         "staccato"};
+
+struct receiver {
+    lo_server server;
+    char last[64];            /* address of the last message received */
+    char status[4096];        /* the last /status, as "key value" lines */
+};
+
+static double now_s(void)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return (double)now.tv_sec + now.tv_nsec * 1e-9;
+}
+
+static int on_any(const char *address, const char *types, lo_arg **argv, int argc,
+                  lo_message message, void *user)
+{
+    (void)message;
+    struct receiver *r = user;
+    snprintf(r->last, sizeof r->last, "%s", address);
+    if (strcmp(address, "/status") != 0)
+        return 0;
+    size_t used = 0;
+    r->status[0] = '\0';
+    for (int i = 0; i + 1 < argc && used < sizeof r->status; i += 2) {
+        const char *key = (const char *)argv[i];
+        float f;
+        int32_t n;
+        if (types[i + 1] == 'f') {
+            memcpy(&f, argv[i + 1], sizeof f);
+            used += (size_t)snprintf(r->status + used, sizeof r->status - used, "%s %g\n", key, f);
+        } else if (types[i + 1] == 'i') {
+            memcpy(&n, argv[i + 1], sizeof n);
+            used += (size_t)snprintf(r->status + used, sizeof r->status - used, "%s %d\n", key, n);
+        } else
+            used += (size_t)snprintf(r->status + used, sizeof r->status - used, "%s %s\n", key,
+                                     (const char *)argv[i + 1]);
+    }
+    return 0;
+}
+
+/* Receives until `address` arrives or timeout_s passes; returns its arrival or -1. */
+static double wait_for(struct receiver *r, const char *address, double timeout_s)
+{
+    double end_s = now_s() + timeout_s;
+    r->last[0] = '\0';
+    while (now_s() < end_s) {
+        int left_ms = (int)((end_s - now_s()) * 1e3) + 1;
+        if (lo_server_recv_noblock(r->server, left_ms) > 0 && strcmp(r->last, address) == 0)
+            return now_s();
+    }
+    return -1;
+}
+
+static int compare(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double quantile(double *sorted, int n, double q)
+{
+    int index = (int)(q * (n - 1) + 0.5);
+    return sorted[index];
+}
+
+static void bench_ping(struct receiver *r, lo_address daemon, int n)
+{
+    double *rtt_us = malloc(sizeof(double) * (size_t)n);
+    int got = 0;
+    for (int i = 0; i < n; i++) {
+        double start_s = now_s();
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/ping", "");
+        double arrival_s = wait_for(r, "/pong", 1.0);
+        if (arrival_s > 0)
+            rtt_us[got++] = (arrival_s - start_s) * 1e6;
+    }
+    qsort(rtt_us, (size_t)got, sizeof(double), compare);
+    if (got)
+        printf("ping round trip: %d of %d answered, p50 %.0f us, p99 %.0f us, max %.0f us\n", got,
+               n, quantile(rtt_us, got, 0.5), quantile(rtt_us, got, 0.99), rtt_us[got - 1]);
+    else
+        printf("ping round trip: no answer\n");
+    free(rtt_us);
+}
+
+static void bench_hits(struct receiver *r, lo_address daemon, int n)
+{
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/subscribe", "i",
+                 lo_server_get_port(r->server));
+    for (int v = 0; v < 5; v++) {
+        double sum_ms = 0, worst_ms = 0;
+        int got = 0;
+        for (int i = 0; i < n; i++) {
+            double start_s = now_s();
+            lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/hit", "ss", "R", variations[v]);
+            double arrival_s = wait_for(r, "/impact", 5.0);
+            if (arrival_s < 0)
+                continue;
+            double ms = (arrival_s - start_s) * 1e3;
+            sum_ms += ms;
+            worst_ms = ms > worst_ms ? ms : worst_ms;
+            got++;
+            wait_for(r, "/never", 0.6);
+        }
+        if (got)
+            printf("hit -> impact %-16s mean %.1f ms, max %.1f ms (%d hits)\n", variations[v],
+                   sum_ms / got, worst_ms, got);
+        else
+            printf("hit -> impact %-16s no impact\n", variations[v]);
+    }
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/unsubscribe", "i",
+                 lo_server_get_port(r->server));
+}
+
+/* RATE messages a second, paced every millisecond: settings and pings. */
+static void bench_flood(struct receiver *r, lo_address daemon, double rate, double seconds)
+{
+    long total = (long)(rate * seconds), sent = 0;
+    double start_s = now_s();
+    while (sent < total) {
+        long due = (long)((now_s() - start_s) * rate);
+        for (; sent < due && sent < total; sent++) {
+            if (sent % 3 == 0)
+                lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/tempo", "f",
+                             90.0f + (float)(sent % 20));
+            else if (sent % 3 == 1)
+                lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/dynamic", "s", "mf");
+            else
+                lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/ping", "");
+        }
+        while (lo_server_recv_noblock(r->server, 0) > 0) {
+        }
+        struct timespec pause = {0, 500000};
+        nanosleep(&pause, NULL);
+    }
+    printf("flood: %ld messages in %.2f s (%.0f messages/s)\n", sent, now_s() - start_s,
+           sent / (now_s() - start_s));
+}
+
+static void print_status(struct receiver *r, lo_address daemon, int argc, char **argv)
+{
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/status", "");
+    if (wait_for(r, "/status", 2.0) < 0) {
+        printf("status: no answer\n");
+        return;
+    }
+    for (int k = 0; k < argc; k++) {
+        size_t length = strlen(argv[k]);
+        int prefix = length > 0 && argv[k][length - 1] == '*';
+        length -= (size_t)prefix;
+        for (const char *line = r->status; *line;) {
+            const char *end = strchr(line, '\n');
+            if (strncmp(line, argv[k], length) == 0 && (prefix || line[length] == ' '))
+                printf("%.*s\n", (int)(end - line), line);
+            line = end + 1;
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 3) {
+        fprintf(stderr, "usage: bench-osc PORT ping N | hits N | flood RATE S | status KEY...\n");
+        return 2;
+    }
+    struct receiver r = {0};
+    r.server = lo_server_new(NULL, NULL);
+    lo_address daemon = lo_address_new("127.0.0.1", argv[1]);
+    if (!r.server || !daemon)
+        return 1;
+    lo_server_add_method(r.server, NULL, NULL, on_any, &r);
+    if (strcmp(argv[2], "ping") == 0 && argc > 3)
+        bench_ping(&r, daemon, atoi(argv[3]));
+    else if (strcmp(argv[2], "hits") == 0 && argc > 3)
+        bench_hits(&r, daemon, atoi(argv[3]));
+    else if (strcmp(argv[2], "flood") == 0 && argc > 4)
+        bench_flood(&r, daemon, atof(argv[3]), atof(argv[4]));
+    else if (strcmp(argv[2], "status") == 0)
+        print_status(&r, daemon, argc - 3, argv + 3);
+    lo_address_free(daemon);
+    lo_server_free(r.server);
+    return 0;
+}
