@@ -290,6 +290,17 @@ EOF
 )
 check "packets that are not OSC do not stop the daemon" grep -qx 'recv /pong' <<<"$out"
 
+out=$(client <<'EOF'
+fuzz 3000 7
+wait 300
+send /score/stop
+send /tips i 0
+send /ping
+expect /pong 3000
+EOF
+)
+check "3000 random messages leave the daemon answering" grep -qx 'recv /pong' <<<"$out"
+
 before=$(date +%s%N)
 kill -TERM "$DPID"
 wait "$DPID"
