@@ -100,8 +100,13 @@ bench: all $(UNIT_BIN)
 samples: | deps
 	@$(MAKE) -C data/samples
 
-demo figures:
-	@echo "make $@: not built yet" >&2; exit 1
+# The demo piece and the paper's figures, rendered with the physics and
+# plotted with gnuplot into out/.
+demo: $(DAEMON)
+	@data/tools/figures/render-figures.sh demo $(DAEMON) data out
+
+figures: $(DAEMON)
+	@data/tools/figures/render-figures.sh figures $(DAEMON) data out
 
 # The live setup: the daemon in the background, the main patch in Pd with
 # audio; the daemon stops when Pd quits.
@@ -113,8 +118,9 @@ run: all
 	  pd -nrt -path pd-externals -open patches/timpanist.pd
 
 # make install [PREFIX=/usr/local] [DESTDIR=]: the daemon, its man page and
-# systemd unit, the Pd externals with their help and meta patches, the
-# patches and the data directory.
+# systemd unit, the Pd externals with their help and meta patches, and
+# PREFIX/share/timpanist: the data directory's contents (the daemon's default
+# data directory, TP_DATADIR of main.c) with patches/ beside them.
 PD_EXTERNALS_DIR ?= $(PREFIX)/lib/pd-externals/timpanist
 SHARE_DIR := $(PREFIX)/share/timpanist
 install: all
@@ -127,8 +133,8 @@ install: all
 	for f in pd-externals/*.pd_linux pd-externals/*-help.pd pd-externals/*-meta.pd; do \
 	  if [ -f "$$f" ]; then install -m 644 "$$f" $(DESTDIR)$(PD_EXTERNALS_DIR)/; fi; done
 	if [ -d patches ]; then cp -R patches $(DESTDIR)$(SHARE_DIR)/; fi
-	cp -R data $(DESTDIR)$(SHARE_DIR)/
-	find $(DESTDIR)$(SHARE_DIR)/data -name '*.o' -delete
+	cp -R data/. $(DESTDIR)$(SHARE_DIR)/
+	find $(DESTDIR)$(SHARE_DIR) -name '*.o' -delete
 
 clean:
 	rm -f server/*.o server/*.a $(DAEMON) pd-externals/synth/*.o pd-externals/synth/*.a

@@ -21,10 +21,10 @@ check "the man page is installed and formats" \
     bash -c 'man -l "$1" 2>/dev/null | grep -q "OSC MESSAGES IN"' _ "$root/share/man/man1/timpanistd.1"
 unit=$root/lib/systemd/system/timpanistd.service
 check "the systemd unit starts the installed daemon on its data" \
-    grep -qx 'ExecStart=/opt/tp/bin/timpanistd serve --port 9000 --bind 127.0.0.1 --data /opt/tp/share/timpanist/data' "$unit"
+    grep -qx 'ExecStart=/opt/tp/bin/timpanistd serve --port 9000 --bind 127.0.0.1 --data /opt/tp/share/timpanist' "$unit"
 check "the unit has no placeholder left" bash -c 'test -f "$1" && ! grep -q @PREFIX@ "$1"' _ "$unit"
 check "the data directory is installed with the gesture database" \
-    test -f "$root/share/timpanist/data/gestures/index.tsv"
+    test -f "$root/share/timpanist/gestures/index.tsv"
 externals=(pd-externals/*.pd_linux)
 if [ -e "${externals[0]}" ]; then
     check "the Pd externals are installed" test -f "$root/lib/pd-externals/timpanist/$(basename "${externals[0]}")"
