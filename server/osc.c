@@ -90,7 +90,7 @@ static void log_line(const struct serve *serve, int level, const char *fmt, ...)
 
 /* ---- the command line ---------------------------------------------------- */
 
-static void print_help(const char *program)
+static void print_help(const char *program, const char *data_dir)
 {
     char addresses[4096];
     tp_osc_describe(addresses, sizeof addresses);
@@ -100,7 +100,7 @@ static void print_help(const char *program)
            "over UDP.\n\n"
            "  --port N       UDP port to listen on (default 9000; 0 picks a free one)\n"
            "  --bind ADDR    address to listen on (default 127.0.0.1: this machine only)\n"
-           "  --data DIR     data directory: gestures/ and scores/ (default data)\n"
+           "  --data DIR     data directory: gestures/ and scores/ (now %s)\n"
            "  --scores DIR   where /score/load may read (default DATA/scores)\n"
            "  --rate HZ      physics steps per second (default 1000, %g..%g)\n"
            "  --verbose, -v  log commands to stderr; -vv logs every message\n"
@@ -113,7 +113,7 @@ static void print_help(const char *program)
            "  /score/loaded i notes f seconds, /error s message.\n\n"
            "Exit status: 0 stopped by SIGINT/SIGTERM, 1 runtime failure, 2 bad usage or\n"
            "bad input. See timpanistd(1).\n",
-           program, TP_OSC_RATE_MIN_HZ, TP_OSC_RATE_MAX_HZ, addresses);
+           program, data_dir, TP_OSC_RATE_MIN_HZ, TP_OSC_RATE_MAX_HZ, addresses);
 }
 
 static int copy_option(char *out, size_t size, const char *value, const char *name)
@@ -158,7 +158,7 @@ static int parse_options(int argc, char **argv, const struct tp_cli *cli,
         const char *arg = argv[i], *value = i + 1 < argc ? argv[i + 1] : NULL;
         int status = 0;
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
-            print_help(cli->program);
+            print_help(cli->program, options->data_dir);
             return 1;
         } else if (strcmp(arg, "--verbose") == 0 || strcmp(arg, "-v") == 0) {
             options->verbose++;

@@ -15,7 +15,7 @@ trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null' EXIT
 
 start() {
     : >"$OUT/serve.log"
-    "$DAEMON" serve --port 0 --rate 1000 2>"$OUT/serve.log" &
+    "$DAEMON" serve --data data --port 0 --rate 1000 2>"$OUT/serve.log" &
     pid=$!
     PORT=""
     for _ in $(seq 100); do

@@ -42,7 +42,7 @@ start_daemon() {
     local log=$1
     shift
     : >"$log"
-    timeout -s KILL 120 "$DAEMON" serve --port 0 --scores "$OUT/root/scores" "$@" 2>"$log" &
+    timeout -s KILL 120 "$DAEMON" serve --port 0 --data data --scores "$OUT/root/scores" "$@" 2>"$log" &
     DPID=$!
     pids+=("$DPID")
     PORT=""
@@ -329,7 +329,7 @@ check "an unknown option exits 2" test $? -eq 2
 "$DAEMON" serve --rate 5 2>/dev/null
 check "a rate out of range exits 2" test $? -eq 2
 start_daemon "$OUT/serve-busy.log"
-timeout -s KILL 10 "$DAEMON" serve --port "$PORT" 2>"$OUT/serve-taken.log"
+timeout -s KILL 10 "$DAEMON" serve --data data --port "$PORT" 2>"$OUT/serve-taken.log"
 check "a port already taken exits 1" test $? -eq 1
 kill -TERM "$DPID"
 wait "$DPID"
