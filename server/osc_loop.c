@@ -22,6 +22,9 @@
 
 /* Commands applied before one step at most, so that a burst cannot stall it. */
 #define TP_OSC_COMMANDS_PER_STEP 32
+/* A command that holds the loop longer than this is logged (the simulation
+ * plans a score or rebuilds the body in it; the clock then skips ahead). */
+#define TP_OSC_SLOW_COMMAND_S 0.01
 /* The /tip stream's rate (DESIGN.md: 100 Hz). */
 #define TP_OSC_TIP_RATE_HZ 100.0
 
@@ -341,20 +344,34 @@ static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)
     tp_osc_push_outgoing(daemon, &record);
 }
 
+/* Applies the commands waiting, a bounded number, until a stop is asked. */
+static void loop_commands(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_loop_command command;
+    for (int i = 0; i < TP_OSC_COMMANDS_PER_STEP && !*daemon->stop; i++) {
+        if (!tp_queue_pop(daemon->commands, &command))
+            break;
+        int64_t start_ns = tp_monotonic_ns();
+        loop_command(daemon, &command);
+        double took_s = (double)(tp_monotonic_ns() - start_ns) * 1e-9;
+        if (took_s <= TP_OSC_SLOW_COMMAND_S)
+            continue;
+        struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_LOG};
+        snprintf(record.u.text, sizeof record.u.text, "%s held the step loop for %.0f ms",
+                 tp_osc_address(command.osc.kind), took_s * 1e3);
+        tp_osc_push_outgoing(daemon, &record);
+    }
+}
+
 void tp_osc_loop_run(struct tp_osc_daemon *daemon)
 {
     long tip_every_steps = lround(daemon->clock.rate_hz / TP_OSC_TIP_RATE_HZ);
     if (tip_every_steps < 1)
         tip_every_steps = 1;
-    struct tp_osc_loop_command command;
     tp_loop_clock_start(&daemon->clock, daemon->clock.rate_hz);
     while (!*daemon->stop) {
         tp_loop_clock_wait(&daemon->clock);
-        for (int i = 0; i < TP_OSC_COMMANDS_PER_STEP; i++) {
-            if (!tp_queue_pop(daemon->commands, &command))
-                break;
-            loop_command(daemon, &command);
-        }
+        loop_commands(daemon);
         tp_simulation_step(daemon->sim);
         loop_events(daemon);
         loop_tips(daemon, tip_every_steps);

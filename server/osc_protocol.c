@@ -393,6 +393,14 @@ int tp_osc_parse(const char *address, const char *types, lo_arg **argv, int argc
     return type_error(address, types, err);
 }
 
+const char *tp_osc_address(enum tp_osc_command_kind kind)
+{
+    for (int r = 0; r < TP_OSC_ROW_COUNT; r++)
+        if (tp_osc_rows[r].kind == kind)
+            return tp_osc_rows[r].address;
+    return "?";
+}
+
 void tp_osc_describe(char *buf, size_t size)
 {
     size_t used = 0;

@@ -79,6 +79,9 @@ struct tp_osc_command {
 int tp_osc_parse(const char *address, const char *types, lo_arg **argv, int argc,
                  struct tp_osc_command *command, struct tp_error *err);
 
+/* The address of a command kind ("/hit"). */
+const char *tp_osc_address(enum tp_osc_command_kind kind);
+
 /* The address space as text, one row per line ("/hit s [s] [s] [s]  ..."),
  * for --help and the man page. */
 void tp_osc_describe(char *buf, size_t size);

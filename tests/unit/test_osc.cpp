@@ -390,3 +390,10 @@ TEST_CASE("a message reaches every subscriber")
     lo_server_free(first);
     lo_server_free(second);
 }
+
+TEST_CASE("each command kind names its address")
+{
+    CHECK(std::string(tp_osc_address(TP_OSC_HIT)) == "/hit");
+    CHECK(std::string(tp_osc_address(TP_OSC_SUBSCRIBE)) == "/subscribe");
+    CHECK(std::string(tp_osc_address(TP_OSC_POSE)) == "/pose");
+}
