@@ -60,8 +60,9 @@ client() { timeout -s KILL 30 "$CLIENT" "$PORT"; }
 
 start_daemon "$OUT/serve.log"
 check "the daemon starts and reports its port" test -n "$PORT"
-listening=$(ss -Huln "sport = :$PORT" 2>/dev/null | awk '{print $4}')
-check "the daemon listens on 127.0.0.1 only" test "$listening" = "127.0.0.1:$PORT"
+# The local addresses (hex, as in /proc/net/udp) bound to a UDP port.
+udp_bound() { awk -v port="$(printf '%04X' "$1")" 'FNR > 1 { split($2, a, ":"); if (a[2] == port) print $2 }' /proc/net/udp /proc/net/udp6; }
+check "the daemon listens on 127.0.0.1 only" test "$(udp_bound "$PORT")" = "$(printf '0100007F:%04X' "$PORT")"
 
 out=$(client <<'EOF'
 send /ping
@@ -83,7 +84,7 @@ check "/score/play with no score loaded is refused" grep -q '^recv /error /score
 
 # oscsend / oscdump: an OSC client written by others subscribes a port and hits.
 dump_port=$(( (PORT % 20000) + 30000 ))
-while [ -n "$(ss -Huln "sport = :$dump_port" 2>/dev/null)" ]; do dump_port=$((dump_port + 1)); done
+while [ -n "$(udp_bound "$dump_port")" ]; do dump_port=$((dump_port + 1)); done
 timeout -s KILL 15 oscdump -L "$dump_port" >"$OUT/oscdump.txt" 2>&1 &
 dump_pid=$!
 pids+=("$dump_pid")
