@@ -410,6 +410,7 @@ static lo_message status_message(struct serve *serve, const struct tp_osc_status
     add_pair_f(message, "late_worst_ms", status->worst_late_ms);
     add_pair_f(message, "late_p99_ms", status->p99_late_ms);
     add_pair_i(message, "subscribers", tp_subscribers_count(&serve->daemon.subscribers));
+    add_pair_i(message, "sends_failed", tp_subscribers_sends_failed(&serve->daemon.subscribers));
     add_pair_i(message, "commands_refused", status->commands_refused);
     add_pair_i(message, "events_dropped", status->outgoing_dropped);
     add_pair_i(message, "impacts", status->impacts);
@@ -653,7 +654,6 @@ static int make_channels(struct serve *serve)
     tp_subscribers_init(&daemon->subscribers);
     atomic_init(&daemon->commands_refused, 0);
     atomic_init(&daemon->outgoing_dropped, 0);
-    daemon->verbose = serve->options.verbose;
     daemon->stop = &tp_serve_stop_requested;
     daemon->clock.rate_hz = serve->options.rate_hz;
     tp_osc_live_init(&daemon->live);

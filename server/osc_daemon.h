@@ -123,7 +123,6 @@ struct tp_osc_live {
 };
 
 struct tp_osc_daemon {
-    int verbose;
     struct tp_simulation *sim;
     struct tp_queue *commands;  /* OSC thread -> loop, of struct tp_osc_loop_command */
     struct tp_queue *outgoing;  /* loop -> sender, of struct tp_osc_outgoing */

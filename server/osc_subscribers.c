@@ -79,6 +79,14 @@ int tp_subscribers_count(struct tp_subscribers *subscribers)
     return count;
 }
 
+long tp_subscribers_sends_failed(struct tp_subscribers *subscribers)
+{
+    pthread_mutex_lock(&subscribers->lock);
+    long failed = subscribers->sends_failed;
+    pthread_mutex_unlock(&subscribers->lock);
+    return failed;
+}
+
 int tp_subscribers_send(struct tp_subscribers *subscribers, lo_server from,
                         const char *address, lo_message message)
 {

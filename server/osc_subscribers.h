@@ -47,6 +47,9 @@ int tp_subscribers_remove(struct tp_subscribers *subscribers, const char *host, 
 
 int tp_subscribers_count(struct tp_subscribers *subscribers);
 
+/* How many sends to subscribers have failed so far. */
+long tp_subscribers_sends_failed(struct tp_subscribers *subscribers);
+
 /* Sends message to every subscriber, from the server's socket when from is
  * not NULL. Returns how many sends failed. */
 int tp_subscribers_send(struct tp_subscribers *subscribers, lo_server from,

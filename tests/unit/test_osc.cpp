@@ -385,6 +385,7 @@ TEST_CASE("a message reaches every subscriber")
     lo_server_recv_noblock(first, 1000);
     lo_server_recv_noblock(second, 1000);
     CHECK(received == 2);
+    CHECK(tp_subscribers_sends_failed(&subscribers) == 0);
     lo_message_free(message);
     tp_subscribers_destroy(&subscribers);
     lo_server_free(first);
