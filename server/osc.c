@@ -637,7 +637,7 @@ static int load_engine(struct serve *serve)
     tp_simulation_config_default(&config, &serve->db);
     config.rate_hz = serve->options.rate_hz;
     serve->daemon.sim = tp_simulation_new(&config, &err);
-    if (!serve->daemon.sim) {
+    if (!serve->daemon.sim || tp_simulation_prepare_live(serve->daemon.sim, &err) != 0) {
         fprintf(stderr, "%s\n", tp_error_format(&err, formatted, sizeof formatted));
         return 1;
     }

@@ -258,7 +258,8 @@ static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop
     struct tp_error err;
     switch (osc->kind) {
     case TP_OSC_GRIP:
-        if (tp_simulation_set_grip(daemon->sim, osc->grip, &err) != 0)
+        if (tp_simulation_set_grip(daemon->sim, osc->grip, &err) != 0 ||
+            tp_simulation_prepare_live(daemon->sim, &err) != 0)
             push_error(daemon, &command->reply, "/grip", &err);
         else
             live->grip = osc->grip;
