@@ -28,13 +28,19 @@ struct voice {
     const float *data; /* NULL when the voice is free */
     long length, position;
     float gain;
+    long fade_left;        /* > 0: fading out (a stolen voice), samples left */
+    float fade_step;       /* gain lost per sample while fading */
     unsigned long started; /* strike counter when it began, for stealing */
 };
+
+/* A stolen voice fades out over this long instead of stopping with a click. */
+#define STEAL_FADE_S 0.003
 
 struct tps_sampler {
     double rate_hz, pitch;
     tps_sample_set *set;
     struct voice voices[TPS_SAMPLER_VOICES];
+    struct voice fading[TPS_SAMPLER_VOICES]; /* stolen voices, fading out */
     unsigned long strikes;
 };
 
@@ -362,6 +368,7 @@ void tps_sampler_destroy(tps_sampler *sampler)
 void tps_sampler_use_set(tps_sampler *sampler, tps_sample_set *set)
 {
     memset(sampler->voices, 0, sizeof sampler->voices);
+    memset(sampler->fading, 0, sizeof sampler->fading);
     tps_sample_set_destroy(sampler->set);
     sampler->set = set;
 }
@@ -386,6 +393,19 @@ int tps_sampler_set_pitch(tps_sampler *sampler, double pitch, struct tps_error *
                          "using %g", pitch, sampler->pitch);
 }
 
+/* The oldest voice moves to a fading slot (the one nearest its end when
+ * all fade) and fades out over STEAL_FADE_S. */
+static void fade_out(tps_sampler *sampler, const struct voice *stolen)
+{
+    struct voice *slot = &sampler->fading[0];
+    for (int i = 0; i < TPS_SAMPLER_VOICES && slot->data; i++)
+        if (!sampler->fading[i].data || sampler->fading[i].fade_left < slot->fade_left)
+            slot = &sampler->fading[i];
+    *slot = *stolen;
+    slot->fade_left = (long)(STEAL_FADE_S * sampler->rate_hz) + 1;
+    slot->fade_step = slot->gain / slot->fade_left;
+}
+
 static struct voice *free_or_oldest_voice(tps_sampler *sampler)
 {
     struct voice *oldest = &sampler->voices[0];
@@ -396,6 +416,7 @@ static struct voice *free_or_oldest_voice(tps_sampler *sampler)
         if (v->started < oldest->started)
             oldest = v;
     }
+    fade_out(sampler, oldest);
     return oldest;
 }
 
@@ -411,24 +432,41 @@ void tps_sampler_strike(tps_sampler *sampler, const struct tps_strike *strike)
     v->length = sampler->set->samples[index].info.frames;
     v->position = 0;
     v->gain = (float)(hit.force_n / TPS_SAMPLER_REFERENCE_FORCE_N);
+    v->fade_left = 0;
+    v->fade_step = 0.0f;
     v->started = ++sampler->strikes;
+}
+
+/* Adds a voice's next samples into out; frees it at its end (or its fade's). */
+static void mix_voice(struct voice *v, float *out, int frames)
+{
+    int fading = v->fade_left > 0;
+    long left = v->length - v->position;
+    if (fading && v->fade_left < left)
+        left = v->fade_left;
+    int count = left < frames ? (int)left : frames;
+    const float *data = v->data + v->position;
+    if (fading) {
+        for (int t = 0; t < count; t++, v->gain -= v->fade_step)
+            out[t] += v->gain * data[t];
+        v->fade_left -= count;
+    } else {
+        for (int t = 0; t < count; t++)
+            out[t] += v->gain * data[t];
+    }
+    v->position += count;
+    if (v->position >= v->length || (fading && v->fade_left <= 0))
+        v->data = NULL;
 }
 
 void tps_sampler_process(tps_sampler *sampler, float *out, int frames)
 {
     memset(out, 0, sizeof(float) * (size_t)(frames > 0 ? frames : 0));
     for (int i = 0; i < TPS_SAMPLER_VOICES; i++) {
-        struct voice *v = &sampler->voices[i];
-        if (!v->data)
-            continue;
-        long left = v->length - v->position;
-        int count = left < frames ? (int)left : frames;
-        const float *data = v->data + v->position;
-        for (int t = 0; t < count; t++)
-            out[t] += v->gain * data[t];
-        v->position += count;
-        if (v->position >= v->length)
-            v->data = NULL;
+        if (sampler->voices[i].data)
+            mix_voice(&sampler->voices[i], out, frames);
+        if (sampler->fading[i].data)
+            mix_voice(&sampler->fading[i], out, frames);
     }
 }
 

@@ -4,7 +4,8 @@
  * In: a sample set (a directory of sound files, or one file, read with
  * libsndfile: WAV, FLAC, OGG, AIFF), resampled at load time to the
  * sampler's rate; strikes.
- * Out: audio blocks; up to TPS_SAMPLER_VOICES strokes overlap.
+ * Out: audio blocks; up to TPS_SAMPLER_VOICES strokes overlap (a further
+ * stroke takes the oldest one's voice, which fades out over 3 ms).
  *
  * Layers are named in the file names, as tokens separated by '-' before the
  * extension: "v<1..127>" the MIDI velocity the stroke was played at (the

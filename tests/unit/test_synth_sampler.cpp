@@ -201,3 +201,27 @@ TEST_CASE("the default sample set has 3 pitches x 4 velocity layers, louder with
     }
     tps_sampler_destroy(sampler);
 }
+
+TEST_CASE("a stroke beyond the voices fades out the oldest one instead of cutting it")
+{
+    sample_dir dir;
+    write_wav(dir.file("long.wav"), 48000, 48000, 200.0, 0.5);
+    tps_sampler *sampler = tps_sampler_create(48000.0);
+    tps_sampler_use_set(sampler, tps_sample_set_load(dir.path.c_str(), 48000.0, nullptr));
+    tps_strike hit = {0.5, 0.0, 4.0, TPS_SAMPLER_REFERENCE_FORCE_N, 0.0};
+    std::vector<float> out(64 * (TPS_SAMPLER_VOICES + 8));
+    for (int i = 0; i <= TPS_SAMPLER_VOICES; i++) { /* one more than the voices */
+        tps_sampler_strike(sampler, &hit);
+        tps_sampler_process(sampler, out.data() + 64 * i, 64);
+    }
+    tps_sampler_process(sampler, out.data() + 64 * (TPS_SAMPLER_VOICES + 1), 64 * 7);
+    /* the mix moves by at most the sum of the sines' steps; a voice cut short
+     * would jump by its level (up to 0.5) */
+    double largest_step = 0.0;
+    for (size_t t = 64 * TPS_SAMPLER_VOICES + 1; t < out.size(); t++)
+        largest_step = std::fmax(largest_step, std::fabs(out[t] - out[t - 1]));
+    double sine_step = 2.0 * M_PI * 200.0 / 48000.0 * 0.5 * TPS_SAMPLER_VOICES;
+    CHECK(largest_step < 1.2 * sine_step);
+    CHECK(all_finite(out));
+    tps_sampler_destroy(sampler);
+}
