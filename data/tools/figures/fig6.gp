@@ -21,10 +21,15 @@ primary_force(hand) = (strcol("hand") eq hand && column("primary") == 1) ? colum
 stats auto_events using (primary_force("right")) name "A" nooutput
 stats bad_events using (primary_force("right")) name "B" nooutput
 force_top = 1.15 * (A_max > B_max ? A_max : B_max)
+# and the highest tip of both runs one scale for the two height panels
+stats auto_traj using "right_z" name "HA" nooutput
+stats bad_traj using "right_z" name "HB" nooutput
+height_top = 1.1 * (HA_max > HB_max ? HA_max : HB_max)
 
 set multiplot layout 2,2 title "Four legato strokes (Figure 6): automatic gains against bad gains" font "sans,13"
 set xlabel "time (s)"
 set ylabel "right tip height above the head (m)"
+set yrange [0:height_top]
 set title "automatic gains"
 plot auto_traj using "time":"right_z" with lines lw 1.5 lc rgb right_colour notitle
 set title "bad gains: ".bad_label

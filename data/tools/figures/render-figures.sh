@@ -17,10 +17,12 @@ here=$(dirname "$0")
 scores=$data/scores
 mkdir -p "$out"
 
-# Servo gains that are deliberately wrong for Figure 6: a wrist and elbow
-# far too stiff for their damping, the hand-tuning failure the paper shows.
-bad_gains=(--gains wrist_flex:40:0.02 --gains elbow_flex:400:0.05)
-bad_label="wrist 40 N m/rad, 0.02 N m s/rad; elbow 400, 0.05"
+# Servo gains that are deliberately wrong for Figure 6: an elbow about ten
+# times too soft and almost undamped, the kind of hand-tuning failure the
+# paper shows (the arm no longer returns to the same state between strokes,
+# so the strokes differ and one comes out far louder).
+bad_gains=(--gains elbow_flex:8:0.05)
+bad_label="elbow 8 N m/rad, 0.05 N m s/rad"
 
 render() { # SCORE PREFIX [OPTIONS...]: events and trajectory of one render
     local score=$1 prefix=$2
