@@ -27,13 +27,17 @@ static const double legato_preparation_m[TP_GRIP_COUNT] = {
 /* The German player holds the top of the preparation for this fraction of a
  * beat; the French preparation turns over without a pause (FACTS.md). */
 #define GERMAN_TOP_HOLD_BEATS 0.06
-/* The shortest rise and return, fractions of a beat. */
+/* The shortest rise, and the shortest return (which also brings the tip
+ * back from the beating spot to its ready position), fractions of a beat. */
 #define MIN_PHASE_BEATS 0.08
+#define MIN_RETURN_BEATS 0.2
 
 struct variation_rule {
     double height_factor;   /* P relative to legato */
     double speed_factor;    /* V relative to the dynamic's speed */
-    double steepness;       /* downstroke time = steepness * P / V (>= 1/3) */
+    double steepness;       /* downstroke time = steepness * P / V (>= 1/3); at
+                             * 1.5 the tip meets the head at constant speed,
+                             * above it accelerating into the head */
     double rebound_factor;  /* rebound speed / V */
     double lift_fraction;   /* lift height: ready + fraction * (P - ready) ... */
     double lift_near_head_m; /* ... or, when > 0, this height near the head */
@@ -46,16 +50,16 @@ struct variation_rule {
  * fast and high; tenuto stays near the head (section 2 typology). */
 static const struct variation_rule rules[TP_VARIATION_COUNT] = {
     [TP_LEGATO] = {1.00, 1.00, 1.5, 0.45, 0.30, 0.0, 0.0, 1.0},
-    [TP_TENUTO] = {0.85, 0.85, 1.6, 0.25, 0.00, 0.015, 0.30, 1.0},
-    [TP_ACCENT] = {1.30, 2.00, 1.4, 0.40, 0.25, 0.0, 0.0, 1.0},
-    [TP_VERTICAL_ACCENT] = {1.40, 2.10, 1.1, 0.35, 0.25, 0.0, 0.0, 0.2},
-    [TP_STACCATO] = {0.90, 1.05, 1.4, 0.75, 0.60, 0.0, 0.0, 1.0},
+    [TP_TENUTO] = {0.85, 0.85, 1.55, 0.25, 0.00, 0.015, 0.20, 1.0},
+    [TP_ACCENT] = {1.30, 2.00, 1.5, 0.40, 0.25, 0.0, 0.0, 1.0},
+    [TP_VERTICAL_ACCENT] = {1.40, 2.10, 1.5, 0.35, 0.25, 0.0, 0.0, 0.2},
+    [TP_STACCATO] = {0.90, 1.05, 1.5, 0.75, 0.60, 0.0, 0.0, 1.0},
 };
 
 /* +x drift per m of height: the German stick turns about the wrist (larger
  * arc), the French with the forearm lifting towards upright (estimates). */
 static const double grip_arc_per_m[TP_GRIP_COUNT] = {[TP_GERMAN] = 0.25,
-                                                     [TP_FRENCH] = 0.30};
+                                                     [TP_FRENCH] = 0.15};
 
 static const struct variation_rule *rule_of(enum tp_variation variation)
 {
@@ -100,7 +104,7 @@ static void size_before_impact(struct tp_stroke_shape *s, enum tp_grip grip,
 
 static void size_after_impact(struct tp_stroke_shape *s, const struct variation_rule *rule)
 {
-    double min_phase = MIN_PHASE_BEATS * s->beat_s;
+    double min_phase = MIN_RETURN_BEATS * s->beat_s;
     s->rebound_speed_mps = rule->rebound_factor * s->striking_speed_mps;
     double lift = s->ready_height_m +
                   rule->lift_fraction * (s->preparation_height_m - s->ready_height_m);

@@ -17,8 +17,9 @@
  *             German grip then holds the top briefly, the French grip goes on
  *             into the downstroke at once (its continuous, oscillating
  *             preparation: Bouenard ENACTIVE 2008, FACTS.md)
- *   down      P -> 0 (the head), arriving at the striking speed V; lasts
- *             steepness * P / V (the vertical accent is steeper)
+ *   down      P -> 0 (the head), arriving at the striking speed V at
+ *             constant speed (no braking before the head); lasts about
+ *             1.5 P / V
  *   impact    0 -> -TP_STROKE_AIM_DEPTH_M at constant deceleration, the lowest
  *             point at t = 0: the path is aimed below the head so that the
  *             physics makes contact at speed V
@@ -31,8 +32,8 @@
  * during the wait and rise, strikes there, and goes back during the return;
  * a raised tip is also drawn towards the player (+x) by arc_per_m of its
  * height, the arc of a stick turning about the hand (the grip's arc at the
- * ready pose, the variation's in the stroke: the vertical accent's is
- * nearly straight down).
+ * ready pose, the variation's in the stroke: the vertical accent descends
+ * nearly straight down, the steep descent of its name).
  */
 #ifndef TP_STROKE_MODEL_H
 #define TP_STROKE_MODEL_H

@@ -57,21 +57,27 @@ static const struct performer_spec performers[] = {
 static const double ready_height_m[TP_GRIP_COUNT] = {[TP_GERMAN] = 0.07,
                                                      [TP_FRENCH] = 0.10};
 
-/* Rest posture of the right arm (rad, skeleton.h order): upper arm down and
- * forward, elbow bent; German palm down (forearm roll 0: the forearm's inside
- * facing the head), French thumbs up (roll about -90 deg). */
+/* Rest posture of the right arm (rad, skeleton.h order): the upper arm
+ * hanging nearly straight down, the elbow bent about 90-100 deg, the stick
+ * sloping down to the head; German palm down (forearm roll near 0: the
+ * forearm's inside facing the head), French thumbs up (roll about -83 deg).
+ * Found by hand so that the ready pose and the strokes stay inside the joint
+ * limits of skeleton.h for all three performers. */
 static const double rest_posture[TP_GRIP_COUNT][TP_ARM_DOF] = {
     [TP_GERMAN] = {-0.05, -1.62, -0.05, 1.70, 0.10, -0.65, 0.20, -0.30, 0.08},
     [TP_FRENCH] = {0.05, -1.62, 0.0, 1.55, -1.45, -0.30, 0.0, -0.05, 0.0},
 };
 
-/* Which joints move (FACTS.md, Bouenard ENACTIVE 2008): the German player
- * keeps the shoulder still and drives the stroke by forearm roll and wrist;
- * the French player by elbow and wrist flexion (thumbs up: the wrist's
- * deviation axis is horizontal) with some shoulder. */
+/* Which joints move, as relative mobility weights of tp_arm_ik_tip (FACTS.md,
+ * Bouenard ENACTIVE 2008). German: the shoulder nearly held (its measured
+ * ranges are 8, 3, 12 deg), the elbow held back so that forearm roll and
+ * wrist share the stroke. French: elbow and wrist (thumbs up turns the
+ * wrist's deviation axis horizontal, so it lifts the stick), and a free
+ * shoulder (measured 27, 22, 22 deg), whose elevation however sits at its
+ * limit in this model's reach, leaving it the yaw and the roll. */
 static const double grip_mobility[TP_GRIP_COUNT][TP_ARM_DOF] = {
-    [TP_GERMAN] = {0.02, 0.02, 0.02, 0.15, 1.0, 1.0, 0.2, 0.5, 0.05},
-    [TP_FRENCH] = {0.5, 0.5, 0.5, 1.0, 0.08, 0.4, 0.7, 0.05, 0.5},
+    [TP_GERMAN] = {0.02, 0.02, 0.02, 0.08, 1.0, 1.0, 0.2, 0.5, 0.05},
+    [TP_FRENCH] = {3.0, 3.0, 3.0, 0.6, 0.08, 0.4, 0.7, 0.05, 0.5},
 };
 /* Pull towards the rest posture in the inverse kinematics (m^2 per rad^2). */
 #define REST_PULL 0.02
@@ -99,7 +105,7 @@ static void rest_for(const struct performer_spec *p, enum tp_grip grip,
 }
 
 /* Every joint takes at least this share of the final, exact correction. */
-#define MOBILITY_FLOOR 0.04
+#define MOBILITY_FLOOR 0.02
 /* Iterations of the styled solve (warm-started, it converges in a few) and
  * of the exact corrections. */
 #define STYLED_ITERATIONS 60
