@@ -469,12 +469,13 @@ static void rigid_acceleration(const double w[3], const double alpha[3],
 
 /* The joint-space mass matrix of the arm (coupling included) and the
  * generalized gravity force on each axis: for every segment b, the columns
- * of its Jacobian are a_d (angular) and a_d x (c_b - p_d) (linear) for the
- * axes d proximal to it; M = sum_b J_b^T diag(m_b, I_b) J_b. */
+ * of its Jacobian are a_d (angular) and a_d x (c_b - p_d) (linear, written
+ * into `linear`) for the axes d proximal to it; M = sum_b J_b^T diag(m_b,
+ * I_b) J_b. */
 static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_ARM_DOF][3],
+                        double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3],
                         double mass[TP_ARM_DOF][TP_ARM_DOF], double gravity[TP_ARM_DOF])
 {
-    double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3];
     double angular_inertia[TP_SEGMENT_COUNT][TP_ARM_DOF][3]; /* I_b a_d */
     memset(gravity, 0, TP_ARM_DOF * sizeof(double));
     for (int s = 0; s < TP_SEGMENT_COUNT; s++)
@@ -488,13 +489,12 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
             gravity[d] += -f[s].mass_kg * GRAVITY_MPS2 * linear[s][d][2];
         }
     for (int i = 0; i < TP_ARM_DOF; i++)
-        for (int j = 0; j < TP_ARM_DOF; j++) {
+        for (int j = i; j < TP_ARM_DOF; j++) {
             double sum = 0;
-            int first = dof_segment[i] > dof_segment[j] ? dof_segment[i] : dof_segment[j];
-            for (int s = first; s < TP_SEGMENT_COUNT; s++)
+            for (int s = dof_segment[j]; s < TP_SEGMENT_COUNT; s++)
                 sum += f[s].mass_kg * dot3(linear[s][i], linear[s][j]) +
                        dot3(axis[i], angular_inertia[s][j]);
-            mass[i][j] = sum;
+            mass[i][j] = mass[j][i] = sum;
         }
 }
 
@@ -506,6 +506,7 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
  * a(P) = a(P0) + alpha x r + w x (w x r) along the chain. */
 static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
                             double axis[TP_ARM_DOF][3], const double rate[TP_ARM_DOF],
+                            double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3],
                             double out[TP_ARM_DOF])
 {
     static const int last_dof[TP_SEGMENT_COUNT] = {TP_SHOULDER_X, TP_FOREARM_ROLL,
@@ -533,20 +534,22 @@ static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
         rigid_acceleration(seg_w[s], seg_alpha[s], f[s].proximal_m, f[s].position_m,
                            pivot_acc, com_acc[s]);
     }
+    /* each segment's inertial force m a and moment I alpha + w x I w */
+    double force[TP_SEGMENT_COUNT][3], moment[TP_SEGMENT_COUNT][3];
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        double iw[3], gyro[3];
+        tp_rot_apply(f[s].inertia, seg_w[s], iw);
+        tp_rot_apply(f[s].inertia, seg_alpha[s], moment[s]);
+        cross3(seg_w[s], iw, gyro);
+        for (int i = 0; i < 3; i++) {
+            moment[s][i] += gyro[i];
+            force[s][i] = f[s].mass_kg * com_acc[s][i];
+        }
+    }
     for (int d = 0; d < TP_ARM_DOF; d++) {
         out[d] = 0;
-        for (int s = dof_segment[d]; s < TP_SEGMENT_COUNT; s++) {
-            const double *pivot = f[dof_segment[d]].proximal_m;
-            double r[3] = {f[s].position_m[0] - pivot[0], f[s].position_m[1] - pivot[1],
-                           f[s].position_m[2] - pivot[2]};
-            double lin[3], iw[3], ia[3], gyro[3];
-            cross3(axis[d], r, lin);
-            tp_rot_apply(f[s].inertia, seg_w[s], iw);
-            tp_rot_apply(f[s].inertia, seg_alpha[s], ia);
-            cross3(seg_w[s], iw, gyro);
-            out[d] += f[s].mass_kg * dot3(lin, com_acc[s]) + dot3(axis[d], ia) +
-                      dot3(axis[d], gyro);
-        }
+        for (int s = dof_segment[d]; s < TP_SEGMENT_COUNT; s++)
+            out[d] += dot3(linear[s][d], force[s]) + dot3(axis[d], moment[s]);
     }
 }
 
@@ -555,13 +558,14 @@ static const double dof_mirror_sign[TP_ARM_DOF] = {-1, 1, -1, 1, -1, 1, -1, 1, -
 void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_state *out)
 {
     struct frame f[TP_SEGMENT_COUNT];
-    double axis[TP_ARM_DOF][3];
+    double (*axis)[3] = out->axis;
     read_frames(body, hand, f);
     decompose(f, out->angle_rad);
     dof_axes(f, out->angle_rad, axis);
     joint_rates(f, axis, out->velocity_rps);
-    chain_loads(f, axis, out->mass_matrix, out->gravity_nm);
-    velocity_forces(f, axis, out->velocity_rps, out->velocity_nm);
+    double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3]; /* a_d x (c_s - p_d) */
+    chain_loads(f, axis, linear, out->mass_matrix, out->gravity_nm);
+    velocity_forces(f, axis, out->velocity_rps, linear, out->velocity_nm);
     if (hand == TP_LEFT) {
         tp_arm_mirror(out->velocity_nm, out->velocity_nm);
         tp_arm_mirror(out->angle_rad, out->angle_rad);
@@ -576,11 +580,9 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
 }
 
 /* World torques on each segment from its proximal joint (right-arm space). */
-static void joint_torques(const struct frame f[TP_SEGMENT_COUNT], const double q[TP_ARM_DOF],
-                          const double torque[TP_ARM_DOF], double out[TP_SEGMENT_COUNT][3])
+static void joint_torques(const double axis[TP_ARM_DOF][3], const double torque[TP_ARM_DOF],
+                          double out[TP_SEGMENT_COUNT][3])
 {
-    double axis[TP_ARM_DOF][3];
-    dof_axes(f, q, axis);
     double t_z, t_x;
     solve_pair(dot3(axis[TP_SHOULDER_Z], axis[TP_SHOULDER_X]), torque[TP_SHOULDER_Z],
                torque[TP_SHOULDER_X], &t_z, &t_x);
@@ -606,19 +608,16 @@ static void add_universal(dJointID j, const double tau_child[3])
     dJointAddUniversalTorques(j, dot3(tau_child, b1), dot3(tau_child, b2));
 }
 
-void tp_body_apply(struct tp_body *body, enum tp_hand hand,
+void tp_body_apply(struct tp_body *body, enum tp_hand hand, const struct tp_arm_state *state,
                    const double torque_nm[TP_ARM_DOF])
 {
     if (body->free_mallet)
         return;
-    struct frame f[TP_SEGMENT_COUNT];
-    read_frames(body, hand, f);
-    double q[TP_ARM_DOF], torque[TP_ARM_DOF], tau[TP_SEGMENT_COUNT][3];
-    decompose(f, q);
+    double torque[TP_ARM_DOF], tau[TP_SEGMENT_COUNT][3];
     memcpy(torque, torque_nm, sizeof torque);
     if (hand == TP_LEFT)
         tp_arm_mirror(torque, torque);
-    joint_torques(f, q, torque, tau);
+    joint_torques((const double(*)[3])state->axis, torque, tau);
     if (hand == TP_LEFT)
         for (int s = 0; s < TP_SEGMENT_COUNT; s++)
             mirror_pseudovector(tau[s]);

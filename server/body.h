@@ -41,6 +41,8 @@ struct tp_arm_state {
     double gravity_nm[TP_ARM_DOF];   /* generalized force of gravity on each axis */
     double velocity_nm[TP_ARM_DOF];  /* Coriolis, centrifugal, gyroscopic: c(q, q') in
                                         M q'' + c = tau + G */
+    double axis[TP_ARM_DOF][3];      /* each axis in world, in the right arm's space
+                                        (the left arm's mirrored): for tp_body_apply */
 };
 
 struct tp_body;
@@ -66,8 +68,9 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand,
                   struct tp_arm_state *out);
 
 /* Adds generalized torques (N m, one per degree of freedom, in the sign of
- * the arm's own angles) for the next step. */
-void tp_body_apply(struct tp_body *body, enum tp_hand hand,
+ * the arm's own angles) for the next step; state is the arm's state read by
+ * tp_body_read since the last step. */
+void tp_body_apply(struct tp_body *body, enum tp_hand hand, const struct tp_arm_state *state,
                    const double torque_nm[TP_ARM_DOF]);
 
 /* Advances the world by step_s with dWorldStep (torques are then cleared). */

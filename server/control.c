@@ -55,37 +55,34 @@ void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
     }
 }
 
-/* Solves a x = b (n = TP_ARM_DOF) in place by Gaussian elimination with
- * partial pivoting; a is positive definite here (M + h Kd). */
+/* Solves a x = b (n = TP_ARM_DOF) in place by Cholesky factorization: a is
+ * symmetric positive definite here (M + h Kd). A pivot that is not positive
+ * (a state the watchdog will catch) leaves that unknown at 0. */
 static void solve(double a[TP_ARM_DOF][TP_ARM_DOF], double b[TP_ARM_DOF])
 {
     const int n = TP_ARM_DOF;
-    for (int c = 0; c < n; c++) {
-        int pivot = c;
-        for (int r = c + 1; r < n; r++)
-            if (fabs(a[r][c]) > fabs(a[pivot][c]))
-                pivot = r;
-        for (int k = 0; k < n; k++) {
-            double t = a[c][k];
-            a[c][k] = a[pivot][k];
-            a[pivot][k] = t;
-        }
-        double t = b[c];
-        b[c] = b[pivot];
-        b[pivot] = t;
-        if (fabs(a[c][c]) < 1e-300)
-            continue;
-        for (int r = c + 1; r < n; r++) {
-            double f = a[r][c] / a[c][c];
-            for (int k = c; k < n; k++)
-                a[r][k] -= f * a[c][k];
-            b[r] -= f * b[c];
+    for (int j = 0; j < n; j++) {
+        double d = a[j][j];
+        for (int k = 0; k < j; k++)
+            d -= a[j][k] * a[j][k];
+        d = d > 1e-300 ? sqrt(d) : 0.0;
+        a[j][j] = d;
+        for (int i = j + 1; i < n; i++) {
+            double v = a[i][j];
+            for (int k = 0; k < j; k++)
+                v -= a[i][k] * a[j][k];
+            a[i][j] = d > 0 ? v / d : 0.0;
         }
     }
-    for (int c = n - 1; c >= 0; c--) {
-        for (int k = c + 1; k < n; k++)
-            b[c] -= a[c][k] * b[k];
-        b[c] = fabs(a[c][c]) < 1e-300 ? 0.0 : b[c] / a[c][c];
+    for (int i = 0; i < n; i++) {
+        for (int k = 0; k < i; k++)
+            b[i] -= a[i][k] * b[k];
+        b[i] = a[i][i] > 0 ? b[i] / a[i][i] : 0.0;
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        for (int k = i + 1; k < n; k++)
+            b[i] -= a[k][i] * b[k];
+        b[i] = a[i][i] > 0 ? b[i] / a[i][i] : 0.0;
     }
 }
 

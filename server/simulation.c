@@ -47,7 +47,7 @@
  * resolved by a dozen or more ODE steps (its peak force, duration and
  * impulse then do not depend on where in a 1 ms step it began). */
 #define CONTACT_SUBSTEPS 4
-#define CONTACT_MARGIN_M 0.003
+#define CONTACT_MARGIN_M 0.001
 /* A contact further than this from every stroke's impact is a stray. */
 #define NOTE_WINDOW_S 0.25
 /* Lead calibration: passes over the score, and the error that ends them. */
@@ -336,7 +336,7 @@ static void engine_substep(struct engine *e, double h_s)
             engine_reset_body(e, "a servo torque is not finite or beyond any muscle's");
             return;
         }
-        tp_body_apply(e->body, (enum tp_hand)h, torque);
+        tp_body_apply(e->body, (enum tp_hand)h, &state, torque);
     }
     tp_drum_collide(e->drum, e->body, e->time_s, h_s, (1u << TP_HAND_COUNT) - 1);
     double physics_started = seconds_now();

@@ -87,7 +87,7 @@ TEST_CASE("a generalized torque gives the joint accelerations the mass matrix pr
             torque[d] += 1.0;
             predicted[d] = step_s;
             solve(state.mass_matrix, predicted);
-            tp_body_apply(body, (tp_hand)h, torque);
+            tp_body_apply(body, (tp_hand)h, &state, torque);
             tp_body_step(body, step_s);
             tp_body_read(body, (tp_hand)h, &state);
             INFO("hand " << h << " axis " << tp_arm_dof_name((tp_arm_dof)d));
@@ -113,7 +113,7 @@ TEST_CASE("gravity compensation holds an arm still")
             double torque[TP_ARM_DOF];
             for (int k = 0; k < TP_ARM_DOF; k++)
                 torque[k] = -state.gravity_nm[k];
-            tp_body_apply(body, (tp_hand)h, torque);
+            tp_body_apply(body, (tp_hand)h, &state, torque);
         }
         tp_body_step(body, 0.001);
     }

@@ -37,7 +37,7 @@ static std::vector<double> servo_run(tp_body *body, const tp_arm_gains gains[TP_
                 target.angle_rad[d] = targets[h][d];
             double torque[TP_ARM_DOF];
             tp_control_torques(&gains[h], &state, &target, step_s, torque);
-            tp_body_apply(body, (tp_hand)h, torque);
+            tp_body_apply(body, (tp_hand)h, &state, torque);
             if (h == TP_RIGHT)
                 trace.push_back(state.angle_rad[axis]);
         }
