@@ -385,8 +385,16 @@ TEST_CASE("a message reaches every subscriber")
     lo_server_recv_noblock(first, 1000);
     lo_server_recv_noblock(second, 1000);
     CHECK(received == 2);
+    CHECK(tp_subscribers_sends_failed(&subscribers) == 0);
     lo_message_free(message);
     tp_subscribers_destroy(&subscribers);
     lo_server_free(first);
     lo_server_free(second);
+}
+
+TEST_CASE("each command kind names its address")
+{
+    CHECK(std::string(tp_osc_address(TP_OSC_HIT)) == "/hit");
+    CHECK(std::string(tp_osc_address(TP_OSC_SUBSCRIBE)) == "/subscribe");
+    CHECK(std::string(tp_osc_address(TP_OSC_POSE)) == "/pose");
 }
