@@ -14,10 +14,11 @@ check() { # check NAME CONDITION-STATUS
     if [ "$2" -eq 0 ]; then echo "ok $1"; else echo "not ok $1"; failures=$((failures + 1)); fi
 }
 
-run_pd() { # run_pd LOG ARGS... : Pd headless at 48 kHz with our externals
+run_pd() { # run_pd LOG ARGS... : Pd headless (48 kHz unless RATE_HZ) with our externals
     local log=$1
     shift
-    timeout 60 pd -batch -nrt -nosound -noprefs -r 48000 -stderr -path pd-externals "$@" >"$log" 2>&1
+    timeout 60 pd -batch -nrt -nosound -noprefs -r "${RATE_HZ:-48000}" -stderr -path pd-externals \
+        "$@" >"$log" 2>&1
 }
 
 # A recording passed when Pd quit 0 (check-recording's verdict), printed
@@ -34,6 +35,15 @@ for object in membrane strike sampler; do
     check "[$object~] loads, sounds when struck and stays finite ($(grep -m1 '^peak:' "$log"))" $?
     ! grep -qiE "couldn't create|error" "$log"
     check "[$object~] plays two strikes with no error in the Pd window" $?
+done
+
+# at 44.1 kHz: the membrane and the drum recompute, the 48 kHz samples are resampled
+for object in membrane strike sampler; do
+    log=tests/out/pd-play-$object-44k.log
+    RATE_HZ=44100 run_pd "$log" -open "tests/pd/play-$object.pd"
+    status=$?
+    recording_ok "$log" "$status" && ! grep -qiE "couldn't create|error" "$log"
+    check "[$object~] sounds at 44.1 kHz too ($(grep -m1 '^peak:' "$log"))" $?
 done
 
 echo junk >tests/out/junk.wav # an unreadable "sound file" for [sampler~]
