@@ -82,6 +82,13 @@ static const double grip_mobility[TP_GRIP_COUNT][TP_ARM_DOF] = {
 /* Pull towards the rest posture in the inverse kinematics (m^2 per rad^2). */
 #define REST_PULL 0.02
 
+/* How much more the vertical accent frees the shoulder and the elbow, by
+ * grip (the German grip holds them back otherwise). */
+static const double vertical_shoulder_gain[TP_GRIP_COUNT] = {[TP_GERMAN] = 6.0,
+                                                             [TP_FRENCH] = 2.0};
+static const double vertical_elbow_gain[TP_GRIP_COUNT] = {[TP_GERMAN] = 4.0,
+                                                          [TP_FRENCH] = 0.5};
+
 /* The joints' mobility for a variation, engagement 0 (at the ready pose) to
  * 1 (in the stroke): the vertical accent descends steeply with more elbow
  * and shoulder. */
@@ -91,8 +98,8 @@ static void mobility_for(enum tp_grip grip, enum tp_variation variation,
     memcpy(mobility, grip_mobility[grip], sizeof grip_mobility[grip]);
     if (variation == TP_VERTICAL_ACCENT) {
         for (int i = TP_SHOULDER_Z; i <= TP_SHOULDER_X; i++)
-            mobility[i] *= 1.0 + 2.0 * engagement;
-        mobility[TP_ELBOW_FLEX] *= 1.0 + 0.5 * engagement;
+            mobility[i] *= 1.0 + vertical_shoulder_gain[grip] * engagement;
+        mobility[TP_ELBOW_FLEX] *= 1.0 + vertical_elbow_gain[grip] * engagement;
     }
 }
 

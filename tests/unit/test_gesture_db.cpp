@@ -629,3 +629,35 @@ TEST_CASE("a file path leaving the database directory is refused")
     scratch.write("index.tsv", header + replaced(good_row, unit_bvh, "../secret.bvh"));
     CHECK(load_error(scratch).find("expected a relative path inside") != std::string::npos);
 }
+
+/* Horizontal travel of the tip while it descends the last `height_m` to the
+ * head before the impact, m. */
+static double descent_drift_m(const tp_skeleton &sk, const tp_gesture_unit &unit,
+                              double height_m)
+{
+    double at_head[3], above[3];
+    int f = unit.impact_frame;
+    while (f > 0 && tip_height(sk, unit, f) - TP_MALLET_RADIUS_M < 0)
+        f--;
+    unit_tip(sk, unit, f, at_head);
+    while (f > 0 && tip_height(sk, unit, f) - TP_MALLET_RADIUS_M < height_m)
+        f--;
+    unit_tip(sk, unit, f, above);
+    return std::hypot(above[0] - at_head[0], above[1] - at_head[1]);
+}
+
+TEST_CASE("the vertical accent descends more steeply than the accent")
+{
+    shipped_db s;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &accent = s.db.units[u];
+        if (accent.variation != TP_ACCENT)
+            continue;
+        const tp_gesture_unit *vertical = tp_gesture_db_find(
+            &s.db, accent.grip, TP_VERTICAL_ACCENT, accent.location, accent.performer);
+        REQUIRE(vertical);
+        INFO(vertical->file);
+        tp_skeleton sk = s.skeleton(accent);
+        CHECK(descent_drift_m(sk, *vertical, 0.1) < 0.5 * descent_drift_m(sk, accent, 0.1));
+    }
+}
