@@ -25,7 +25,7 @@ LIBS := -lode -llo -lsndfile -lpthread -lm
 # Debian 12 packages (DESIGN.md) and what the tests and tools use besides.
 DEB_PACKAGES := libode-dev liblo-dev liblo-tools puredata-core puredata-dev \
 	libsndfile1-dev catch2 pd-lib-builder gnuplot-nox fluidsynth fluid-soundfont-gm \
-	pkg-config
+	pkg-config xvfb xauth imagemagick
 
 # ---------------------------------------------------------------------------
 # The engine (a library with no I/O in its loop), the synthesis library, and
@@ -46,7 +46,7 @@ UNIT_SRC := $(wildcard tests/unit/*.cpp)
 UNIT_OBJ := $(UNIT_SRC:.cpp=.o)
 UNIT_BIN := tests/unit/unit-tests
 
-.PHONY: all deps test demo run bench data figures samples clean install externals
+.PHONY: all deps test demo run bench data figures samples clean install externals screenshot
 
 all: $(DAEMON) externals
 
@@ -107,6 +107,10 @@ demo: $(DAEMON)
 
 figures: $(DAEMON)
 	@data/tools/figures/render-figures.sh figures $(DAEMON) data out
+
+# The main Pd patch under Xvfb, captured with ImageMagick into out/timpanist.png.
+screenshot: all
+	@patches/screenshot.sh out/timpanist.png
 
 run install:
 	@echo "make $@: not built yet" >&2; exit 1
