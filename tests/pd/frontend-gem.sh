@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# frontend-gem.sh — the optional 3-D view (patches/tp-gem-view.pd, the paper's
+# Figure 9a). Where Gem is installed it opens under Xvfb, fed by
+# tests/pd/frontend/gem-driver.pd (a fixed pose, a right-hand tip trail), and
+# the screen must show the left arm in blue and the right arm and trail in
+# red. Where Gem is not installed nothing is checked: the view is optional and
+# no other patch needs Gem (frontend-open.sh checks them without it).
+# Prints "ok NAME" / "not ok NAME" per check; exits 1 if any failed.
+set -u
+cd "$(dirname "$0")/../.."
+. tests/pd/frontend/lib.bash
+out=tests/out/frontend-gem
+mkdir -p "$out"
+
+if ! "$PD" -nogui -nrt -nosound -noprefs -stderr -lib Gem -send "pd quit" 2>&1 | grep -q "GEM: ver"; then
+    echo "# Gem is not installed: the 3-D view is not checked"
+    exit 0
+fi
+if ! command -v xvfb-run >/dev/null || ! command -v import >/dev/null; then
+    echo "not ok frontend-gem: xvfb-run and ImageMagick's import are needed (make deps)"
+    exit 1
+fi
+
+timeout 30 xvfb-run -a -s "-screen 0 1280x800x24 +extension GLX" bash -c '
+    "$1" -nrt -nosound -noprefs -stderr -open patches/tp-gem-view.pd \
+        -open tests/pd/frontend/gem-driver.pd >"$2/pd.log" 2>&1 &
+    pd_pid=$!
+    sleep 4
+    import -window root "$2/screen.png"
+    wait "$pd_pid"' _ "$PD" "$out"
+gui_status=$?
+
+failed=0
+check() { # check NAME COMMAND...
+    local name=$1; shift
+    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
+}
+# pixels of one colour (the arms' Gem colours, as 8-bit RGB), within 12 %
+pixels_of() {
+    convert "$out/screen.png" -fuzz 12% -transparent "$1" -alpha extract -negate \
+        -format "%[fx:round(mean*w*h)]" info: 2>/dev/null || echo 0
+}
+check "tp-gem-view opens with Gem and no error, and Pd quits" \
+    bash -c "[ $gui_status -eq 0 ] && test -s '$out/screen.png' && ! grep -qE \"couldn't create|error\" '$out/pd.log'"
+red=$(pixels_of "rgb(255,51,51)")
+blue=$(pixels_of "rgb(51,76,255)")
+check "the right arm and its trail are drawn in red ($red px)" test "$red" -gt 200
+check "the left arm is drawn in blue ($blue px)" test "$blue" -gt 200
+exit "$failed"
