@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# frontend-e2e.sh — the Pd front end against the real daemon: timpanistd serve
+# on a free port, and a headless real-time Pd (-nogui -nrt -nosound: it reads
+# its sockets) running tests/pd/frontend/stroke-test.pd, which plays one stroke
+# through the abstractions the main patch uses (tp-client, tp-mapping) and
+# renders the impact with [membrane~]. Bounded in time; the daemon is stopped
+# at the end. Prints "ok NAME" / "not ok NAME" per check; exits 1 if any failed.
+set -u
+cd "$(dirname "$0")/../.."
+. tests/pd/frontend/lib.bash
+out=tests/out/frontend-e2e
+mkdir -p "$out"
+rm -f tests/out/frontend-stroke.wav
+
+daemon_port=$(frontend_free_udp_port) && listen_port=$(frontend_free_udp_port) || {
+    echo "not ok frontend-e2e: no free UDP port"; exit 1; }
+frontend_ports_patch "$out/ports.pd" "$daemon_port" "$listen_port"
+
+timeout 40 server/timpanistd serve --port "$daemon_port" --data data >"$out/daemon.log" 2>&1 &
+daemon_pid=$!
+trap 'kill "$daemon_pid" 2>/dev/null; wait "$daemon_pid" 2>/dev/null' EXIT
+
+timeout 30 "$PD" "${PD_FLAGS[@]}" -nogui -nrt -nosound -noprefs -stderr \
+    -open "$out/ports.pd" -open tests/pd/frontend/stroke-test.pd >"$out/pd.log" 2>&1
+pd_status=$?
+
+failed=0
+check() { # check NAME COMMAND...
+    local name=$1; shift
+    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
+}
+log=$out/pd.log
+check "the daemon answers tp-client's /ping" grep -q '^from-daemon: pong' "$log"
+check "the stroke's /impact reaches Pd through tp-client" \
+    grep -qE '^from-daemon: impact right( [-0-9.e]+){6} -?[0-9]+$' "$log"
+check "tp-mapping turns it into a strike with r in 0..1 and positive velocity and force" \
+    awk '/^mapped: strike / { ok = ($3 >= 0 && $3 <= 1 && $5 > 0 && $6 > 0) } END { exit !ok }' "$log"
+peak=$(sed -nE 's/^peak: ([-0-9.e]+).*/\1/p' "$log" | head -n 1)
+check "the impact renders non-silent audio through [membrane~] (peak ${peak:-none})" \
+    awk -v p="${peak:-0}" 'BEGIN { exit !(p > 0.001) }'
+check "the recording is written to tests/out/frontend-stroke.wav" test -s tests/out/frontend-stroke.wav
+check "the daemon sent no /error" bash -c "! grep -q '^timpanistd: ' '$log'"
+check "the test patch ends by itself before its 10 s bound" \
+    bash -c "[ $pd_status -eq 0 ] && ! grep -q 'stroke-test: timeout' '$log'"
+check "the daemon is still running at the end" kill -0 "$daemon_pid"
+exit "$failed"
