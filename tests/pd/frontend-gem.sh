@@ -27,7 +27,10 @@ timeout 30 xvfb-run -a -s "-screen 0 1280x800x24 +extension GLX" bash -c '
     pd_pid=$!
     sleep 4
     import -window root "$2/screen.png"
-    wait "$pd_pid"' _ "$PD" "$out"
+    wait "$pd_pid"; status=$?
+    # the GUI process leaves after Pd: give it time before the X server goes
+    sleep 1
+    exit "$status"' _ "$PD" "$out"
 gui_status=$?
 
 failed=0
@@ -40,8 +43,11 @@ pixels_of() {
     convert "$out/screen.png" -fuzz 12% -transparent "$1" -alpha extract -negate \
         -format "%[fx:round(mean*w*h)]" info: 2>/dev/null || echo 0
 }
+# (an "XIO: fatal IO error" line comes from Pd's GUI process when the X
+# server stops before it has gone: after Pd quit, not from the patch)
 check "tp-gem-view opens with Gem and no error, and Pd quits" \
-    bash -c "[ $gui_status -eq 0 ] && test -s '$out/screen.png' && ! grep -qE \"couldn't create|error\" '$out/pd.log'"
+    bash -c "[ $gui_status -eq 0 ] && test -s '$out/screen.png' &&
+             ! grep -v '^XIO: ' '$out/pd.log' | grep -qE \"couldn't create|error\""
 red=$(pixels_of "rgb(255,51,51)")
 blue=$(pixels_of "rgb(51,76,255)")
 check "the right arm and its trail are drawn in red ($red px)" test "$red" -gt 200
