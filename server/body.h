@@ -94,9 +94,6 @@ void tp_body_max_speed(const struct tp_body *body, double *linear_mps,
 dWorldID tp_body_world(const struct tp_body *body);
 dBodyID tp_body_stick(const struct tp_body *body, enum tp_hand hand);
 
-/* The tip in the stick body's frame, m. */
-void tp_body_tip_local(const struct tp_body *body, enum tp_hand hand, double local_m[3]);
-
 #ifdef __cplusplus
 }
 #endif

@@ -17,7 +17,14 @@
  *
  * Contacts are attached to notes: a contact's note is the hand's stroke
  * whose impact is nearest its onset; the first contact of a stroke is its
- * primary, the later ones are rebounds (primary 0).
+ * primary, the later ones are rebounds (primary 0). While a tip is on the
+ * head the step is cut into substeps and the arm's inertial feed-forward is
+ * dropped: the head, not the arm, stops the stick.
+ *
+ * Gains set by hand (tp_simulation_set_gains) drive their joint by the
+ * paper's explicit law without feed-forward (control.h), so that the
+ * paper's Figure 6 can be reproduced; tp_simulation_auto_gains restores the
+ * automatic, feed-forward controller.
  */
 #include "simulation.h"
 
