@@ -24,9 +24,11 @@
 #include "skeleton.h"
 #include "tps_render.h"
 
-/* The trajectory CSV's rate, Hz (DESIGN.md: 100 Hz or more). */
+/* The trajectory CSV's rate, Hz (DESIGN.md: 100 Hz or more); with the
+ * physics, every n-th step for the n nearest to it (200 Hz at 1 kHz). */
 #define TRAJECTORY_RATE_HZ 200
-/* The motion file's frame rate, Hz (the database's units are at 120 Hz). */
+/* The motion file's frame rate, Hz (motion capture rates are 120 Hz or
+ * more); with the physics, every n-th step likewise (125 Hz at 1 kHz). */
 #define MOTION_RATE_HZ 120
 /* Kept after the last planned motion, s, so the hands are seen at rest. */
 #define TAIL_S 0.25
@@ -392,6 +394,7 @@ static int database_hierarchy(const char *data_dir, const struct tp_gesture_db *
 struct motion_take {
     double (*angles_rad)[TP_HAND_COUNT][TP_ARM_DOF];
     int frame_count;
+    double frame_time_s;
 };
 
 /* Fills every frame: the root as in the database, the arms as recorded. */
@@ -439,7 +442,7 @@ static int write_motion(const struct render_options *opt, const struct tp_gestur
     int column[TP_HAND_COUNT][TP_ARM_DOF];
     int status = 1;
     if (map_channels(&bvh, opt->motion, column) == 0 &&
-        tp_bvh_alloc_frames(&bvh, take->frame_count, 1.0 / MOTION_RATE_HZ) == 0) {
+        tp_bvh_alloc_frames(&bvh, take->frame_count, take->frame_time_s) == 0) {
         fill_frames(&bvh, root_row, column, take);
         status = write_bvh_file(&bvh, opt->motion);
     }
@@ -454,6 +457,7 @@ static int write_plan_motion(const struct render_options *opt, const struct tp_g
 {
     struct motion_take take;
     take.frame_count = (int)ceil(end_s * MOTION_RATE_HZ) + 1;
+    take.frame_time_s = 1.0 / MOTION_RATE_HZ;
     take.angles_rad = malloc(take.frame_count * sizeof *take.angles_rad);
     if (!take.angles_rad) {
         fprintf(stderr, "timpanistd render: out of memory for --motion\n");
@@ -532,25 +536,30 @@ struct physics_run {
     struct tp_simulation *sim;
     FILE *trajectory;
     char trajectory_partial[4200];
-    long trajectory_rows;
     struct motion_take take;
     int take_capacity;
     struct contact_log contacts;
+    long steps;                           /* taken so far */
+    long trajectory_stride, motion_stride; /* steps between samples */
 };
+
+/* Steps between samples at about rate_hz. */
+static long sample_stride(const struct tp_simulation *sim, double rate_hz)
+{
+    long stride = lround(1.0 / (tp_simulation_step_s(sim) * rate_hz));
+    return stride > 1 ? stride : 1;
+}
 
 /* Records the tips and the angles when their next sample is due. */
 static int record_samples(struct physics_run *run, int want_motion)
 {
-    double t_s = tp_simulation_time_s(run->sim);
-    double half_step_s = 0.5 * tp_simulation_step_s(run->sim);
-    if (run->trajectory && t_s + half_step_s >= (double)run->trajectory_rows / TRAJECTORY_RATE_HZ) {
+    if (run->trajectory && run->steps % run->trajectory_stride == 0) {
         double left[3], right[3];
         tp_simulation_tips(run->sim, left, right);
-        write_tips_row(run->trajectory, t_s, left, right);
-        run->trajectory_rows++;
+        write_tips_row(run->trajectory, tp_simulation_time_s(run->sim), left, right);
     }
     struct motion_take *take = &run->take;
-    if (want_motion && t_s + half_step_s >= (double)take->frame_count / MOTION_RATE_HZ) {
+    if (want_motion && run->steps % run->motion_stride == 0) {
         if (take->frame_count == run->take_capacity) {
             int capacity = run->take_capacity ? 2 * run->take_capacity : 1024;
             void *grown = realloc(take->angles_rad, capacity * sizeof *take->angles_rad);
@@ -568,10 +577,14 @@ static int record_samples(struct physics_run *run, int want_motion)
  * (the watchdog fired, or memory ran out). */
 static int simulate(struct physics_run *run, double end_s, int want_motion)
 {
+    run->trajectory_stride = sample_stride(run->sim, TRAJECTORY_RATE_HZ);
+    run->motion_stride = sample_stride(run->sim, MOTION_RATE_HZ);
+    run->take.frame_time_s = run->motion_stride * tp_simulation_step_s(run->sim);
     if (record_samples(run, want_motion) != 0)
         return 1;
     while (tp_simulation_time_s(run->sim) < end_s) {
         tp_simulation_step(run->sim);
+        run->steps++;
         struct tp_event event;
         while (tp_simulation_next_event(run->sim, &event)) {
             if (event.kind == TP_EVENT_WATCHDOG) {
@@ -745,7 +758,9 @@ static int render_kinematic(const struct render_options *opt, const struct tp_ge
     int performer;
     enum tp_grip grip;
     score_player(score, &performer, &grip);
-    struct tp_planner *planner = tp_planner_new(db, performer, grip, 0.33);
+    struct tp_simulation_config defaults; /* the drum the physics would play */
+    tp_simulation_config_default(&defaults, db);
+    struct tp_planner *planner = tp_planner_new(db, performer, grip, defaults.head_radius_m);
     if (!planner) {
         fprintf(stderr, "timpanistd render: cannot plan for performer %d\n", performer);
         return 1;
