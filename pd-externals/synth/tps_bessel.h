@@ -4,7 +4,7 @@
  * In: an order m and an argument x; or a number of modes wanted.
  * Out: J_m(x); the zeros j_mn of J_m, found by safeguarded Newton iteration
  * inside brackets given by the interlacing of the zeros of J_m and J_m+1
- * (Watson, "A Treatise on the Theory of Bessel Functions", 15.22), sorted
+ * (Watson, "A Treatise on the Theory of Bessel Functions", ch. XV), sorted
  * by value. Paper: section 4.1 (the modal membrane sound feedback).
  */
 #ifndef TPS_BESSEL_H

@@ -2,7 +2,7 @@
  * tps_membrane.h). Paper: section 4.1, the physics-based sound feedback.
  *
  * Loss model (stated): the lossy wave equation u_tt = c^2 lap u - 2 s0 u_t
- * + 2 s1 lap u_t (Bilbao, "Numerical Sound Synthesis", 2009, ch. 11) gives
+ * + 2 s1 lap u_t (Bilbao, "Numerical Sound Synthesis", Wiley 2009) gives
  * mode k the decay rate alpha_k = s0 + s1' f_k^2. The principal mode's rate
  * alpha_p = 3 ln 10 / resonance is split 3/4 frequency-independent, 1/4
  * frequency-dependent, so alpha_k = alpha_p (3/4 + 1/4 (f_k / f_p)^2):
