@@ -22,6 +22,7 @@ struct tps_sample_set {
     int count;
     double rate_hz;
     struct sample *samples;
+    int middle_pitch; /* of the distinct pitches named, -1 when none */
 };
 
 struct voice {
@@ -243,7 +244,7 @@ static tps_sample_set *load_directory(const char *path, double rate_hz, struct t
     return NULL;
 }
 
-tps_sample_set *tps_sample_set_load(const char *path, double rate_hz, struct tps_error *err)
+static tps_sample_set *load_path(const char *path, double rate_hz, struct tps_error *err)
 {
     struct stat info;
     rate_hz = tps_clamp(rate_hz, 1000.0, 768000.0, 48000.0, NULL);
@@ -310,6 +311,14 @@ static int middle_pitch(const tps_sample_set *set)
     return pitches[unique / 2];
 }
 
+tps_sample_set *tps_sample_set_load(const char *path, double rate_hz, struct tps_error *err)
+{
+    tps_sample_set *set = load_path(path, rate_hz, err);
+    if (set)
+        set->middle_pitch = middle_pitch(set);
+    return set;
+}
+
 static int location_of_strike(double r)
 {
     if (r < 1.0 / 3.0)
@@ -324,7 +333,7 @@ int tps_sample_set_choose(const tps_sample_set *set, const struct tps_strike *st
         return -1;
     struct tps_strike hit;
     tps_strike_sanitise(strike, &hit);
-    double want_pitch = pitch < 0 || isnan(pitch) ? middle_pitch(set) : pitch;
+    double want_pitch = pitch < 0 || isnan(pitch) ? set->middle_pitch : pitch;
     int want_location = location_of_strike(hit.r);
     double want_velocity = tps_clamp(127.0 * hit.velocity_mps / 10.0, 1.0, 127.0, 64.0, NULL);
     int best = 0;
