@@ -7,13 +7,15 @@
  *
  * Timing. The planner puts a unit's impact frame at impact_s - lead_s. The
  * units aim below the head (stroke_model.h), so the stick meets the head
- * before the impact frame, and the servos add a small tracking lag. The lead
- * of every note is found by simulation when a score is loaded: a shadow
- * engine plays the score from the same state, each note's primary contact
- * is compared with its onset and the note's lead corrected by the error,
- * a few times over (deterministic: the same score gives the same leads).
- * Live hits use a table of leads by variation and dynamic, measured the same
- * way on isolated strokes (tp_simulation_prepare_live).
+ * before the impact frame; the servos, with their inverse-dynamics
+ * feed-forward, add a tracking lag of a fraction of a millisecond. When a
+ * score is loaded, each note's lead is first taken from the plan's
+ * kinematics (when the planned tip reaches the head); config.lead_passes
+ * passes of a shadow engine, playing the score from the same state, then
+ * correct each note's lead by its primary contact's error (deterministic:
+ * the same score gives the same leads). Live hits use a table of leads by
+ * variation and dynamic, measured the same way, with one pass, on isolated
+ * strokes (tp_simulation_prepare_live).
  *
  * Contacts are attached to notes: a contact's note is the hand's stroke
  * whose impact is nearest its onset; the first contact of a stroke is its
@@ -58,8 +60,9 @@
 /* A contact further than this from every stroke's impact is a stray. */
 #define NOTE_WINDOW_S 0.25
 /* Lead calibration: passes over the score, and the error that ends them. */
-#define CALIBRATION_PASSES 4
-#define LIVE_CALIBRATION_PASSES 2
+#define LIVE_CALIBRATION_PASSES 1
+#define MAX_LEAD_PASSES 8
+#define KINEMATIC_WINDOW_S 0.15
 #define CALIBRATION_TOLERANCE_S 0.0002
 /* Live leads are measured at this tempo; strokes this far apart. */
 #define LIVE_CALIBRATION_BPM 90.0
@@ -439,8 +442,43 @@ static double correct_leads(struct engine *shadow, struct stroke_record *records
     return worst;
 }
 
-/* Finds the leads of the strokes in records by playing them in a shadow
- * engine from the ready pose at start_s (see the header comment). */
+/* When the planned tip of a stroke first reaches the head, searched from
+ * KINEMATIC_WINDOW_S before its onset (1 ms samples, interpolated); the
+ * onset itself when it never does. */
+static double planned_contact_s(const struct engine *e, const struct stroke_record *r)
+{
+    double previous_gap = INFINITY;
+    for (double t = r->onset_s - KINEMATIC_WINDOW_S; t < r->onset_s + KINEMATIC_WINDOW_S;
+         t += 0.001) {
+        struct tp_arm_target target;
+        struct tp_arm_pose pose;
+        tp_planner_sample(e->planner, r->stroke.hand, t, &target);
+        tp_arm_fk(&e->skeleton, r->stroke.hand, target.angle_rad, &pose);
+        double gap = pose.tip_m[2] - TP_MALLET_RADIUS_M;
+        if (gap <= 0 && previous_gap > 0 && isfinite(previous_gap))
+            return t - 0.001 * gap / (gap - previous_gap);
+        previous_gap = gap;
+    }
+    return r->onset_s;
+}
+
+/* First estimate of the leads from the plan alone: a unit aims below the
+ * head, so its tip reaches the head before the impact frame. */
+static int kinematic_leads(struct engine *shadow, struct stroke_record *records, int count,
+                           struct tp_error *err)
+{
+    memcpy(shadow->strokes, records, count * sizeof *records);
+    shadow->stroke_count = count;
+    if (engine_replan(shadow, err) != 0)
+        return -1;
+    for (int i = 0; i < count; i++)
+        records[i].stroke.lead_s += planned_contact_s(shadow, &records[i]) - records[i].onset_s;
+    return 0;
+}
+
+/* Finds the leads of the strokes in records: from the plan's kinematics,
+ * then by playing them in a shadow engine from the ready pose at start_s
+ * (see the header comment). */
 static int calibrate_leads(const struct tp_simulation_config *config,
                            const struct engine *model, struct stroke_record *records,
                            int count, double start_s, double end_s, int passes,
@@ -452,7 +490,8 @@ static int calibrate_leads(const struct tp_simulation_config *config,
         return tp_error_set(err, "", 0, 0, "out of memory calibrating the strokes");
     }
     memcpy(shadow->gains, model->gains, sizeof shadow->gains);
-    int status = 0;
+    engine_restart(shadow, start_s);
+    int status = kinematic_leads(shadow, records, count, err);
     for (int pass = 0; pass < passes && status == 0; pass++) {
         engine_restart(shadow, start_s);
         memcpy(shadow->strokes, records, count * sizeof *records);
@@ -481,6 +520,7 @@ void tp_simulation_config_default(struct tp_simulation_config *config,
     config->grip = TP_GERMAN;
     config->seed = 0;
     config->kinematic = 0;
+    config->lead_passes = 0;
 }
 
 static int check_config(const struct tp_simulation_config *config, struct tp_error *err)
@@ -499,6 +539,9 @@ static int check_config(const struct tp_simulation_config *config, struct tp_err
                             "physics rate %g Hz: expected 500 to 20000 Hz (a step of "
                             "2 ms or less keeps a contact over several steps)",
                             config->rate_hz);
+    if (config->lead_passes < 0 || config->lead_passes > MAX_LEAD_PASSES)
+        return tp_error_set(err, "", 0, 0, "lead passes %d: expected 0 to %d",
+                            config->lead_passes, MAX_LEAD_PASSES);
     if (!(config->head_radius_m > 0.1 && config->head_radius_m < 0.6))
         return tp_error_set(err, "", 0, 0, "head radius %g m: expected 0.1 to 0.6 m",
                             config->head_radius_m);
@@ -671,7 +714,7 @@ int tp_simulation_play_score(struct tp_simulation *sim, const struct tp_score *s
     if (status == 0)
         status = calibrate_leads(&sim->config, e, records, score->note_count, e->time_s,
                                  last_onset_s(records, score->note_count) + 0.5,
-                                 CALIBRATION_PASSES, err);
+                                 sim->config.lead_passes, err);
     if (status == 0)
         status = engine_adopt(e, records, score->note_count, err);
     free(records);

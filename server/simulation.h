@@ -59,6 +59,10 @@ struct tp_simulation_config {
     enum tp_grip grip;
     unsigned seed;             /* for anything random (none by default) */
     int kinematic;             /* 1: no physics, the plan's forward kinematics */
+    int lead_passes;           /* passes of simulation that refine the strokes' lead
+                                  times when a score is loaded (default 0: leads
+                                  from the plan's kinematics alone; each pass costs
+                                  about one play of the score) */
 };
 
 /* Fills a config with the defaults. */

@@ -50,10 +50,11 @@ struct run_result {
     double range_m[TP_HAND_COUNT] = {0, 0};
 };
 
-tp_simulation *new_simulation()
+tp_simulation *new_simulation(int lead_passes = 0)
 {
     tp_simulation_config config;
     tp_simulation_config_default(&config, &database());
+    config.lead_passes = lead_passes;
     tp_error err;
     tp_simulation *sim = tp_simulation_new(&config, &err);
     REQUIRE(sim);
@@ -149,29 +150,40 @@ double median(std::vector<double> v)
 
 } // namespace
 
+/* RMS and largest error of the primary impacts against the onsets, s. */
+static void onset_errors(const tp_score &score, const run_result &r, double *rms, double *worst)
+{
+    double sum_sq = 0;
+    *worst = 0;
+    for (int n = 0; n < score.note_count; n++) {
+        INFO("note " << n);
+        REQUIRE(r.primaries[n].time_s >= 0);
+        CHECK(r.primaries[n].hand == score.notes[n].hand);
+        double error = r.primaries[n].time_s - score.notes[n].onset_s;
+        sum_sq += error * error;
+        *worst = std::max(*worst, std::fabs(error));
+    }
+    *rms = std::sqrt(sum_sq / score.note_count);
+}
+
 TEST_CASE("primary impacts land on the scored onsets through tempo ramps, rests and both hands")
 {
     score_file file("data/scores/timing.score");
-    tp_simulation *sim = new_simulation();
-    run_result r = play(sim, file.score);
-    double sum_sq = 0, worst = 0;
-    int hit = 0;
-    for (int n = 0; n < file.score.note_count; n++) {
-        INFO("note " << n);
-        REQUIRE(r.primaries[n].time_s >= 0);
-        CHECK(r.primaries[n].hand == file.score.notes[n].hand);
-        double error = r.primaries[n].time_s - file.score.notes[n].onset_s;
-        sum_sq += error * error;
-        worst = std::max(worst, std::fabs(error));
-        hit++;
+    for (int passes : {0, 1}) {
+        tp_simulation *sim = new_simulation(passes);
+        run_result r = play(sim, file.score);
+        double rms, worst;
+        onset_errors(file.score, r, &rms, &worst);
+        WARN("timing.score, leads from the plan + " << passes << " simulated pass(es): "
+                                                    << file.score.note_count
+                                                    << " notes, onset error RMS "
+                                                    << 1000 * rms << " ms, max "
+                                                    << 1000 * worst << " ms");
+        CHECK(rms <= (passes ? 0.0002 : 0.001));
+        CHECK(worst <= (passes ? 0.0005 : 0.002));
+        CHECK(r.watchdogs == 0);
+        tp_simulation_free(sim);
     }
-    double rms = std::sqrt(sum_sq / hit);
-    WARN("timing.score: " << hit << " notes, onset error RMS " << 1000 * rms << " ms, max "
-                          << 1000 * worst << " ms");
-    CHECK(rms <= 0.002);
-    CHECK(worst <= 0.005);
-    CHECK(r.watchdogs == 0);
-    tp_simulation_free(sim);
 }
 
 TEST_CASE("primary impacts land within 0.05 of the scored radius")

@@ -1,7 +1,7 @@
 /* bench_physics.c — the physics engine's speed on a score.
  *
  * In: the gesture database directory, a score, a repeat count. Out (stdout):
- * the time to load the score (planning and lead calibration by simulation),
+ * the time to load the score (planning, leads from the plan's kinematics),
  * then, for the stepping with event collection (the work of the daemon's
  * loop and of the renderer's, files aside), the real-time factor (simulated
  * seconds per wall second and per CPU second), microseconds per physics step
@@ -71,7 +71,7 @@ static void report(const char *path, const struct tp_score *score, const struct 
     double inside = st->physics_s / (st->physics_s + st->control_s);
     printf("score %s: %d notes, %.1f s simulated, %ld events\n", path, score->note_count,
            f->simulated_s, f->events);
-    printf("load (plan + lead calibration by simulation): %.3f s\n", f->load_s);
+    printf("load (plan + leads from the plan's kinematics): %.3f s\n", f->load_s);
     printf("real-time factor: %.0f x (wall), %.0f x (CPU)\n", f->simulated_s / f->wall_s,
            f->simulated_s / f->cpu_s);
     printf("per physics step: %.2f us (%ld steps at %.0f Hz)\n", per_step_us, st->steps,
