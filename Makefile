@@ -64,6 +64,9 @@ deps:
 server/%.o: server/%.c $(wildcard server/*.h) | deps
 	$(CC) $(CPPFLAGS_ALL) $(ALL_CFLAGS) -c $< -o $@
 
+# The installed data directory, the last place the daemon looks for its data.
+server/main.o: ALL_CFLAGS += -DTP_DATADIR='"$(PREFIX)/share/timpanist"'
+
 pd-externals/synth/%.o: pd-externals/synth/%.c $(wildcard pd-externals/synth/*.h) | deps
 	$(CC) $(CPPFLAGS_ALL) $(ALL_CFLAGS) $(SYNTH_CFLAGS) -c $< -o $@
 
@@ -80,7 +83,8 @@ $(DAEMON): $(SHELL_OBJ) $(ENGINE_LIB) $(SYNTH_LIB)
 externals: | deps
 	@if [ -f pd-externals/Makefile ]; then $(MAKE) -C pd-externals; fi
 
-tests/unit/%.o: tests/unit/%.cpp $(wildcard tests/unit/*.hpp) $(wildcard server/*.h) | deps
+tests/unit/%.o: tests/unit/%.cpp $(wildcard tests/unit/*.hpp) $(wildcard server/*.h) \
+		$(wildcard pd-externals/synth/*.h) | deps
 	$(CXX) $(CPPFLAGS_ALL) $(ALL_CXXFLAGS) -c $< -o $@
 
 $(UNIT_BIN): $(UNIT_OBJ) $(ENGINE_LIB) $(SYNTH_LIB)
