@@ -130,7 +130,10 @@ int tp_simulation_set_grip(struct tp_simulation *sim, enum tp_grip grip,
                            struct tp_error *err);
 
 /* Overrides the servo gains of one joint degree of freedom (by the names of
- * tp_arm_dof_name, both arms) or restores the automatic ones. */
+ * tp_arm_dof_name, both arms) or restores the automatic ones. A joint whose
+ * gains are set by hand is driven by the paper's explicit law alone, without
+ * the automatic controller's feed-forward (control.h), as the paper's were:
+ * bad gains then show, as in its Figure 6 (e.g. elbow_flex ks 40, kd 0). */
 int tp_simulation_set_gains(struct tp_simulation *sim, const char *joint, double ks,
                             double kd, struct tp_error *err);
 void tp_simulation_auto_gains(struct tp_simulation *sim);

@@ -500,3 +500,57 @@ TEST_CASE("gains are refused for unknown joints and negative values, the kinemat
     config.rate_hz = 100.0;
     CHECK(tp_simulation_new(&config, &err) == nullptr);
 }
+
+TEST_CASE("an idle body holds the planner's ready pose: its tips on the plan's kinematics")
+{
+    tp_simulation *sim = new_simulation();
+    tp_planner *planner = tp_planner_new(&database(), 0, TP_GERMAN, 0.33);
+    REQUIRE(planner);
+    for (int i = 0; i < 1000; i++)
+        tp_simulation_step(sim);
+    double tips[TP_HAND_COUNT][3];
+    tp_simulation_tips(sim, tips[TP_LEFT], tips[TP_RIGHT]);
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        tp_arm_target ready;
+        tp_planner_sample(planner, (tp_hand)h, tp_simulation_time_s(sim), &ready);
+        tp_arm_pose pose;
+        tp_arm_fk(tp_simulation_skeleton(sim), (tp_hand)h, ready.angle_rad, &pose);
+        double error = std::sqrt(std::pow(tips[h][0] - pose.tip_m[0], 2) +
+                                 std::pow(tips[h][1] - pose.tip_m[1], 2) +
+                                 std::pow(tips[h][2] - pose.tip_m[2], 2));
+        WARN(tp_hand_name((tp_hand)h) << " tip after 1 s at ready: " << 1000 * error
+                                      << " mm from the plan");
+        CHECK(error < 0.003);
+    }
+    tp_planner_free(planner);
+    tp_simulation_free(sim);
+}
+
+TEST_CASE("stopping a score plays no stroke whose impact had not come")
+{
+    score_file file("data/scores/timing.score");
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    REQUIRE(tp_simulation_play_score(sim, &file.score, 0.0, &err) == 0);
+    const double stop_s = file.score.notes[10].onset_s + 0.01;
+    run_result r;
+    while (tp_simulation_time_s(sim) < stop_s) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    tp_simulation_stop_score(sim);
+    CHECK(tp_simulation_score_end_s(sim) < 0);
+    while (tp_simulation_time_s(sim) < stop_s + 3.0) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    int primaries = 0;
+    for (const tp_impact &c : r.contacts)
+        if (c.primary && c.note >= 0) {
+            primaries++;
+            CHECK(c.note <= 10);
+        }
+    CHECK(primaries == 11);
+    CHECK(r.watchdogs == 0);
+    tp_simulation_free(sim);
+}
