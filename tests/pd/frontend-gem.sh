@@ -52,4 +52,12 @@ red=$(pixels_of "rgb(255,51,51)")
 blue=$(pixels_of "rgb(51,76,255)")
 check "the right arm and its trail are drawn in red ($red px)" test "$red" -gt 200
 check "the left arm is drawn in blue ($blue px)" test "$blue" -gt 200
+
+# the main patch opens the view on demand (its "open 3-D view" message)
+daemon_port=$(frontend_free_udp_port) && listen_port=$(frontend_free_udp_port)
+frontend_ports_patch "$out/ports.pd" "$daemon_port" "$listen_port"
+timeout 20 "$PD" "${PD_FLAGS[@]}" -nogui -nrt -nosound -noprefs -stderr -open "$out/ports.pd" \
+    -open patches/timpanist.pd -send "tp-open-3d-view bang" -send "pd quit" >"$out/main.log" 2>&1
+check "timpanist.pd opens the 3-D view on demand, loading Gem with no error" \
+    bash -c "grep -q 'GEM: ver' '$out/main.log' && ! grep -qE \"couldn't create|error\" '$out/main.log'"
 exit "$failed"
