@@ -3,7 +3,8 @@
 # on a free port, and a headless real-time Pd (-nogui -nrt -nosound: it reads
 # its sockets) running tests/pd/frontend/stroke-test.pd, which plays one stroke
 # through the abstractions the main patch uses (tp-client, tp-mapping) and
-# renders the impact with [membrane~]. Bounded in time; the daemon is stopped
+# renders the impact with [membrane~]; then a score file sent as /score/text
+# through tp-score-text (tests/pd/frontend/score-text-test.pd). Bounded in time; the daemon is stopped
 # at the end. Prints "ok NAME" / "not ok NAME" per check; exits 1 if any failed.
 set -u
 cd "$(dirname "$0")/../.."
@@ -42,5 +43,11 @@ check "the recording is written to tests/out/frontend-stroke.wav" test -s tests/
 check "the daemon sent no /error" bash -c "! grep -q '^timpanistd: ' '$log'"
 check "the test patch ends by itself before its 10 s bound" \
     bash -c "[ $pd_status -eq 0 ] && ! grep -q 'stroke-test: timeout' '$log'"
+
+# the score editor's way: a score file as one /score/text string
+timeout 20 "$PD" "${PD_FLAGS[@]}" -nogui -nrt -nosound -noprefs -stderr \
+    -open "$out/ports.pd" -open tests/pd/frontend/score-text-test.pd >"$out/score.log" 2>&1
+check "the daemon loads a score sent by tp-score-text (/score/loaded 2 notes)" \
+    grep -qE '^from-daemon: score loaded 2 [0-9.]+' "$out/score.log"
 check "the daemon is still running at the end" kill -0 "$daemon_pid"
 exit "$failed"
