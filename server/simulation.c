@@ -56,7 +56,7 @@
  * resolved by a dozen or more ODE steps (its peak force, duration and
  * impulse then do not depend on where in a 1 ms step it began). */
 #define CONTACT_SUBSTEPS 4
-#define CONTACT_MARGIN_M 0.001
+#define CONTACT_MARGIN_M 0.0005
 /* A contact further than this from every stroke's impact is a stray. */
 #define NOTE_WINDOW_S 0.25
 /* Lead calibration: passes over the score, and the error that ends them. */
@@ -365,7 +365,7 @@ static int near_head(const struct engine *e)
         double tip[3], velocity[3];
         tp_body_tip(e->body, (enum tp_hand)h, tip, velocity);
         double gap_m = tip[2] - TP_MALLET_RADIUS_M;
-        if (gap_m < CONTACT_MARGIN_M + 2.0 * e->step_s * fmax(-velocity[2], 0.0))
+        if (gap_m < CONTACT_MARGIN_M + 1.5 * e->step_s * fmax(-velocity[2], 0.0))
             return 1;
     }
     return 0;
