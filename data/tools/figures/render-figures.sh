@@ -17,12 +17,12 @@ here=$(dirname "$0")
 scores=$data/scores
 mkdir -p "$out"
 
-# Servo gains that are deliberately wrong for Figure 6: an elbow about ten
-# times too soft and almost undamped, the kind of hand-tuning failure the
-# paper shows (the arm no longer returns to the same state between strokes,
-# so the strokes differ and one comes out far louder).
-bad_gains=(--gains elbow_flex:8:0.05)
-bad_label="elbow 8 N m/rad, 0.05 N m s/rad"
+# Servo gains that are deliberately wrong for Figure 6: an elbow spring with
+# no damping at all, the kind of hand-tuning failure the paper shows (the
+# arm no longer returns to the same state between strokes, so the strokes
+# differ and one comes out far louder than the others).
+bad_gains=(--gains elbow_flex:40:0)
+bad_label="elbow 40 N m/rad, no damping"
 
 render() { # SCORE PREFIX [OPTIONS...]: events and trajectory of one render
     local score=$1 prefix=$2
