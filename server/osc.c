@@ -20,6 +20,7 @@
 #include <math.h>
 #include <netdb.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,6 +41,10 @@
 #define TP_OSC_RATE_MAX_HZ 10000.0
 /* Seconds from the NTP epoch (1900) of OSC timetags to the Unix epoch. */
 #define TP_NTP_UNIX_OFFSET_S 2208988800.0
+/* How long after SIGINT / SIGTERM the step loop may stay inside one long
+ * simulation call (a score's planning, a grip change) before the process
+ * exits without waiting for it: the stop takes at most about this long. */
+#define TP_STOP_GRACE_NS (80 * 1000000LL)
 
 struct serve_options {
     char port[TP_OSC_PORT_TEXT_MAX];
@@ -64,13 +69,14 @@ struct serve {
     int channels_made, threads_started;
 };
 
-/* Set by SIGINT and SIGTERM; a signal handler can reach nothing else. */
-static volatile sig_atomic_t tp_serve_stop_requested;
+/* Set by SIGINT and SIGTERM; a signal handler can reach nothing else (a
+ * lock-free atomic, so that the other threads may read it too). */
+static atomic_int tp_serve_stop_requested;
 
 static void on_stop_signal(int signal_number)
 {
     (void)signal_number;
-    tp_serve_stop_requested = 1;
+    atomic_store(&tp_serve_stop_requested, 1);
 }
 
 static void log_line(const struct serve *serve, int level, const char *fmt, ...)
@@ -531,18 +537,38 @@ static void deliver(struct serve *serve, const struct tp_osc_outgoing *record)
     }
 }
 
+/* After a stop signal, gives the step loop TP_STOP_GRACE_NS to come back;
+ * a loop still inside a simulation call then is not waited for: nothing is
+ * left to write, so the process ends at once with status 0. */
+static void stop_if_loop_stuck(struct serve *serve, int64_t *stop_seen_ns)
+{
+    if (!atomic_load(&tp_serve_stop_requested) || atomic_load(&serve->daemon.loop_done))
+        return;
+    int64_t now_ns = tp_monotonic_ns();
+    if (*stop_seen_ns == 0)
+        *stop_seen_ns = now_ns;
+    if (now_ns - *stop_seen_ns < TP_STOP_GRACE_NS)
+        return;
+    int busy = atomic_load(&serve->daemon.busy_command);
+    fprintf(stderr, "timpanistd: stopped while the step loop was busy in %s\n",
+            busy >= 0 ? tp_osc_address((enum tp_osc_command_kind)busy) : "a step");
+    _exit(0);
+}
+
 static void *sender_main(void *user)
 {
     struct serve *serve = user;
     struct tp_osc_outgoing record;
+    int64_t stop_seen_ns = 0;
     for (;;) {
         while (tp_queue_pop(serve->daemon.outgoing, &record))
             deliver(serve, &record);
+        stop_if_loop_stuck(serve, &stop_seen_ns);
         if (!atomic_load(&serve->sender_running))
             break;
         struct timespec until;
         clock_gettime(CLOCK_REALTIME, &until);
-        until.tv_nsec += 20 * 1000000;
+        until.tv_nsec += 10 * 1000000;
         if (until.tv_nsec >= 1000000000) {
             until.tv_sec++;
             until.tv_nsec -= 1000000000;
@@ -655,6 +681,8 @@ static int make_channels(struct serve *serve)
     atomic_init(&daemon->commands_refused, 0);
     atomic_init(&daemon->outgoing_dropped, 0);
     daemon->stop = &tp_serve_stop_requested;
+    atomic_init(&daemon->busy_command, -1);
+    atomic_init(&daemon->loop_done, 0);
     daemon->clock.rate_hz = serve->options.rate_hz;
     tp_osc_live_init(&daemon->live);
     serve->channels_made = 1;
@@ -745,7 +773,7 @@ int tp_serve_command(int argc, char **argv, struct tp_cli *cli)
     int parsed = parse_options(argc, argv, cli, &serve.options);
     if (parsed != 0)
         return parsed > 0 ? 0 : 2;
-    tp_serve_stop_requested = 0;
+    atomic_store(&tp_serve_stop_requested, 0);
     int status = load_engine(&serve);
     if (status == 0 && make_channels(&serve) != 0) {
         log_line(&serve, 0, "error: out of memory");

@@ -8,7 +8,6 @@
 #define TP_OSC_DAEMON_H
 
 #include <semaphore.h>
-#include <signal.h>
 #include <stdatomic.h>
 
 #include "osc_clock.h"
@@ -131,7 +130,9 @@ struct tp_osc_daemon {
     struct tp_loop_clock clock;
     atomic_long commands_refused; /* the command queue was full */
     atomic_long outgoing_dropped; /* the outgoing queue was full */
-    volatile sig_atomic_t *stop;  /* set by SIGINT / SIGTERM */
+    atomic_int *stop;             /* set by SIGINT / SIGTERM */
+    atomic_int busy_command;      /* the command kind being applied, -1 none */
+    atomic_int loop_done;         /* the step loop has returned */
     struct tp_osc_live live;
 };
 

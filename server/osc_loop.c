@@ -198,6 +198,7 @@ static void loop_score_progress(struct tp_osc_daemon *daemon)
     }
     if (tp_simulation_score_end_s(daemon->sim) < t)
         stop_playing(daemon);
+    atomic_store(&daemon->loop_done, 1);
 }
 
 static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *status)
@@ -349,11 +350,13 @@ static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)
 static void loop_commands(struct tp_osc_daemon *daemon)
 {
     struct tp_osc_loop_command command;
-    for (int i = 0; i < TP_OSC_COMMANDS_PER_STEP && !*daemon->stop; i++) {
+    for (int i = 0; i < TP_OSC_COMMANDS_PER_STEP && !atomic_load(daemon->stop); i++) {
         if (!tp_queue_pop(daemon->commands, &command))
             break;
         int64_t start_ns = tp_monotonic_ns();
+        atomic_store_explicit(&daemon->busy_command, (int)command.osc.kind, memory_order_relaxed);
         loop_command(daemon, &command);
+        atomic_store_explicit(&daemon->busy_command, -1, memory_order_relaxed);
         double took_s = (double)(tp_monotonic_ns() - start_ns) * 1e-9;
         if (took_s <= TP_OSC_SLOW_COMMAND_S)
             continue;
@@ -370,7 +373,7 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
     if (tip_every_steps < 1)
         tip_every_steps = 1;
     tp_loop_clock_start(&daemon->clock, daemon->clock.rate_hz);
-    while (!*daemon->stop) {
+    while (!atomic_load(daemon->stop)) {
         tp_loop_clock_wait(&daemon->clock);
         loop_commands(daemon);
         tp_simulation_step(daemon->sim);
@@ -379,4 +382,5 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
         loop_score_progress(daemon);
     }
     stop_playing(daemon);
+    atomic_store(&daemon->loop_done, 1);
 }

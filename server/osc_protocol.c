@@ -9,7 +9,7 @@
  */
 #include "osc_protocol.h"
 
-#include <ctype.h>
+#include <arpa/inet.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -104,20 +104,18 @@ static int check_port(double port, struct tp_error *err)
     return 0;
 }
 
-/* Host names and numeric addresses: letters, digits, '.', '-', ':'. */
-static int check_host(const char *host, struct tp_error *err)
+/* A subscriber's host is a numeric IPv4 address, or "localhost" (taken as
+ * 127.0.0.1): a name would need a DNS lookup, which can block the sender
+ * thread for seconds. Writes the numeric address into out. */
+static int check_host(const char *host, char out[TP_OSC_HOST_MAX], struct tp_error *err)
 {
-    size_t length = strlen(host);
-    if (length == 0 || length >= TP_OSC_HOST_MAX)
-        return tp_error_set(err, "", 0, 0, "host must be 1..%d characters",
-                            TP_OSC_HOST_MAX - 1);
-    for (size_t i = 0; i < length; i++) {
-        unsigned char c = (unsigned char)host[i];
-        if (!isalnum(c) && c != '.' && c != '-' && c != ':')
-            return tp_error_set(err, "", 0, 0,
-                                "host '%s' has a character other than letters, digits, "
-                                "'.', '-', ':'", host);
-    }
+    struct in_addr address;
+    if (strcmp(host, "localhost") == 0)
+        host = "127.0.0.1";
+    if (strlen(host) >= TP_OSC_HOST_MAX || inet_pton(AF_INET, host, &address) != 1)
+        return tp_error_set(err, "", 0, 0,
+                            "host '%.40s': expected a numeric IPv4 address or localhost", host);
+    snprintf(out, TP_OSC_HOST_MAX, "%s", host);
     return 0;
 }
 
@@ -134,9 +132,8 @@ static int parse_host_port(lo_arg **argv, const char *types, int argc,
                            struct tp_osc_command *command, struct tp_error *err)
 {
     (void)argc;
-    if (check_host(string_arg(argv, 0), err) != 0)
+    if (check_host(string_arg(argv, 0), command->host, err) != 0)
         return -1;
-    snprintf(command->host, sizeof command->host, "%s", string_arg(argv, 0));
     command->port = (int)number_arg(argv, types, 1);
     return check_port(number_arg(argv, types, 1), err);
 }

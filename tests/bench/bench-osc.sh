@@ -11,7 +11,7 @@ BENCH=$OUT/bench-osc
 mkdir -p "$OUT"
 cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$BENCH" tests/bench/osc/bench-osc.c -llo || exit 1
 pid=""
-trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null' EXIT
+trap '[ -n "$pid" ] && kill -TERM "$pid" 2>/dev/null' EXIT
 
 start() {
     : >"$OUT/serve.log"

@@ -14,7 +14,10 @@ mkdir -p "$OUT"
 failures=0
 pids=()
 
+# The daemons run under timeout(1), which passes SIGTERM on to them.
 cleanup() {
+    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null; done
+    sleep 0.2
     for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null; done
     rm -rf "$OUT/root"
 }
@@ -166,6 +169,26 @@ check "/score/text loads a score and replies /score/loaded with its notes" \
 check "/score/play plays it: its note 0 arrives as /impact" grep -qE '^recv /impact right .* 0( |$)' <<<"$out"
 
 out=$(client <<'EOF'
+send /subscribe i $PORT
+send /score/text s tempo\s120\nstart\s0.3\nR\slegato\sone_third\n
+expect /score/loaded 2000
+send /score/loop i 1
+send /score/play
+wait 6000
+send /score/loop i 0
+send /score/stop
+wait 1500
+echo stopped
+wait 2000
+send /unsubscribe i $PORT
+EOF
+)
+rounds=$(sed '/^stopped$/q' <<<"$out" | grep -cE '^recv /impact right .* 0( |$)')
+check "/score/loop 1 plays the score again and again ($rounds rounds in 6 s)" test "$rounds" -ge 2
+check "after /score/stop no more notes are played" \
+    test "$(sed -n '/^stopped$/,$p' <<<"$out" | grep -cE '^recv /impact .* 0( |$)')" -eq 0
+
+out=$(client <<'EOF'
 send /score/load s two.score
 expect /score/loaded 2000
 send /score/text s tempo\s120\nR\slegato\snowhere\n
@@ -219,6 +242,7 @@ errors=(
     "/gains sff elbow_flex -1 1|out of range"
     "/gains s elbow_flex|wrong arguments"
     "/subscribe i 70000|out of range"
+    "/subscribe si left 9001|expected a numeric IPv4 address"
     "/subscribe f 9001.5|wrong arguments"
     "/unsubscribe i 9999|not subscribed"
     "/score/text s @33000:#|exceeds 32768 bytes"

@@ -78,6 +78,22 @@ TEST_CASE("a subscription may name its host")
     CHECK(parse("/subscribe", bad_host, &command, &err) == -1);
 }
 
+TEST_CASE("a subscriber's host is a numeric address or localhost, never a name to look up")
+{
+    tp_osc_command command;
+    tp_error err;
+    lo_message local = lo_message_new();
+    lo_message_add_string(local, "localhost");
+    lo_message_add_int32(local, 9001);
+    REQUIRE(parse("/subscribe", local, &command, &err) == 0);
+    CHECK(std::string(command.host) == "127.0.0.1");
+    lo_message name = lo_message_new();
+    lo_message_add_string(name, "example.org");
+    lo_message_add_int32(name, 9001);
+    CHECK(parse("/subscribe", name, &command, &err) == -1);
+    CHECK(std::string(err.msg).find("expected a numeric IPv4 address") != std::string::npos);
+}
+
 TEST_CASE("an unknown address is refused by name")
 {
     tp_osc_command command;
