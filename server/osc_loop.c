@@ -198,7 +198,6 @@ static void loop_score_progress(struct tp_osc_daemon *daemon)
     }
     if (tp_simulation_score_end_s(daemon->sim) < t)
         stop_playing(daemon);
-    atomic_store(&daemon->loop_done, 1);
 }
 
 static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *status)

@@ -174,17 +174,17 @@ send /score/text s tempo\s120\nstart\s0.3\nR\slegato\sone_third\n
 expect /score/loaded 2000
 send /score/loop i 1
 send /score/play
-wait 6000
+wait 4000
 send /score/loop i 0
 send /score/stop
-wait 1500
+wait 1200
 echo stopped
-wait 2000
+wait 1500
 send /unsubscribe i $PORT
 EOF
 )
 rounds=$(sed '/^stopped$/q' <<<"$out" | grep -cE '^recv /impact right .* 0( |$)')
-check "/score/loop 1 plays the score again and again ($rounds rounds in 6 s)" test "$rounds" -ge 2
+check "/score/loop 1 plays the score again and again ($rounds rounds in 4 s)" test "$rounds" -ge 2
 check "after /score/stop no more notes are played" \
     test "$(sed -n '/^stopped$/,$p' <<<"$out" | grep -cE '^recv /impact .* 0( |$)')" -eq 0
 
@@ -322,9 +322,12 @@ send /score/stop
 send /tips i 0
 send /ping
 expect /pong 3000
+send /status
+expect /status 20000
 EOF
 )
 check "3000 random messages leave the daemon answering" grep -qx 'recv /pong' <<<"$out"
+check "and its step loop still applies commands" grep -q '^recv /status state' <<<"$out"
 
 before=$(date +%s%N)
 kill -TERM "$DPID"
@@ -334,6 +337,20 @@ stop_ms=$(( ($(date +%s%N) - before) / 1000000 ))
 echo "# SIGTERM to exit: $stop_ms ms"
 check "SIGTERM stops the daemon with exit status 0" test "$status" -eq 0
 check "it logs how many steps were late when it stops" grep -q 'stopped after [0-9]* steps: [0-9]* late' "$OUT/serve.log"
+
+# A stop signal while the loop plans a long score: the daemon does not wait
+# for the planning to end.
+start_daemon "$OUT/serve-busy-stop.log"
+for _ in $(seq 16); do echo "R legato one_third"; echo "L accent rim"; done >"$OUT/root/scores/long.score"
+printf 'send /score/load s long.score\nexpect /score/loaded 2000\nsend /score/play\nwait 30\n' | client >/dev/null
+before=$(date +%s%N)
+kill -TERM "$DPID"
+wait "$DPID"
+status=$?
+stop_ms=$(( ($(date +%s%N) - before) / 1000000 ))
+echo "# SIGTERM while /score/play plans 32 notes, to exit: $stop_ms ms ($(tail -n 1 "$OUT/serve-busy-stop.log"))"
+check "SIGTERM while the loop plans a score stops the daemon with exit status 0" test "$status" -eq 0
+check "it says where it stopped" grep -qE 'stopped (after|while the step loop was busy in /score/play)' "$OUT/serve-busy-stop.log"
 
 start_daemon "$OUT/serve-int.log" --rate 500
 kill -INT "$DPID"
