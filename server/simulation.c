@@ -18,8 +18,10 @@
  * strokes (tp_simulation_prepare_live).
  *
  * Contacts are attached to notes: a contact's note is the hand's stroke
- * whose impact is nearest its onset; the first contact of a stroke is its
- * primary, the later ones are rebounds (primary 0). While a tip is on the
+ * whose impact is nearest its onset (within NOTE_WINDOW_S); the first
+ * contact of a stroke is its primary, the later ones are rebounds (primary
+ * 0). A stray contact, further from every impact, is a rebound of the
+ * hand's latest stroke (note -1 and primary 0 only before any stroke). While a tip is on the
  * head the step is cut into substeps and the arm's inertial feed-forward is
  * dropped: the head, not the arm, stops the stick.
  *
@@ -57,7 +59,8 @@
  * impulse then do not depend on where in a 1 ms step it began). */
 #define CONTACT_SUBSTEPS 4
 #define CONTACT_MARGIN_M 0.0005
-/* A contact further than this from every stroke's impact is a stray. */
+/* A contact further than this from every stroke's impact is a stray: a
+ * rebound (primary 0) of the hand's latest stroke. */
 #define NOTE_WINDOW_S 0.25
 /* Lead calibration: passes over the score, and the error that ends them. */
 #define LIVE_CALIBRATION_PASSES 1
@@ -234,7 +237,8 @@ static void engine_target(struct engine *e, enum tp_hand hand, double t_s, doubl
     }
 }
 
-/* The hand's stroke whose impact is nearest t_s, or -1. */
+/* The hand's stroke whose impact is nearest t_s, within NOTE_WINDOW_S, or
+ * -1. */
 static int nearest_stroke(const struct engine *e, enum tp_hand hand, double t_s)
 {
     int best = -1;
@@ -246,6 +250,19 @@ static int nearest_stroke(const struct engine *e, enum tp_hand hand, double t_s)
             best = i;
             best_gap = gap;
         }
+    }
+    return best;
+}
+
+/* The hand's stroke with the latest impact due at or before t_s, or -1. */
+static int latest_stroke(const struct engine *e, enum tp_hand hand, double t_s)
+{
+    int best = -1;
+    for (int i = 0; i < e->stroke_count; i++) {
+        const struct stroke_record *r = &e->strokes[i];
+        if (r->stroke.hand == hand && r->onset_s <= t_s &&
+            (best < 0 || r->onset_s > e->strokes[best].onset_s))
+            best = i;
     }
     return best;
 }
@@ -274,9 +291,11 @@ static void engine_contact(struct engine *e, const struct tp_contact_report *c)
     memset(&event, 0, sizeof event);
     if (c->kind == TP_CONTACT_PEAK) {
         int s = nearest_stroke(e, h, c->onset_s);
+        e->contact_primary[h] = s >= 0 && !e->strokes[s].struck;
+        if (s < 0)
+            s = latest_stroke(e, h, c->onset_s);
         e->contact_stroke[h] = s;
-        e->contact_primary[h] = s < 0 || !e->strokes[s].struck;
-        if (s >= 0 && !e->strokes[s].struck) {
+        if (e->contact_primary[h]) {
             e->strokes[s].struck = 1;
             e->strokes[s].struck_s = c->onset_s;
         }

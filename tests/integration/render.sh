@@ -139,6 +139,23 @@ check "two physics renders are byte-identical" bash -c "cmp -s '$events' '$work/
 run render "$work/two-hands.score" --events "$work/soft.csv" --gains wrist_flex:1:0
 check "--gains changes the simulated strokes" \
     bash -c "test $? -eq 0 && ! cmp -s '$events' '$work/soft.csv'"
+# Contacts and notes (DESIGN.md: primary 1 for the first contact of a note).
+# The undamped elbow of Figure 6's bad gains throws strays: contacts long
+# after a stroke's impact, which still belong to that hand's latest note.
+primaries_sound() { # EVENTS NOTES: every primary has a note, once each, in order
+    awk -F, -v notes="$2" '
+        NR == 1 { last = -1; next }
+        $3 < 0 { bad = 1 }
+        $4 == 1 { if ($3 < 0 || $3 <= last) bad = 1; last = $3; seen[$3]++ }
+        END { for (n = 0; n < notes; n++) if (seen[n] != 1) bad = 1; exit bad }' "$1"
+}
+check "physics render: primaries have notes, one per note, in note order" \
+    primaries_sound "$events" 6
+run render data/scores/fig6-legato.score --events "$work/bad-gains.csv" --gains elbow_flex:40:0
+check "bad gains: the render exits 0 with rebounds and strays among its contacts" \
+    test $? -eq 0 -a "$(awk -F, 'NR > 1 && $4 == 0' "$work/bad-gains.csv" | wc -l)" -gt 4
+check "bad gains: every contact has a note; primaries one per note, in note order" \
+    primaries_sound "$work/bad-gains.csv" 4
 run render "$work/two-hands.score" --events "$work/wild.csv" --gains shoulder_y:5:0 \
     --gains elbow_flex:5:0
 status=$?
