@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Benchmarks of timpanistd serve over loopback OSC (figures, never pass/fail):
 # /ping -> /pong round trip p50/p99; /hit -> /impact latency per variation;
+# timetagged hits: impact onset and /impact arrival against the timetag;
 # the step loop's lateness at 1 kHz, idle and while 10 000 OSC messages a
 # second arrive; CPU of an idle daemon; resident memory.
 set -u
@@ -9,7 +10,7 @@ DAEMON=${TIMPANISTD:-server/timpanistd}
 OUT=tests/out/bench-osc
 BENCH=$OUT/bench-osc
 mkdir -p "$OUT"
-cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$BENCH" tests/bench/osc/bench-osc.c -llo || exit 1
+cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$BENCH" tests/bench/osc/bench-osc.c -llo -lm || exit 1
 pid=""
 trap '[ -n "$pid" ] && kill -TERM "$pid" 2>/dev/null' EXIT
 
@@ -47,6 +48,8 @@ echo "resident memory: $(awk '/VmRSS/ {print $2, $3}' /proc/$pid/status) (peak $
 "$BENCH" "$PORT" ping 2000
 "$BENCH" "$PORT" hits 3
 "$BENCH" "$PORT" status "latency_ms_*" "preparation_ms_*" | sed 's/^/status: /'
+"$BENCH" "$PORT" timetag 10
+"$BENCH" "$PORT" status timetag_hits timetag_error_ms timetag_worst_ms | sed 's/^/impact onset - timetag: /'
 stop
 
 start

@@ -3,10 +3,13 @@
  *
  * Usage: bench-osc PORT ping N          /ping -> /pong round trips: p50, p99, max
  *        bench-osc PORT hits N          /hit -> /impact per variation, N hits each
+ *        bench-osc PORT timetag N       N hits in bundles timetagged 1 s ahead: the
+ *                                       /impact's arrival minus the timetag
  *        bench-osc PORT flood RATE S    RATE messages/s for S seconds
  *        bench-osc PORT status KEY...   prints those /status values (KEY* a prefix)
  */
 #include <lo/lo.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -130,6 +133,45 @@ static void bench_hits(struct receiver *r, lo_address daemon, int n)
                  lo_server_get_port(r->server));
 }
 
+static double wall_s(void)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_REALTIME, &now);
+    return (double)now.tv_sec + now.tv_nsec * 1e-9;
+}
+
+static void bench_timetag(struct receiver *r, lo_address daemon, int n)
+{
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/subscribe", "i",
+                 lo_server_get_port(r->server));
+    double sum_ms = 0, worst_ms = 0;
+    int got = 0;
+    for (int i = 0; i < n; i++) {
+        double tag_s = wall_s() + 1.0;
+        lo_timetag tag = {(uint32_t)((long long)tag_s + 2208988800LL),
+                          (uint32_t)((tag_s - (double)(long long)tag_s) * 4294967296.0)};
+        lo_bundle bundle = lo_bundle_new(tag);
+        lo_message message = lo_message_new();
+        lo_message_add_string(message, i % 2 ? "L" : "R");
+        lo_bundle_add_message(bundle, "/hit", message);
+        lo_send_bundle_from(daemon, r->server, bundle);
+        lo_bundle_free_recursive(bundle);
+        if (wait_for(r, "/impact", 3.0) < 0)
+            continue;
+        double ms = (wall_s() - tag_s) * 1e3;
+        sum_ms += ms;
+        worst_ms = fabs(ms) > fabs(worst_ms) ? ms : worst_ms;
+        got++;
+        wait_for(r, "/never", 0.3);
+    }
+    if (got)
+        printf("timetagged hit: /impact arrives %.2f ms after the timetag on average, worst "
+               "%.2f ms (%d hits; the peak force is known a few ms after the onset)\n",
+               sum_ms / got, worst_ms, got);
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/unsubscribe", "i",
+                 lo_server_get_port(r->server));
+}
+
 /* RATE messages a second, paced every millisecond: settings and pings. */
 static void bench_flood(struct receiver *r, lo_address daemon, double rate, double seconds)
 {
@@ -178,7 +220,8 @@ static void print_status(struct receiver *r, lo_address daemon, int argc, char *
 int main(int argc, char **argv)
 {
     if (argc < 3) {
-        fprintf(stderr, "usage: bench-osc PORT ping N | hits N | flood RATE S | status KEY...\n");
+        fprintf(stderr, "usage: bench-osc PORT ping N | hits N | timetag N | flood RATE S | "
+                        "status KEY...\n");
         return 2;
     }
     struct receiver r = {0};
@@ -191,6 +234,8 @@ int main(int argc, char **argv)
         bench_ping(&r, daemon, atoi(argv[3]));
     else if (strcmp(argv[2], "hits") == 0 && argc > 3)
         bench_hits(&r, daemon, atoi(argv[3]));
+    else if (strcmp(argv[2], "timetag") == 0 && argc > 3)
+        bench_timetag(&r, daemon, atoi(argv[3]));
     else if (strcmp(argv[2], "flood") == 0 && argc > 4)
         bench_flood(&r, daemon, atof(argv[3]), atof(argv[4]));
     else if (strcmp(argv[2], "status") == 0)
