@@ -30,7 +30,6 @@ struct arm {
 
 struct tp_body {
     dWorldID world;
-    dBodyID torso;
     struct arm arm[TP_HAND_COUNT];
     int free_mallet;
     struct tp_skeleton sk;
@@ -249,14 +248,17 @@ static void connect_arm(struct tp_body *body, enum tp_hand hand, const double q[
         for (int k = 0; k < 3; k++)
             column(pose.rotation[s], k, axis[s][k]);
 
+    /* The torso never moves: the shoulder is jointed to the static
+     * environment (body 0) rather than to a kinematic torso body, which
+     * saves ODE a body and its constraint bookkeeping in every step. */
     arm->shoulder_ball = dJointCreateBall(body->world, 0);
-    dJointAttach(arm->shoulder_ball, seg[TP_UPPER_ARM], body->torso);
+    dJointAttach(arm->shoulder_ball, seg[TP_UPPER_ARM], 0);
     dJointSetBallAnchor(arm->shoulder_ball, pose.shoulder_m[0], pose.shoulder_m[1],
                         pose.shoulder_m[2]);
     /* The shoulder's torques go through an AMotor on the world axes; its
      * Z, Y, X angles are read by decompose() below. */
     arm->shoulder_motor = dJointCreateAMotor(body->world, 0);
-    dJointAttach(arm->shoulder_motor, seg[TP_UPPER_ARM], body->torso);
+    dJointAttach(arm->shoulder_motor, seg[TP_UPPER_ARM], 0);
     dJointSetAMotorMode(arm->shoulder_motor, dAMotorUser);
     dJointSetAMotorNumAxes(arm->shoulder_motor, 3);
     dJointSetAMotorAxis(arm->shoulder_motor, 0, 0, 1, 0, 0);
@@ -300,9 +302,6 @@ struct tp_body *tp_body_new(const struct tp_skeleton *sk,
     struct tp_body *body = create_world(sk);
     if (!body)
         return NULL;
-    body->torso = dBodyCreate(body->world);
-    dBodySetPosition(body->torso, sk->torso_m[0], sk->torso_m[1], sk->torso_m[2]);
-    dBodySetKinematic(body->torso);
     for (int h = 0; h < TP_HAND_COUNT; h++) {
         describe_arm(body, (enum tp_hand)h);
         for (int s = 0; s < TP_SEGMENT_COUNT; s++)

@@ -9,7 +9,8 @@
  * generalized joint torques of the controller, applied through the ODE
  * joints.
  *
- * Per arm: upper arm, forearm, hand, stick; a fixed (kinematic) torso.
+ * Per arm: upper arm, forearm, hand, stick; a fixed torso (the static
+ * environment, to which the shoulders are jointed).
  *   shoulder   ball joint, driven through an AMotor (user mode, world
  *              axes); read as skeleton.h's Z, Y, X Euler angles
  *   elbow      universal: flexion about the upper arm's Y, forearm roll about
