@@ -383,9 +383,14 @@ static void relative(const double a[9], const double b[9], double out[9])
     mat_mul(at, b, out);
 }
 
+/* a in [-3 pi, 3 pi] to (-pi, pi]. */
 static double wrap_angle(double a)
 {
-    return atan2(sin(a), cos(a));
+    if (a > M_PI)
+        return a - 2.0 * M_PI;
+    if (a <= -M_PI)
+        return a + 2.0 * M_PI;
+    return a;
 }
 
 /* Joint angles (right-arm space) by the decomposition of tp_arm_fk's chain:
@@ -487,35 +492,75 @@ static void rigid_acceleration(const double w[3], const double alpha[3],
         out[i] = from_acc[i] + ar[i] + wwr[i];
 }
 
+/* A distal chain's composite rigid body about a reference point o: mass,
+ * first moment h = sum m_s (c_s - o) and inertia about o,
+ * sum I_s - m_s [c_s - o]x^2. */
+struct composite {
+    double mass_kg, moment_kgm[3], inertia[9];
+};
+
+static void composites(const struct frame f[TP_SEGMENT_COUNT], const double origin[3],
+                       struct composite out[TP_SEGMENT_COUNT])
+{
+    struct composite sum = {0, {0, 0, 0}, {0, 0, 0, 0, 0, 0, 0, 0, 0}};
+    for (int s = TP_SEGMENT_COUNT - 1; s >= 0; s--) {
+        double m = f[s].mass_kg, c[3];
+        for (int k = 0; k < 3; k++) {
+            c[k] = f[s].position_m[k] - origin[k];
+            sum.moment_kgm[k] += m * c[k];
+        }
+        double cc = dot3(c, c);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                sum.inertia[i * 3 + j] +=
+                    f[s].inertia[i * 3 + j] + m * ((i == j ? cc : 0.0) - c[i] * c[j]);
+        sum.mass_kg += m;
+        out[s] = sum;
+    }
+}
+
 /* The joint-space mass matrix of the arm (coupling included) and the
- * generalized gravity force on each axis: for every segment b, the columns
- * of its Jacobian are a_d (angular) and a_d x (c_b - p_d) (linear, written
- * into `linear`) for the axes d proximal to it; M = sum_b J_b^T diag(m_b,
- * I_b) J_b. */
+ * generalized gravity force on each axis, by the composite rigid body
+ * algorithm: axis d is the unit twist (a_d, p_d x a_d) about the reference
+ * point (p_d its pivot); the chain distal to it, a composite body, then has
+ * linear momentum P_d = m v_d + a_d x h and angular momentum L_d = I a_d +
+ * h x v_d, and M_ij = a_i . L_j + v_i . P_j for i <= j (the chain distal to
+ * j moves with both axes). Gravity's virtual work is m g . (a_d x (c - p_d))
+ * over that chain. The columns a_d x (c_s - p_d) of the segments' linear
+ * Jacobians are written into `linear` for velocity_forces(). */
 static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_ARM_DOF][3],
                         double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3],
                         double mass[TP_ARM_DOF][TP_ARM_DOF], double gravity[TP_ARM_DOF])
 {
-    double angular_inertia[TP_SEGMENT_COUNT][TP_ARM_DOF][3]; /* I_b a_d */
-    memset(gravity, 0, TP_ARM_DOF * sizeof(double));
-    for (int s = 0; s < TP_SEGMENT_COUNT; s++)
-        for (int d = 0; d < TP_ARM_DOF && dof_segment[d] <= s; d++) {
-            const double *pivot = f[dof_segment[d]].proximal_m;
+    const double *origin = f[TP_UPPER_ARM].proximal_m;
+    struct composite chain[TP_SEGMENT_COUNT];
+    composites(f, origin, chain);
+    double twist_linear[TP_ARM_DOF][3], momentum[TP_ARM_DOF][3], angular[TP_ARM_DOF][3];
+    for (int d = 0; d < TP_ARM_DOF; d++) {
+        const struct composite *c = &chain[dof_segment[d]];
+        const double *pivot = f[dof_segment[d]].proximal_m;
+        double p[3] = {pivot[0] - origin[0], pivot[1] - origin[1], pivot[2] - origin[2]};
+        double turn[3], lever[3], offset[3];
+        cross3(p, axis[d], twist_linear[d]);
+        cross3(axis[d], c->moment_kgm, turn);
+        mat_apply(c->inertia, axis[d], angular[d]);
+        cross3(c->moment_kgm, twist_linear[d], lever);
+        for (int k = 0; k < 3; k++) {
+            momentum[d][k] = c->mass_kg * twist_linear[d][k] + turn[k];
+            angular[d][k] += lever[k];
+            offset[k] = c->moment_kgm[k] - c->mass_kg * p[k];
+        }
+        gravity[d] = -GRAVITY_MPS2 * (axis[d][0] * offset[1] - axis[d][1] * offset[0]);
+        for (int s = dof_segment[d]; s < TP_SEGMENT_COUNT; s++) {
             double arm_m[3] = {f[s].position_m[0] - pivot[0], f[s].position_m[1] - pivot[1],
                                f[s].position_m[2] - pivot[2]};
             cross3(axis[d], arm_m, linear[s][d]);
-            mat_apply(f[s].inertia, axis[d], angular_inertia[s][d]);
-            /* gravity's virtual work: m g . (a x r) */
-            gravity[d] += -f[s].mass_kg * GRAVITY_MPS2 * linear[s][d][2];
         }
+    }
     for (int i = 0; i < TP_ARM_DOF; i++)
-        for (int j = i; j < TP_ARM_DOF; j++) {
-            double sum = 0;
-            for (int s = dof_segment[j]; s < TP_SEGMENT_COUNT; s++)
-                sum += f[s].mass_kg * dot3(linear[s][i], linear[s][j]) +
-                       dot3(axis[i], angular_inertia[s][j]);
-            mass[i][j] = mass[j][i] = sum;
-        }
+        for (int j = i; j < TP_ARM_DOF; j++)
+            mass[i][j] = mass[j][i] =
+                dot3(axis[i], angular[j]) + dot3(twist_linear[i], momentum[j]);
 }
 
 /* The generalized velocity-product forces (Coriolis, centrifugal,
