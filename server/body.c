@@ -526,10 +526,8 @@ static void composites(const struct frame f[TP_SEGMENT_COUNT], const double orig
  * linear momentum P_d = m v_d + a_d x h and angular momentum L_d = I a_d +
  * h x v_d, and M_ij = a_i . L_j + v_i . P_j for i <= j (the chain distal to
  * j moves with both axes). Gravity's virtual work is m g . (a_d x (c - p_d))
- * over that chain. The columns a_d x (c_s - p_d) of the segments' linear
- * Jacobians are written into `linear` for velocity_forces(). */
+ * over that chain. */
 static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_ARM_DOF][3],
-                        double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3],
                         double mass[TP_ARM_DOF][TP_ARM_DOF], double gravity[TP_ARM_DOF])
 {
     const double *origin = f[TP_UPPER_ARM].proximal_m;
@@ -551,11 +549,6 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
             offset[k] = c->moment_kgm[k] - c->mass_kg * p[k];
         }
         gravity[d] = -GRAVITY_MPS2 * (axis[d][0] * offset[1] - axis[d][1] * offset[0]);
-        for (int s = dof_segment[d]; s < TP_SEGMENT_COUNT; s++) {
-            double arm_m[3] = {f[s].position_m[0] - pivot[0], f[s].position_m[1] - pivot[1],
-                               f[s].position_m[2] - pivot[2]};
-            cross3(axis[d], arm_m, linear[s][d]);
-        }
     }
     for (int i = 0; i < TP_ARM_DOF; i++)
         for (int j = i; j < TP_ARM_DOF; j++)
@@ -571,7 +564,6 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
  * a(P) = a(P0) + alpha x r + w x (w x r) along the chain. */
 static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
                             double axis[TP_ARM_DOF][3], const double rate[TP_ARM_DOF],
-                            double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3],
                             double out[TP_ARM_DOF])
 {
     static const int last_dof[TP_SEGMENT_COUNT] = {TP_SHOULDER_X, TP_FOREARM_ROLL,
@@ -599,22 +591,36 @@ static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
         rigid_acceleration(seg_w[s], seg_alpha[s], f[s].proximal_m, f[s].position_m,
                            pivot_acc, com_acc[s]);
     }
-    /* each segment's inertial force m a and moment I alpha + w x I w */
+    /* each segment's inertial force m a and moment I alpha + w x I w, summed
+     * over the chain distal to it (the moment about the shoulder o) */
+    const double *origin = f[TP_UPPER_ARM].proximal_m;
     double force[TP_SEGMENT_COUNT][3], moment[TP_SEGMENT_COUNT][3];
-    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
-        double iw[3], gyro[3];
+    double force_sum[3] = {0, 0, 0}, moment_sum[3] = {0, 0, 0};
+    for (int s = TP_SEGMENT_COUNT - 1; s >= 0; s--) {
+        double iw[3], gyro[3], own[3], lever[3], c[3], inertial[3];
         mat_apply(f[s].inertia, seg_w[s], iw);
-        mat_apply(f[s].inertia, seg_alpha[s], moment[s]);
+        mat_apply(f[s].inertia, seg_alpha[s], own);
         cross3(seg_w[s], iw, gyro);
         for (int i = 0; i < 3; i++) {
-            moment[s][i] += gyro[i];
-            force[s][i] = f[s].mass_kg * com_acc[s][i];
+            inertial[i] = f[s].mass_kg * com_acc[s][i];
+            force_sum[i] += inertial[i];
+            c[i] = f[s].position_m[i] - origin[i];
         }
+        cross3(c, inertial, lever);
+        for (int i = 0; i < 3; i++)
+            moment_sum[i] += own[i] + gyro[i] + lever[i];
+        copy3(force[s], force_sum);
+        copy3(moment[s], moment_sum);
     }
+    /* the virtual power of the chain's wrench about the pivot p_d on axis d */
     for (int d = 0; d < TP_ARM_DOF; d++) {
-        out[d] = 0;
-        for (int s = dof_segment[d]; s < TP_SEGMENT_COUNT; s++)
-            out[d] += dot3(linear[s][d], force[s]) + dot3(axis[d], moment[s]);
+        int s = dof_segment[d];
+        double p[3], lever[3];
+        for (int i = 0; i < 3; i++)
+            p[i] = f[s].proximal_m[i] - origin[i];
+        cross3(p, force[s], lever);
+        out[d] = axis[d][0] * (moment[s][0] - lever[0]) + axis[d][1] * (moment[s][1] - lever[1]) +
+                 axis[d][2] * (moment[s][2] - lever[2]);
     }
 }
 
@@ -628,9 +634,8 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
     decompose(f, out->angle_rad);
     dof_axes(f, out->angle_rad, axis);
     joint_rates(f, axis, out->velocity_rps);
-    double linear[TP_SEGMENT_COUNT][TP_ARM_DOF][3]; /* a_d x (c_s - p_d) */
-    chain_loads(f, axis, linear, out->mass_matrix, out->gravity_nm);
-    velocity_forces(f, axis, out->velocity_rps, linear, out->velocity_nm);
+    chain_loads(f, axis, out->mass_matrix, out->gravity_nm);
+    velocity_forces(f, axis, out->velocity_rps, out->velocity_nm);
     if (hand == TP_LEFT) {
         tp_arm_mirror(out->velocity_nm, out->velocity_nm);
         tp_arm_mirror(out->angle_rad, out->angle_rad);
