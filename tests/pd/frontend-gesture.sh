@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# frontend-gesture.sh — the gesture panel (patches/tp-gesture.pd) without a
+# daemon: tests/pd/frontend/gesture-test.pd sends it sync, a stroke, then
+# hand alternate and three strokes, and prints what it puts out for tp-client.
+# Prints "ok NAME" / "not ok NAME" per check; exits 1 if any failed.
+set -u
+cd "$(dirname "$0")/../.."
+. tests/pd/frontend/lib.bash
+out=tests/out/frontend-gesture
+mkdir -p "$out"
+timeout 10 "$PD" "${PD_FLAGS[@]}" -nogui -nrt -nosound -noprefs -stderr \
+    -open tests/pd/frontend/gesture-test.pd >"$out/pd.log" 2>&1
+status=$?
+sent=$(sed -n 's/^to-daemon: //p' "$out/pd.log")
+
+failed=0
+check() { # check NAME COMMAND...
+    local name=$1; shift
+    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
+}
+expected_sync=$'/grip german\n/variation legato\n/location one_third\n/dynamic mf\n/tempo 90'
+check "sync puts out the five defaults of the score format, and nothing came before" \
+    test "$(printf '%s\n' "$sent" | head -n 5)" = "$expected_sync"
+check "a stroke is /hit with the hand, variation, location and dynamic" \
+    test "$(printf '%s\n' "$sent" | sed -n 6p)" = "/hit right legato one_third mf"
+check "with hand alternate, strokes change hands each time" \
+    test "$(printf '%s\n' "$sent" | sed -n '7,9p' | cut -d' ' -f2 | tr '\n' ' ')" = "left right left "
+loads_cleanly() { [ "$status" -eq 0 ] && ! frontend_problems "$out/pd.log"; }
+check "the panel loads and quits with no error" loads_cleanly
+exit "$failed"
