@@ -62,6 +62,8 @@ struct serve {
     struct tp_gesture_db db;
     const char **performer_names;
     struct tp_performer_names performers;
+    struct tp_simulation_config config; /* the simulation's, for preparations */
+    enum tp_grip asked_grip;            /* the last /grip passed to the loop */
     lo_server_thread osc_thread;
     lo_server server;
     pthread_t sender;
@@ -269,6 +271,15 @@ static void handle_subscription(struct serve *serve, const struct tp_osc_command
              host, command->port);
 }
 
+static void reply_load_error(struct serve *serve, const struct tp_osc_reply_to *from,
+                             const char *address, const struct tp_error *err)
+{
+    char formatted[sizeof err->msg + sizeof err->file + 40], text[sizeof formatted + 16];
+    tp_error_format(err, formatted, sizeof formatted);
+    snprintf(text, sizeof text, "%s: %s", address, formatted);
+    reply_error(serve, from, text);
+}
+
 /* Reads (/score/load) or parses (/score/text) a score into a new heap score.
  * Returns NULL after answering /error. */
 static struct tp_score *load_score(struct serve *serve, const struct tp_osc_command *command,
@@ -296,13 +307,59 @@ static struct tp_score *load_score(struct serve *serve, const struct tp_osc_comm
     }
     if (status == 0)
         return score;
-    char formatted[sizeof err.msg + sizeof err.file + 40], text[sizeof formatted + 16];
-    tp_error_format(&err, formatted, sizeof formatted);
-    snprintf(text, sizeof text, "%s: %s", address, formatted);
-    reply_error(serve, from, text);
+    reply_load_error(serve, from, address, &err);
     free(score);
     return NULL;
 }
+
+static int stop_was_asked(void *user)
+{
+    (void)user;
+    return atomic_load(&tp_serve_stop_requested);
+}
+
+static const struct tp_cancel tp_serve_cancel = {.cancelled = stop_was_asked, .user = NULL};
+
+/* The strokes of a loaded score, planned here rather than in the step loop.
+ * NULL after answering /error (and freeing the score). */
+static struct tp_prepared_score *prepare_score(struct serve *serve, const char *address,
+                                               struct tp_score *score,
+                                               const struct tp_osc_reply_to *from)
+{
+    struct tp_error err;
+    struct tp_prepared_score *prepared =
+        tp_simulation_prepare_score(&serve->config, score, &tp_serve_cancel, &err);
+    if (prepared)
+        return prepared;
+    if (!err.file[0])
+        snprintf(err.file, sizeof err.file, "%s", "score");
+    reply_load_error(serve, from, address, &err);
+    tp_score_free(score);
+    free(score);
+    return NULL;
+}
+
+/* A new grip's body and live leads, built here (a second or so) rather than
+ * in the step loop; NULL when the grip is the one asked before. */
+static int prepare_grip(struct serve *serve, const struct tp_osc_command *command,
+                        struct tp_prepared_body **body, const struct tp_osc_reply_to *from)
+{
+    *body = NULL;
+    if (command->grip == serve->asked_grip)
+        return 0;
+    struct tp_error err;
+    *body = tp_simulation_prepare_body(&serve->config, command->grip, serve->config.performer,
+                                       &tp_serve_cancel, &err);
+    if (*body) {
+        serve->asked_grip = command->grip;
+        return 0;
+    }
+    char text[sizeof err.msg + 16];
+    snprintf(text, sizeof text, "/grip: %s", err.msg);
+    reply_error(serve, from, text);
+    return -1;
+}
+
 
 /* A bundle's timetag on CLOCK_MONOTONIC, s; < 0 for "immediately". */
 static double timetag_to_monotonic_s(lo_message message)
@@ -317,22 +374,18 @@ static double timetag_to_monotonic_s(lo_message message)
     return tp_monotonic_s() + (tag_wall_s - wall_s);
 }
 
-static void pass_to_loop(struct serve *serve, const struct tp_osc_command *command,
-                         struct tp_score *score, lo_message message,
-                         const struct tp_osc_reply_to *from)
+static void pass_to_loop(struct serve *serve, const struct tp_osc_loop_command *prepared,
+                         lo_message message, const struct tp_osc_reply_to *from)
 {
-    struct tp_osc_loop_command record = {.osc = *command, .score = score};
+    struct tp_osc_loop_command record = *prepared;
     record.osc.text = NULL;
     record.received_mono_s = tp_monotonic_s();
-    record.wanted_mono_s = command->kind == TP_OSC_HIT ? timetag_to_monotonic_s(message) : -1.0;
+    record.wanted_mono_s = record.osc.kind == TP_OSC_HIT ? timetag_to_monotonic_s(message) : -1.0;
     record.reply = *from;
     if (tp_queue_push(serve->daemon.commands, &record) == 0)
         return;
     atomic_fetch_add(&serve->daemon.commands_refused, 1);
-    if (score) {
-        tp_score_free(score);
-        free(score);
-    }
+    tp_osc_free_retired(record.score, record.prepared, record.body);
     char text[96];
     snprintf(text, sizeof text, "busy: %zu commands already waiting, try again",
              tp_queue_capacity(serve->daemon.commands));
@@ -360,20 +413,25 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
         reply_error(serve, &from, err.msg);
         return 0;
     }
-    struct tp_score *score = NULL;
+    struct tp_osc_loop_command record = {.osc = command};
     switch (command.kind) {
     case TP_OSC_PING: reply_pong(serve, &from); return 0;
     case TP_OSC_SUBSCRIBE:
     case TP_OSC_UNSUBSCRIBE: handle_subscription(serve, &command, &from); return 0;
     case TP_OSC_SCORE_LOAD:
     case TP_OSC_SCORE_TEXT:
-        if (!(score = load_score(serve, &command, &from)))
+        if (!(record.score = load_score(serve, &command, &from)) ||
+            !(record.prepared = prepare_score(serve, address, record.score, &from)))
+            return 0;
+        break;
+    case TP_OSC_GRIP:
+        if (prepare_grip(serve, &command, &record.body, &from) != 0)
             return 0;
         break;
     default: break;
     }
     log_line(serve, 1, "from %s:%s %s", from.host, from.port, address);
-    pass_to_loop(serve, &command, score, message, &from);
+    pass_to_loop(serve, &record, message, &from);
     return 0;
 }
 
@@ -530,8 +588,8 @@ static void deliver(struct serve *serve, const struct tp_osc_outgoing *record)
         break;
     case TP_OSC_OUT_LOG: log_line(serve, 0, "%s", record->u.text); break;
     case TP_OSC_OUT_RETIRE_SCORE:
-        tp_score_free(record->u.score);
-        free(record->u.score);
+        tp_osc_free_retired(record->u.retired.score, record->u.retired.prepared,
+                            record->u.retired.body);
         break;
     default: send_reply(serve, record); break;
     }
@@ -662,6 +720,8 @@ static int load_engine(struct serve *serve)
     struct tp_simulation_config config;
     tp_simulation_config_default(&config, &serve->db);
     config.rate_hz = serve->options.rate_hz;
+    serve->config = config;
+    serve->asked_grip = config.grip;
     serve->daemon.sim = tp_simulation_new(&config, &err);
     if (!serve->daemon.sim || tp_simulation_prepare_live(serve->daemon.sim, &err) != 0) {
         fprintf(stderr, "%s\n", tp_error_format(&err, formatted, sizeof formatted));
@@ -735,15 +795,10 @@ static void free_all(struct serve *serve)
         sem_destroy(&daemon->outgoing_ready);
     }
     while (daemon->commands && tp_queue_pop(daemon->commands, &command)) {
-        if (command.score) {
-            tp_score_free(command.score);
-            free(command.score);
-        }
+        tp_osc_free_retired(command.score, command.prepared, command.body);
     }
-    if (daemon->live.loaded) {
-        tp_score_free(daemon->live.loaded);
-        free(daemon->live.loaded);
-    }
+    tp_osc_free_retired(daemon->live.loaded, daemon->live.loaded_prepared,
+                        daemon->live.pending_body);
     tp_queue_free(daemon->commands);
     tp_queue_free(daemon->outgoing);
     if (daemon->sim)

@@ -33,6 +33,8 @@ struct tp_osc_reply_to {
 struct tp_osc_loop_command {
     struct tp_osc_command osc;   /* osc.text is NULL: the text stays on the OSC thread */
     struct tp_score *score;      /* /score/load, /score/text: parsed, owned from now on by the loop */
+    struct tp_prepared_score *prepared; /* its strokes, planned on the OSC thread */
+    struct tp_prepared_body *body;      /* /grip: the new body, built on the OSC thread */
     double received_mono_s;      /* CLOCK_MONOTONIC when the message arrived */
     double wanted_mono_s;        /* a bundle's timetag on CLOCK_MONOTONIC, < 0 for none */
     struct tp_osc_reply_to reply;
@@ -68,7 +70,7 @@ enum tp_osc_outgoing_kind {
     TP_OSC_OUT_SCORE_LOADED,  /* /score/loaded to the sender */
     TP_OSC_OUT_ERROR,         /* /error to the sender */
     TP_OSC_OUT_LOG,           /* a line for stderr */
-    TP_OSC_OUT_RETIRE_SCORE   /* a score the loop no longer needs, to free */
+    TP_OSC_OUT_RETIRE_SCORE   /* a score or body the loop no longer needs, to free */
 };
 
 /* Step loop -> sender thread. */
@@ -90,7 +92,11 @@ struct tp_osc_outgoing {
             double duration_s;
         } loaded;
         char text[sizeof(struct tp_error)];
-        struct tp_score *score;
+        struct {
+            struct tp_score *score;
+            struct tp_prepared_score *prepared;
+            struct tp_prepared_body *body;
+        } retired;
     } u;
 };
 
@@ -112,6 +118,8 @@ struct tp_osc_live {
     double tempo_bpm;
     struct tp_score *loaded;   /* the score /score/play plays */
     struct tp_score *playing;  /* the score being played, NULL when none */
+    struct tp_prepared_score *loaded_prepared, *playing_prepared; /* their strokes */
+    struct tp_prepared_body *pending_body; /* a /grip's body, swapped in when idle */
     double score_offset_s;     /* simulated time of the playing score's time 0 */
     int looping, tips_on;
     long impacts;
@@ -142,6 +150,10 @@ void tp_osc_live_init(struct tp_osc_live *live);
 /* The step loop: steps the simulation at the clock's rate until *stop,
  * applying commands between steps and pushing events to outgoing. */
 void tp_osc_loop_run(struct tp_osc_daemon *daemon);
+
+/* Frees what the loop retires (any of them may be NULL). */
+void tp_osc_free_retired(struct tp_score *score, struct tp_prepared_score *prepared,
+                         struct tp_prepared_body *body);
 
 /* Pushes a record for the sender thread; counts it dropped when full. */
 void tp_osc_push_outgoing(struct tp_osc_daemon *daemon, const struct tp_osc_outgoing *record);

@@ -5,8 +5,10 @@
  * In: commands from the OSC thread (a lock-free queue), applied between
  * steps. Out: impacts, contact ends, tips, poses and replies as records for
  * the sender thread (a second lock-free queue). Nothing here allocates,
- * locks, blocks or does I/O, except what the simulation does when a score
- * starts or the grip changes.
+ * locks, blocks or does I/O: a score's strokes and a new grip's body come
+ * prepared from the OSC thread and are swapped in (planning the prepared
+ * strokes is linear in the notes; a score of another grip or performer than
+ * the body's still rebuilds the body here).
  *
  * Simulated time t falls at CLOCK_MONOTONIC origin + t (osc_clock.h), which
  * is how a bundle's timetag becomes an impact time.
@@ -67,19 +69,32 @@ static void push_message(struct tp_osc_daemon *daemon, const struct tp_osc_reply
     push_error(daemon, to, address, &err);
 }
 
-/* Hands a score the loop no longer needs to the sender thread to free. */
-static void retire_score(struct tp_osc_daemon *daemon, struct tp_score *score)
+void tp_osc_free_retired(struct tp_score *score, struct tp_prepared_score *prepared,
+                         struct tp_prepared_body *body)
 {
-    if (!score)
+    tp_prepared_score_free(prepared);
+    if (score) {
+        tp_score_free(score);
+        free(score);
+    }
+    tp_prepared_body_free(body);
+}
+
+/* Hands what the loop no longer needs to the sender thread to free. */
+static void retire(struct tp_osc_daemon *daemon, struct tp_score *score,
+                   struct tp_prepared_score *prepared, struct tp_prepared_body *body)
+{
+    if (!score && !prepared && !body)
         return;
     struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_RETIRE_SCORE};
-    record.u.score = score;
+    record.u.retired.score = score;
+    record.u.retired.prepared = prepared;
+    record.u.retired.body = body;
     if (tp_queue_push(daemon->outgoing, &record) == 0) {
         sem_post(&daemon->outgoing_ready);
         return;
     }
-    tp_score_free(score);
-    free(score);
+    tp_osc_free_retired(score, prepared, body);
 }
 
 static double now_s(const struct tp_osc_daemon *daemon)
@@ -132,8 +147,9 @@ static void loop_score_loaded(struct tp_osc_daemon *daemon,
 {
     struct tp_osc_live *live = &daemon->live;
     if (live->loaded != live->playing)
-        retire_score(daemon, live->loaded);
+        retire(daemon, live->loaded, live->loaded_prepared, NULL);
     live->loaded = command->score;
+    live->loaded_prepared = command->prepared;
     struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_SCORE_LOADED, .to = command->reply};
     record.u.loaded.notes = command->score->note_count;
     record.u.loaded.duration_s = command->score->end_s;
@@ -149,19 +165,21 @@ static void stop_playing(struct tp_osc_daemon *daemon)
         return;
     tp_simulation_stop_score(daemon->sim);
     if (live->playing != live->loaded)
-        retire_score(daemon, live->playing);
+        retire(daemon, live->playing, live->playing_prepared, NULL);
     live->playing = NULL;
+    live->playing_prepared = NULL;
 }
 
 static int start_score(struct tp_osc_daemon *daemon, struct tp_error *err)
 {
     struct tp_osc_live *live = &daemon->live;
     double offset_s = now_s(daemon);
-    if (tp_simulation_play_score(daemon->sim, live->loaded, offset_s, err) != 0)
+    if (tp_simulation_play_prepared(daemon->sim, live->loaded_prepared, offset_s, err) != 0)
         return -1;
     if (live->playing && live->playing != live->loaded)
-        retire_score(daemon, live->playing);
+        retire(daemon, live->playing, live->playing_prepared, NULL);
     live->playing = live->loaded;
+    live->playing_prepared = live->loaded_prepared;
     live->score_offset_s = offset_s;
     return 0;
 }
@@ -258,11 +276,16 @@ static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop
     struct tp_error err;
     switch (osc->kind) {
     case TP_OSC_GRIP:
-        if (tp_simulation_set_grip(daemon->sim, osc->grip, &err) != 0 ||
-            tp_simulation_prepare_live(daemon->sim, &err) != 0)
-            push_error(daemon, &command->reply, "/grip", &err);
-        else
+        if (command->body) {
+            retire(daemon, NULL, NULL, live->pending_body);
+            live->pending_body = command->body;
             live->grip = osc->grip;
+        } else if (tp_simulation_set_grip(daemon->sim, osc->grip, &err) != 0 ||
+                   tp_simulation_prepare_live(daemon->sim, &err) != 0) {
+            push_error(daemon, &command->reply, "/grip", &err);
+        } else {
+            live->grip = osc->grip;
+        }
         break;
     case TP_OSC_VARIATION: live->variation = osc->variation; break;
     case TP_OSC_LOCATION: live->location = osc->location; break;
@@ -336,6 +359,17 @@ static void loop_events(struct tp_osc_daemon *daemon)
     }
 }
 
+/* Swaps a /grip's body in once the hands are idle; the old one goes to the
+ * sender thread to be freed. */
+static void loop_body_swap(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_live *live = &daemon->live;
+    if (!live->pending_body || !tp_simulation_swap_body(daemon->sim, live->pending_body))
+        return;
+    retire(daemon, NULL, NULL, live->pending_body);
+    live->pending_body = NULL;
+}
+
 static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)
 {
     if (!daemon->live.tips_on || daemon->clock.step % tip_every_steps != 0)
@@ -375,6 +409,7 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
     while (!atomic_load(daemon->stop)) {
         tp_loop_clock_wait(&daemon->clock);
         loop_commands(daemon);
+        loop_body_swap(daemon);
         tp_simulation_step(daemon->sim);
         loop_events(daemon);
         loop_tips(daemon, tip_every_steps);

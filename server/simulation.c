@@ -98,6 +98,9 @@ struct engine {
     struct tp_event events[EVENT_CAPACITY];
     int event_head, event_count;
     struct tp_simulation_stats stats;
+    dThreadingImplementationID threading; /* the world's own, see engine_own_threading */
+    const struct tp_cancel *cancel; /* polled by engine_run_until; NULL none */
+    int cancelled;                  /* engine_run_until gave up on cancel */
 };
 
 struct tp_simulation {
@@ -136,8 +139,25 @@ static void engine_free(struct engine *e)
     tp_drum_free(e->drum);
     tp_body_free(e->body);
     tp_planner_free(e->planner);
+    if (e->threading)
+        dThreadingFreeImplementation(e->threading);
     free(e->strokes);
     free(e);
+}
+
+/* ODE's worlds share one default threading implementation, whose job list
+ * breaks when two threads step two worlds at once (a preparation off the
+ * step loop does): each engine's world gets its own. */
+static int engine_own_threading(struct engine *e)
+{
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    e->threading = dThreadingAllocateSelfThreadedImplementation();
+    if (!e->threading)
+        return -1;
+    dWorldSetStepThreadingImplementation(tp_body_world(e->body),
+                                         dThreadingImplementationGetFunctions(e->threading),
+                                         e->threading);
+    return 0;
 }
 
 static void engine_hold_ready(struct engine *e)
@@ -175,7 +195,7 @@ static struct engine *engine_new(const struct tp_simulation_config *config, enum
         memcpy(e->ready_q[h], ready[h].angle_rad, sizeof ready[h].angle_rad);
     }
     e->body = tp_body_new(&e->skeleton, (const double(*)[TP_ARM_DOF])e->ready_q);
-    if (!e->body) {
+    if (!e->body || engine_own_threading(e) != 0) {
         engine_free(e);
         return NULL;
     }
@@ -437,9 +457,17 @@ static int engine_replan(struct engine *e, struct tp_error *err)
     return 0;
 }
 
+/* Steps between two polls of the engine's cancel callback. */
+#define CANCEL_POLL_STEPS 64
+
 static void engine_run_until(struct engine *e, double end_s)
 {
-    while (e->time_s < end_s) {
+    for (long i = 0; e->time_s < end_s; i++) {
+        if (e->cancel && e->cancel->cancelled && i % CANCEL_POLL_STEPS == 0 &&
+            e->cancel->cancelled(e->cancel->user)) {
+            e->cancelled = 1;
+            return;
+        }
         engine_step(e);
         e->event_count = e->event_head = 0;
     }
@@ -498,10 +526,11 @@ static int kinematic_leads(struct engine *shadow, struct stroke_record *records,
 /* Finds the leads of the strokes in records: from the plan's kinematics,
  * then by playing them in a shadow engine from the ready pose at start_s
  * (see the header comment). */
-static int calibrate_leads(const struct tp_simulation_config *config,
-                           const struct engine *model, struct stroke_record *records,
-                           int count, double start_s, double end_s, int passes,
-                           struct tp_error *err)
+static int calibrate_leads_cancellable(const struct tp_simulation_config *config,
+                                       const struct engine *model,
+                                       struct stroke_record *records, int count,
+                                       double start_s, double end_s, int passes,
+                                       const struct tp_cancel *cancel, struct tp_error *err)
 {
     struct engine *shadow = engine_new(config, model->grip, model->performer);
     if (!shadow || engine_reserve(shadow, count, err) != 0) {
@@ -509,6 +538,7 @@ static int calibrate_leads(const struct tp_simulation_config *config,
         return tp_error_set(err, "", 0, 0, "out of memory calibrating the strokes");
     }
     memcpy(shadow->gains, model->gains, sizeof shadow->gains);
+    shadow->cancel = cancel;
     engine_restart(shadow, start_s);
     int status = kinematic_leads(shadow, records, count, err);
     for (int pass = 0; pass < passes && status == 0; pass++) {
@@ -518,12 +548,25 @@ static int calibrate_leads(const struct tp_simulation_config *config,
         status = engine_replan(shadow, err);
         if (status == 0) {
             engine_run_until(shadow, end_s);
+            if (shadow->cancelled) {
+                status = tp_error_set(err, "", 0, 0, "the stroke calibration was cancelled");
+                break;
+            }
             if (correct_leads(shadow, records, count) < CALIBRATION_TOLERANCE_S)
                 break;
         }
     }
     engine_free(shadow);
     return status;
+}
+
+static int calibrate_leads(const struct tp_simulation_config *config,
+                           const struct engine *model, struct stroke_record *records,
+                           int count, double start_s, double end_s, int passes,
+                           struct tp_error *err)
+{
+    return calibrate_leads_cancellable(config, model, records, count, start_s, end_s, passes,
+                                       NULL, err);
 }
 
 /* ---- life cycle --------------------------------------------------------- */
@@ -790,27 +833,37 @@ static int live_records(const struct tp_simulation *sim, const struct engine *e,
     return n > 0 ? 0 : -1;
 }
 
+/* The live leads of engine e, by variation and dynamic (see the header
+ * comment), measured in a shadow engine. */
+static int measure_live_leads(const struct tp_simulation_config *config, const struct engine *e,
+                              double leads_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT],
+                              const struct tp_cancel *cancel, struct tp_error *err)
+{
+    const struct tp_simulation view = {.config = *config};
+    struct stroke_record records[TP_VARIATION_COUNT * TP_DYNAMIC_COUNT];
+    int count = 0;
+    if (live_records(&view, e, records, &count) != 0)
+        return tp_error_set(err, "", 0, 0,
+                            "the gesture database has no one_third unit for the %s grip",
+                            tp_grip_name(e->grip));
+    if (calibrate_leads_cancellable(config, e, records, count, e->time_s,
+                                    last_onset_s(records, count) + 0.5,
+                                    LIVE_CALIBRATION_PASSES, cancel, err) != 0)
+        return -1;
+    memset(leads_s, 0, sizeof(double) * TP_VARIATION_COUNT * TP_DYNAMIC_COUNT);
+    for (int i = 0; i < count; i++) {
+        int note = records[i].stroke.note;
+        leads_s[note / TP_DYNAMIC_COUNT][note % TP_DYNAMIC_COUNT] = records[i].stroke.lead_s;
+    }
+    return 0;
+}
+
 int tp_simulation_prepare_live(struct tp_simulation *sim, struct tp_error *err)
 {
     if (sim->live_ready)
         return 0;
-    struct engine *e = sim->engine;
-    struct stroke_record records[TP_VARIATION_COUNT * TP_DYNAMIC_COUNT];
-    int count = 0;
-    if (live_records(sim, e, records, &count) != 0)
-        return tp_error_set(err, "", 0, 0,
-                            "the gesture database has no one_third unit for the %s grip",
-                            tp_grip_name(e->grip));
-    if (calibrate_leads(&sim->config, e, records, count, e->time_s,
-                        last_onset_s(records, count) + 0.5, LIVE_CALIBRATION_PASSES,
-                        err) != 0)
+    if (measure_live_leads(&sim->config, sim->engine, sim->live_lead_s, NULL, err) != 0)
         return -1;
-    memset(sim->live_lead_s, 0, sizeof sim->live_lead_s);
-    for (int i = 0; i < count; i++) {
-        int note = records[i].stroke.note;
-        sim->live_lead_s[note / TP_DYNAMIC_COUNT][note % TP_DYNAMIC_COUNT] =
-            records[i].stroke.lead_s;
-    }
     sim->live_ready = 1;
     return 0;
 }
@@ -971,4 +1024,141 @@ void tp_simulation_stats(const struct tp_simulation *sim, struct tp_simulation_s
 const struct tp_skeleton *tp_simulation_skeleton(const struct tp_simulation *sim)
 {
     return &sim->engine->skeleton;
+}
+
+/* ---- preparation off the real-time thread -------------------------------- */
+
+struct tp_prepared_score {
+    const struct tp_score *score;
+    enum tp_grip grip;
+    int performer;
+    struct stroke_record *records;  /* impacts at the score's own times */
+    int count;
+};
+
+void tp_prepared_score_free(struct tp_prepared_score *prepared)
+{
+    if (!prepared)
+        return;
+    free(prepared->records);
+    free(prepared);
+}
+
+/* The strokes and leads of a non-empty score, as tp_simulation_play_score
+ * finds them, with the score's time 0 at simulated time 0. */
+static int prepare_records(const struct tp_simulation_config *config,
+                           struct tp_prepared_score *p, const struct tp_cancel *cancel,
+                           struct tp_error *err)
+{
+    const struct tp_simulation view = {.config = *config};
+    struct engine *model = engine_new(config, p->grip, p->performer);
+    p->records = calloc(p->count, sizeof *p->records);
+    int status = model && p->records
+                     ? 0
+                     : tp_error_set(err, "", 0, 0, "out of memory for %d notes", p->count);
+    if (status == 0)
+        status = score_strokes(&view, p->score, 0.0, p->records, err);
+    if (status == 0)
+        status = calibrate_leads_cancellable(config, model, p->records, p->count, 0.0,
+                                             last_onset_s(p->records, p->count) + 0.5,
+                                             config->lead_passes, cancel, err);
+    engine_free(model);
+    return status;
+}
+
+struct tp_prepared_score *tp_simulation_prepare_score(
+    const struct tp_simulation_config *config, const struct tp_score *score,
+    const struct tp_cancel *cancel, struct tp_error *err)
+{
+    struct tp_prepared_score *p = calloc(1, sizeof *p);
+    if (!p) {
+        tp_error_set(err, "", 0, 0, "out of memory");
+        return NULL;
+    }
+    p->score = score;
+    p->count = score ? score->note_count : 0;
+    if (p->count <= 0)
+        return p;
+    p->grip = score->notes[0].grip;
+    p->performer = score->notes[0].performer;
+    if (prepare_records(config, p, cancel, err) != 0) {
+        tp_prepared_score_free(p);
+        return NULL;
+    }
+    return p;
+}
+
+int tp_simulation_play_prepared(struct tp_simulation *sim,
+                                const struct tp_prepared_score *prepared, double offset_s,
+                                struct tp_error *err)
+{
+    struct engine *e = sim->engine;
+    if (prepared->count <= 0) {
+        tp_simulation_stop_score(sim);
+        return 0;
+    }
+    if (prepared->grip != e->grip || prepared->performer != e->performer)
+        return tp_simulation_play_score(sim, prepared->score, offset_s, err);
+    if (engine_reserve(e, prepared->count, err) != 0)
+        return -1;
+    for (int i = 0; i < prepared->count; i++) {
+        e->strokes[i] = prepared->records[i];
+        e->strokes[i].stroke.impact_s += offset_s;
+        e->strokes[i].onset_s += offset_s;
+    }
+    e->stroke_count = e->live_first = e->live_next = prepared->count;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        e->contact_stroke[h] = -1;
+    int status = engine_replan(e, err);
+    sim->score_end_s = status == 0 ? tp_planner_end_s(e->planner) : -1;
+    return status;
+}
+
+struct tp_prepared_body {
+    struct engine *engine;
+    double live_lead_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];
+};
+
+void tp_prepared_body_free(struct tp_prepared_body *prepared)
+{
+    if (!prepared)
+        return;
+    engine_free(prepared->engine);
+    free(prepared);
+}
+
+struct tp_prepared_body *tp_simulation_prepare_body(
+    const struct tp_simulation_config *config, enum tp_grip grip, int performer,
+    const struct tp_cancel *cancel, struct tp_error *err)
+{
+    struct tp_prepared_body *p = calloc(1, sizeof *p);
+    if (p)
+        p->engine = engine_new(config, grip, performer);
+    if (!p || !p->engine || engine_reserve(p->engine, 0, err) != 0) {
+        tp_prepared_body_free(p);
+        tp_error_set(err, "", 0, 0, "cannot build the body for performer %d with the %s grip",
+                     performer, tp_grip_name(grip));
+        return NULL;
+    }
+    if (measure_live_leads(config, p->engine, p->live_lead_s, cancel, err) != 0) {
+        tp_prepared_body_free(p);
+        return NULL;
+    }
+    return p;
+}
+
+int tp_simulation_swap_body(struct tp_simulation *sim, struct tp_prepared_body *prepared)
+{
+    struct engine *old = sim->engine, *fresh = prepared->engine;
+    if (!engine_idle(old))
+        return 0;
+    engine_restart(fresh, old->time_s);
+    fresh->stats = old->stats;
+    sim->engine = fresh;
+    prepared->engine = old;
+    memcpy(sim->live_lead_s, prepared->live_lead_s, sizeof sim->live_lead_s);
+    sim->live_ready = 1;
+    sim->config.grip = fresh->grip;
+    sim->pending_grip = 0;
+    return 1;
 }

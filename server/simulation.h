@@ -158,6 +158,49 @@ struct tp_simulation_stats {
 };
 void tp_simulation_stats(const struct tp_simulation *sim, struct tp_simulation_stats *out);
 
+/* ---- preparation off the real-time thread --------------------------------
+ * What is slow in playing a score or changing the grip (planning the
+ * strokes' leads, building a body and measuring its live leads) can be done
+ * on another thread, from the configuration alone, without touching a
+ * running simulation; the step loop then swaps the result in cheaply.
+ * cancelled (may be NULL) is polled while simulating: when it returns
+ * non-zero the preparation gives up with an error. */
+
+struct tp_cancel {
+    int (*cancelled)(void *user);
+    void *user;
+};
+
+struct tp_prepared_score;
+
+/* A score's strokes with their leads, time 0 at the score's time 0. The
+ * score must outlive the prepared score. NULL with err on failure. */
+struct tp_prepared_score *tp_simulation_prepare_score(
+    const struct tp_simulation_config *config, const struct tp_score *score,
+    const struct tp_cancel *cancel, struct tp_error *err);
+void tp_prepared_score_free(struct tp_prepared_score *prepared);
+
+/* Plays a prepared score with its time 0 at offset_s: O(notes), no
+ * simulation, when its grip and performer are the simulation's; otherwise
+ * as tp_simulation_play_score (rebuilds the body and re-measures). Returns
+ * 0, or -1 with err. */
+int tp_simulation_play_prepared(struct tp_simulation *sim,
+                                const struct tp_prepared_score *prepared, double offset_s,
+                                struct tp_error *err);
+
+struct tp_prepared_body;
+
+/* A body with the given grip and performer, and its live leads. */
+struct tp_prepared_body *tp_simulation_prepare_body(
+    const struct tp_simulation_config *config, enum tp_grip grip, int performer,
+    const struct tp_cancel *cancel, struct tp_error *err);
+void tp_prepared_body_free(struct tp_prepared_body *prepared);
+
+/* Swaps the prepared body in, in O(1), when both hands are idle: returns 1
+ * (the prepared object then holds the old body: free it off the loop) or 0
+ * (not idle: try again after a later step). */
+int tp_simulation_swap_body(struct tp_simulation *sim, struct tp_prepared_body *prepared);
+
 /* The skeleton being simulated. */
 const struct tp_skeleton *tp_simulation_skeleton(const struct tp_simulation *sim);
 
