@@ -320,7 +320,8 @@ static int stop_was_asked(void *user)
 
 static const struct tp_cancel tp_serve_cancel = {.cancelled = stop_was_asked, .user = NULL};
 
-/* The strokes of a loaded score, planned here rather than in the step loop.
+/* The strokes of a loaded score, planned here rather than in the step loop,
+ * and a body of the score's grip when it is not the one asked by /grip.
  * NULL after answering /error (and freeing the score). */
 static struct tp_prepared_score *prepare_score(struct serve *serve, const char *address,
                                                struct tp_score *score,
@@ -329,8 +330,21 @@ static struct tp_prepared_score *prepare_score(struct serve *serve, const char *
     struct tp_error err;
     struct tp_prepared_score *prepared =
         tp_simulation_prepare_score(&serve->config, score, &tp_serve_cancel, &err);
-    if (prepared)
+    enum tp_grip grip = serve->asked_grip;
+    int performer = serve->config.performer;
+    if (prepared && score->note_count > 0)
+        tp_prepared_score_grip(prepared, &grip, &performer);
+    struct tp_prepared_body *body = NULL;
+    if (prepared && (grip != serve->asked_grip || performer != serve->config.performer) &&
+        !(body = tp_simulation_prepare_body(&serve->config, grip, performer, &tp_serve_cancel,
+                                            &err))) {
+        tp_prepared_score_free(prepared);
+        prepared = NULL;
+    }
+    if (prepared) {
+        tp_prepared_score_give_body(prepared, body);
         return prepared;
+    }
     if (!err.file[0])
         snprintf(err.file, sizeof err.file, "%s", "score");
     reply_load_error(serve, from, address, &err);

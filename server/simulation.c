@@ -1034,14 +1034,58 @@ struct tp_prepared_score {
     int performer;
     struct stroke_record *records;  /* impacts at the score's own times */
     int count;
+    struct tp_prepared_body *body;  /* a body of the score's grip, or NULL */
 };
+
+struct tp_prepared_body {
+    struct engine *engine;
+    double live_lead_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];
+};
+
+void tp_prepared_body_free(struct tp_prepared_body *prepared)
+{
+    if (!prepared)
+        return;
+    engine_free(prepared->engine);
+    free(prepared);
+}
 
 void tp_prepared_score_free(struct tp_prepared_score *prepared)
 {
     if (!prepared)
         return;
+    tp_prepared_body_free(prepared->body);
     free(prepared->records);
     free(prepared);
+}
+
+void tp_prepared_score_grip(const struct tp_prepared_score *prepared, enum tp_grip *grip,
+                            int *performer)
+{
+    *grip = prepared->grip;
+    *performer = prepared->performer;
+}
+
+void tp_prepared_score_give_body(struct tp_prepared_score *prepared,
+                                 struct tp_prepared_body *body)
+{
+    tp_prepared_body_free(prepared->body);
+    prepared->body = body;
+}
+
+/* Puts the prepared body in place of the simulation's at once; the old one
+ * goes into the prepared body. */
+static void swap_body_now(struct tp_simulation *sim, struct tp_prepared_body *prepared)
+{
+    struct engine *old = sim->engine, *fresh = prepared->engine;
+    engine_restart(fresh, old->time_s);
+    fresh->stats = old->stats;
+    sim->engine = fresh;
+    prepared->engine = old;
+    memcpy(sim->live_lead_s, prepared->live_lead_s, sizeof sim->live_lead_s);
+    sim->live_ready = 1;
+    sim->config.grip = fresh->grip;
+    sim->pending_grip = 0;
 }
 
 /* The strokes and leads of a non-empty score, as tp_simulation_play_score
@@ -1089,14 +1133,18 @@ struct tp_prepared_score *tp_simulation_prepare_score(
 }
 
 int tp_simulation_play_prepared(struct tp_simulation *sim,
-                                const struct tp_prepared_score *prepared, double offset_s,
+                                struct tp_prepared_score *prepared, double offset_s,
                                 struct tp_error *err)
 {
-    struct engine *e = sim->engine;
     if (prepared->count <= 0) {
         tp_simulation_stop_score(sim);
         return 0;
     }
+    const struct engine *body = prepared->body ? prepared->body->engine : NULL;
+    if ((prepared->grip != sim->engine->grip || prepared->performer != sim->engine->performer) &&
+        body && body->grip == prepared->grip && body->performer == prepared->performer)
+        swap_body_now(sim, prepared->body);
+    struct engine *e = sim->engine;
     if (prepared->grip != e->grip || prepared->performer != e->performer)
         return tp_simulation_play_score(sim, prepared->score, offset_s, err);
     if (engine_reserve(e, prepared->count, err) != 0)
@@ -1112,19 +1160,6 @@ int tp_simulation_play_prepared(struct tp_simulation *sim,
     int status = engine_replan(e, err);
     sim->score_end_s = status == 0 ? tp_planner_end_s(e->planner) : -1;
     return status;
-}
-
-struct tp_prepared_body {
-    struct engine *engine;
-    double live_lead_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];
-};
-
-void tp_prepared_body_free(struct tp_prepared_body *prepared)
-{
-    if (!prepared)
-        return;
-    engine_free(prepared->engine);
-    free(prepared);
 }
 
 struct tp_prepared_body *tp_simulation_prepare_body(
@@ -1149,16 +1184,8 @@ struct tp_prepared_body *tp_simulation_prepare_body(
 
 int tp_simulation_swap_body(struct tp_simulation *sim, struct tp_prepared_body *prepared)
 {
-    struct engine *old = sim->engine, *fresh = prepared->engine;
-    if (!engine_idle(old))
+    if (!engine_idle(sim->engine))
         return 0;
-    engine_restart(fresh, old->time_s);
-    fresh->stats = old->stats;
-    sim->engine = fresh;
-    prepared->engine = old;
-    memcpy(sim->live_lead_s, prepared->live_lead_s, sizeof sim->live_lead_s);
-    sim->live_ready = 1;
-    sim->config.grip = fresh->grip;
-    sim->pending_grip = 0;
+    swap_body_now(sim, prepared);
     return 1;
 }

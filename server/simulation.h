@@ -181,14 +181,25 @@ struct tp_prepared_score *tp_simulation_prepare_score(
 void tp_prepared_score_free(struct tp_prepared_score *prepared);
 
 /* Plays a prepared score with its time 0 at offset_s: O(notes), no
- * simulation, when its grip and performer are the simulation's; otherwise
- * as tp_simulation_play_score (rebuilds the body and re-measures). Returns
- * 0, or -1 with err. */
+ * simulation, when its grip and performer are the simulation's or it holds
+ * a body of its own grip and performer (swapped in, the old body kept in the
+ * prepared score: free it off the loop); otherwise as
+ * tp_simulation_play_score (rebuilds the body and re-measures). Returns 0,
+ * or -1 with err. */
 int tp_simulation_play_prepared(struct tp_simulation *sim,
-                                const struct tp_prepared_score *prepared, double offset_s,
+                                struct tp_prepared_score *prepared, double offset_s,
                                 struct tp_error *err);
 
 struct tp_prepared_body;
+
+/* The score's grip and performer, for tp_prepared_score_give_body. */
+void tp_prepared_score_grip(const struct tp_prepared_score *prepared, enum tp_grip *grip,
+                            int *performer);
+
+/* Hands a prepared body (of the score's grip and performer) to the prepared
+ * score, which owns it from now on. */
+void tp_prepared_score_give_body(struct tp_prepared_score *prepared,
+                                 struct tp_prepared_body *body);
 
 /* A body with the given grip and performer, and its live leads. */
 struct tp_prepared_body *tp_simulation_prepare_body(

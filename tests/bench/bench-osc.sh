@@ -3,7 +3,8 @@
 # /ping -> /pong round trip p50/p99; /hit -> /impact latency per variation;
 # timetagged hits: impact onset and /impact arrival against the timetag;
 # the step loop's lateness at 1 kHz, idle and while 10 000 OSC messages a
-# second arrive; CPU of an idle daemon; resident memory.
+# second arrive; CPU of an idle daemon; resident memory; the loop's
+# lateness while scores are loaded and played and the grip changes.
 set -u
 cd "$(dirname "$0")/../.."
 DAEMON=${TIMPANISTD:-server/timpanistd}
@@ -60,4 +61,12 @@ after=$(cpu_ticks "$pid")
 echo "daemon CPU during the flood: $(awk -v t=$((after - before)) -v hz="$(getconf CLK_TCK)" 'BEGIN { printf "%.1f", 100 * t / hz / 5 }') % of one core"
 "$BENCH" "$PORT" status steps steps_late steps_skipped late_p99_ms late_worst_ms commands_refused events_dropped | sed 's/^/loop under flood: /'
 echo "resident memory after the flood: $(awk '/VmRSS/ {print $2, $3}' /proc/$pid/status)"
+stop
+
+# Scores loaded and played, and grips changed, again and again: the loop's
+# worst lateness shows whether that work stalls it.
+start
+sleep 1
+"$BENCH" "$PORT" scores 4 256
+"$BENCH" "$PORT" status steps steps_late steps_skipped late_p99_ms late_worst_ms | sed 's/^/loop while scores and grips change: /'
 stop

@@ -6,6 +6,8 @@
  *        bench-osc PORT timetag N       N hits in bundles timetagged 1 s ahead: the
  *                                       /impact's arrival minus the timetag
  *        bench-osc PORT flood RATE S    RATE messages/s for S seconds
+ *        bench-osc PORT scores N NOTES  N rounds of /score/text (NOTES notes), /score/play,
+ *                                       /score/stop and a /grip change
  *        bench-osc PORT status KEY...   prints those /status values (KEY* a prefix)
  */
 #include <lo/lo.h>
@@ -197,6 +199,37 @@ static void bench_flood(struct receiver *r, lo_address daemon, double rate, doub
            sent / (now_s() - start_s));
 }
 
+/* A score of `notes` alternating strokes, eighth notes at 120 bpm. */
+static void score_text(char *text, size_t size, int notes)
+{
+    size_t used = (size_t)snprintf(text, size, "start 0.3\ntempo 120\n");
+    for (int n = 0; n < notes && used < size; n++)
+        used += (size_t)snprintf(text + used, size - used, "%s %s one_third 0.5\n",
+                                 n % 2 ? "L" : "R", variations[n % 5]);
+}
+
+/* Loads and plays a score `rounds` times, stops it, and changes the grip
+ * while the hands are idle: the work the step loop must not do itself. */
+static void bench_scores(struct receiver *r, lo_address daemon, int rounds, int notes)
+{
+    static char text[32768];
+    score_text(text, sizeof text, notes);
+    double start_s = now_s();
+    for (int k = 0; k < rounds; k++) {
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/score/text", "s", text);
+        wait_for(r, "/score/loaded", 5.0);
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/score/play", "");
+        wait_for(r, "/none", 0.4);
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/score/stop", "");
+        wait_for(r, "/none", 1.2);
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/grip", "s",
+                     k % 2 ? "german" : "french");
+        wait_for(r, "/none", 1.6);
+    }
+    printf("scores: %d rounds of a %d-note score played and stopped, and a grip change, "
+           "in %.2f s\n", rounds, notes, now_s() - start_s);
+}
+
 static void print_status(struct receiver *r, lo_address daemon, int argc, char **argv)
 {
     lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/status", "");
@@ -236,6 +269,8 @@ int main(int argc, char **argv)
         bench_hits(&r, daemon, atoi(argv[3]));
     else if (strcmp(argv[2], "timetag") == 0 && argc > 3)
         bench_timetag(&r, daemon, atoi(argv[3]));
+    else if (strcmp(argv[2], "scores") == 0 && argc > 4)
+        bench_scores(&r, daemon, atoi(argv[3]), atoi(argv[4]));
     else if (strcmp(argv[2], "flood") == 0 && argc > 4)
         bench_flood(&r, daemon, atof(argv[3]), atof(argv[4]));
     else if (strcmp(argv[2], "status") == 0)
