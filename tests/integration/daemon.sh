@@ -352,6 +352,19 @@ echo "# SIGTERM while /score/play plans 32 notes, to exit: $stop_ms ms ($(tail -
 check "SIGTERM while the loop plans a score stops the daemon with exit status 0" test "$status" -eq 0
 check "it says where it stopped" grep -qE 'stopped (after|while the step loop was busy in /score/play)' "$OUT/serve-busy-stop.log"
 
+# A stop signal while a /grip's body is being built (off the step loop): the
+# daemon gives the building up and shuts down the normal way.
+start_daemon "$OUT/serve-grip-stop.log"
+printf 'send /grip s french\nwait 60\n' | client >/dev/null
+before=$(date +%s%N)
+kill -TERM "$DPID"
+wait "$DPID"
+status=$?
+stop_ms=$(( ($(date +%s%N) - before) / 1000000 ))
+echo "# SIGTERM while /grip builds its body, to exit: $stop_ms ms ($(tail -n 1 "$OUT/serve-grip-stop.log"))"
+check "SIGTERM while a /grip body is being built stops the daemon with exit status 0" test "$status" -eq 0
+check "and it shuts down normally, with its step counts" grep -q 'stopped after [0-9]* steps' "$OUT/serve-grip-stop.log"
+
 start_daemon "$OUT/serve-int.log" --rate 500
 kill -INT "$DPID"
 wait "$DPID"
