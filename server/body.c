@@ -30,6 +30,10 @@ struct arm {
 
 struct tp_body {
     dWorldID world;
+    /* The world's own (self-threaded) stepping machinery: without one, ODE
+     * steps every world with one shared default, and worlds could not be
+     * stepped on separate threads at once. */
+    dThreadingImplementationID threading;
     struct arm arm[TP_HAND_COUNT];
     int free_mallet;
     struct tp_skeleton sk;
@@ -292,6 +296,15 @@ static struct tp_body *create_world(const struct tp_skeleton *sk)
     dInitODE2(0);
     body->sk = *sk;
     body->world = dWorldCreate();
+    body->threading = dThreadingAllocateSelfThreadedImplementation();
+    if (!body->threading) {
+        dWorldDestroy(body->world);
+        dCloseODE();
+        free(body);
+        return NULL;
+    }
+    dWorldSetStepThreadingImplementation(
+        body->world, dThreadingImplementationGetFunctions(body->threading), body->threading);
     dWorldSetGravity(body->world, 0, 0, -GRAVITY_MPS2);
     return body;
 }
@@ -330,10 +343,17 @@ struct tp_body *tp_body_new_free_mallet(const struct tp_skeleton *sk,
     return body;
 }
 
+int tp_body_prepare_thread(void)
+{
+    return dAllocateODEDataForThread(dAllocateMaskAll) ? 0 : -1;
+}
+
 void tp_body_free(struct tp_body *body)
 {
     if (!body)
         return;
+    dWorldSetStepThreadingImplementation(body->world, NULL, NULL);
+    dThreadingFreeImplementation(body->threading);
     dWorldDestroy(body->world);
     dCloseODE();
     free(body);
@@ -345,6 +365,22 @@ void tp_body_reset(struct tp_body *body, const double (*q)[TP_ARM_DOF])
         return;
     for (int h = 0; h < TP_HAND_COUNT; h++)
         place_arm(body, (enum tp_hand)h, q[h]);
+}
+
+void tp_body_set_arm_enabled(struct tp_body *body, enum tp_hand hand, int enabled)
+{
+    if (body->free_mallet)
+        return;
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        dBodyID b = body->arm[hand].segment[s];
+        if (enabled) {
+            dBodyEnable(b);
+        } else {
+            dBodySetLinearVel(b, 0, 0, 0);
+            dBodySetAngularVel(b, 0, 0, 0);
+            dBodyDisable(b);
+        }
+    }
 }
 
 /* The segments of one arm in the right arm's space. */

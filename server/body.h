@@ -61,8 +61,20 @@ struct tp_body *tp_body_new_free_mallet(const struct tp_skeleton *sk,
 
 void tp_body_free(struct tp_body *body);
 
+/* Makes ODE usable on the calling thread (its thread-local data) when that
+ * is not the thread that created the body; bodies of separate worlds can
+ * then be stepped on separate threads at once. Returns 0, or -1 when out of
+ * memory. */
+int tp_body_prepare_thread(void);
+
 /* Moves both arms to the pose q[hand] at rest (velocities zero). */
 void tp_body_reset(struct tp_body *body, const double (*q)[TP_ARM_DOF]);
+
+/* Takes one arm out of the world's stepping (its bodies disabled: dWorldStep
+ * then skips its island, and it stays in the pose it had, at rest) or puts
+ * it back. The arms are separate islands, so the other arm's motion does not
+ * depend on it. */
+void tp_body_set_arm_enabled(struct tp_body *body, enum tp_hand hand, int enabled);
 
 /* Reads the joint state of one arm. */
 void tp_body_read(const struct tp_body *body, enum tp_hand hand,

@@ -11,6 +11,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -506,21 +507,26 @@ static int log_contact(struct contact_log *log, const struct tp_event *event)
     return 0;
 }
 
+/* Time order; at the same onset the left hand first, then by note and
+ * primary first: a total order, so the file does not depend on the sort. */
 static int by_onset(const void *a, const void *b)
 {
     const struct tp_impact *x = a, *y = b;
     if (x->time_s != y->time_s)
         return x->time_s < y->time_s ? -1 : 1;
-    return (int)x->hand - (int)y->hand;
+    if (x->hand != y->hand)
+        return (int)x->hand - (int)y->hand;
+    if (x->note != y->note)
+        return x->note - y->note;
+    return y->primary - x->primary;
 }
 
-static int write_events(struct contact_log *log, const char *path)
+static int write_events(const struct contact_log *log, const char *path)
 {
     char partial[4200];
     FILE *file = open_partial(path, partial, sizeof partial);
     if (!file)
         return 1;
-    qsort(log->rows, log->count, sizeof *log->rows, by_onset);
     fputs("time,hand,note,primary,x,y,r,theta,velocity,force,contact_ms,impulse\n", file);
     for (int i = 0; i < log->count; i++) {
         const struct tp_impact *c = &log->rows[i];
@@ -531,17 +537,36 @@ static int write_events(struct contact_log *log, const char *path)
     return finish_partial(file, partial, path);
 }
 
-/* What a physics run records besides the contacts. */
-struct physics_run {
+/* One hand's run: a simulation of that hand alone (each arm is its own ODE
+ * island, so the hands are simulated apart, on two threads), and what it
+ * records: its tip and its angles every so many steps, its contacts. */
+struct hand_run {
     struct tp_simulation *sim;
-    FILE *trajectory;
-    char trajectory_partial[4200];
-    struct motion_take take;
-    int take_capacity;
+    enum tp_hand hand;
+    double end_s;
+    long trajectory_stride, motion_stride; /* steps between samples; 0: none */
+    double (*tips)[4];                     /* time s, tip x, y, z m per sample */
+    long tip_count, tip_capacity;
+    double (*angles_rad)[TP_ARM_DOF];      /* per motion frame */
+    long frame_count, frame_capacity;
     struct contact_log contacts;
-    long steps;                           /* taken so far */
-    long trajectory_stride, motion_stride; /* steps between samples */
+    int failed;
+    char message[300];                     /* why it failed */
 };
+
+/* Room for one more element in a growing array. Returns 0 or -1. */
+static int grow(void **array, long *capacity, long count, size_t size)
+{
+    if (count < *capacity)
+        return 0;
+    long wanted = *capacity ? 2 * *capacity : 1024;
+    void *grown = realloc(*array, wanted * size);
+    if (!grown)
+        return -1;
+    *array = grown;
+    *capacity = wanted;
+    return 0;
+}
 
 /* Steps between samples at about rate_hz. */
 static long sample_stride(const struct tp_simulation *sim, double rate_hz)
@@ -550,64 +575,94 @@ static long sample_stride(const struct tp_simulation *sim, double rate_hz)
     return stride > 1 ? stride : 1;
 }
 
-/* Records the tips and the angles when their next sample is due. */
-static int record_samples(struct physics_run *run, int want_motion)
+/* Records the hand's tip and angles when their next sample is due after
+ * `step` steps. */
+static int record_samples(struct hand_run *run, long step)
 {
-    if (run->trajectory && run->steps % run->trajectory_stride == 0) {
-        double left[3], right[3];
-        tp_simulation_tips(run->sim, left, right);
-        write_tips_row(run->trajectory, tp_simulation_time_s(run->sim), left, right);
+    if (run->trajectory_stride && step % run->trajectory_stride == 0) {
+        if (grow((void **)&run->tips, &run->tip_capacity, run->tip_count, sizeof *run->tips))
+            return -1;
+        double tips_m[TP_HAND_COUNT][3];
+        tp_simulation_tips(run->sim, tips_m[TP_LEFT], tips_m[TP_RIGHT]);
+        double *row = run->tips[run->tip_count++];
+        row[0] = tp_simulation_time_s(run->sim);
+        memcpy(row + 1, tips_m[run->hand], sizeof tips_m[run->hand]);
     }
-    struct motion_take *take = &run->take;
-    if (want_motion && run->steps % run->motion_stride == 0) {
-        if (take->frame_count == run->take_capacity) {
-            int capacity = run->take_capacity ? 2 * run->take_capacity : 1024;
-            void *grown = realloc(take->angles_rad, capacity * sizeof *take->angles_rad);
-            if (!grown)
-                return -1;
-            take->angles_rad = grown;
-            run->take_capacity = capacity;
-        }
-        tp_simulation_angles(run->sim, take->angles_rad[take->frame_count++]);
+    if (run->motion_stride && step % run->motion_stride == 0) {
+        if (grow((void **)&run->angles_rad, &run->frame_capacity, run->frame_count,
+                 sizeof *run->angles_rad))
+            return -1;
+        double angles_rad[TP_HAND_COUNT][TP_ARM_DOF];
+        tp_simulation_angles(run->sim, angles_rad);
+        memcpy(run->angles_rad[run->frame_count++], angles_rad[run->hand],
+               sizeof angles_rad[run->hand]);
     }
     return 0;
 }
 
-/* Steps until end_s, taking the events after every step. Returns 0 or 1
- * (the watchdog fired, or memory ran out). */
-static int simulate(struct physics_run *run, double end_s, int want_motion)
+static void fail_run(struct hand_run *run, const char *message)
 {
-    run->trajectory_stride = sample_stride(run->sim, TRAJECTORY_RATE_HZ);
-    run->motion_stride = sample_stride(run->sim, MOTION_RATE_HZ);
-    run->take.frame_time_s = run->motion_stride * tp_simulation_step_s(run->sim);
-    if (record_samples(run, want_motion) != 0)
-        return 1;
-    while (tp_simulation_time_s(run->sim) < end_s) {
+    run->failed = 1;
+    snprintf(run->message, sizeof run->message, "%s", message);
+}
+
+/* Steps the hand's simulation until end_s, taking its events after every
+ * step; on a watchdog reset or without memory it stops, failed. */
+static void *simulate_hand(void *arg)
+{
+    struct hand_run *run = arg;
+    struct tp_error err;
+    if (tp_simulation_prepare_thread(&err) != 0) {
+        fail_run(run, err.msg);
+        return NULL;
+    }
+    long step = 0;
+    int out_of_memory = record_samples(run, step) != 0;
+    while (!out_of_memory && tp_simulation_time_s(run->sim) < run->end_s) {
         tp_simulation_step(run->sim);
-        run->steps++;
+        step++;
         struct tp_event event;
         while (tp_simulation_next_event(run->sim, &event)) {
             if (event.kind == TP_EVENT_WATCHDOG) {
-                fprintf(stderr, "timpanistd render: the simulation was reset at %.3f s: %s\n",
-                        tp_simulation_time_s(run->sim), event.message);
-                return 1;
+                run->failed = 1;
+                snprintf(run->message, sizeof run->message,
+                         "the simulation was reset at %.3f s: %s",
+                         tp_simulation_time_s(run->sim), event.message);
+                return NULL;
             }
-            if (log_contact(&run->contacts, &event) != 0)
-                return 1;
+            out_of_memory |= log_contact(&run->contacts, &event) != 0;
         }
-        if (record_samples(run, want_motion) != 0)
-            return 1;
+        out_of_memory |= record_samples(run, step) != 0;
     }
-    return 0;
+    if (out_of_memory)
+        fail_run(run, "out of memory for the recorded motion");
+    return NULL;
 }
 
-/* A simulation of the score's player, with the gains asked for, playing. */
+/* Both hands at once: the left on a thread of its own, the right on this
+ * one (or after the left when no thread can be started). The runs share
+ * nothing, so the results do not depend on the threads' timing. */
+static void simulate_both_hands(struct hand_run runs[TP_HAND_COUNT])
+{
+    pthread_t left;
+    int threaded = pthread_create(&left, NULL, simulate_hand, &runs[TP_LEFT]) == 0;
+    if (!threaded)
+        simulate_hand(&runs[TP_LEFT]);
+    simulate_hand(&runs[TP_RIGHT]);
+    if (threaded)
+        pthread_join(left, NULL);
+}
+
+/* A simulation of the score's player for one hand, with the gains asked
+ * for, playing. */
 static struct tp_simulation *start_simulation(const struct render_options *opt,
                                               const struct tp_gesture_db *db,
-                                              const struct tp_score *score, int *status)
+                                              const struct tp_score *score,
+                                              enum tp_hand hand, int *status)
 {
     struct tp_simulation_config config;
     tp_simulation_config_default(&config, db);
+    config.hand_mask = 1u << hand;
     config.rate_hz = opt->rate_hz;
     config.seed = opt->seed;
     score_player(score, &config.performer, &config.grip);
@@ -688,59 +743,134 @@ static int write_audio(const struct render_options *opt, const struct contact_lo
     return 0;
 }
 
-/* Writes the files asked for from a finished run. */
+/* The trajectory: both hands' tips, sample by sample. */
+static int write_trajectory(const struct hand_run runs[TP_HAND_COUNT], const char *path)
+{
+    char partial[4200];
+    FILE *file = open_partial(path, partial, sizeof partial);
+    if (!file)
+        return 1;
+    fputs(trajectory_header, file);
+    const struct hand_run *left = &runs[TP_LEFT], *right = &runs[TP_RIGHT];
+    long rows = left->tip_count < right->tip_count ? left->tip_count : right->tip_count;
+    for (long i = 0; i < rows; i++)
+        write_tips_row(file, right->tips[i][0], left->tips[i] + 1, right->tips[i] + 1);
+    return finish_partial(file, partial, path);
+}
+
+/* The motion: both hands' angles, frame by frame. */
+static int write_physics_motion(const struct render_options *opt,
+                                const struct tp_gesture_db *db, const struct tp_score *score,
+                                const struct hand_run runs[TP_HAND_COUNT])
+{
+    const struct hand_run *left = &runs[TP_LEFT], *right = &runs[TP_RIGHT];
+    struct motion_take take;
+    take.frame_count = (int)(left->frame_count < right->frame_count ? left->frame_count
+                                                                    : right->frame_count);
+    take.frame_time_s = right->motion_stride * tp_simulation_step_s(right->sim);
+    take.angles_rad = malloc((take.frame_count + 1) * sizeof *take.angles_rad);
+    if (!take.angles_rad) {
+        fprintf(stderr, "timpanistd render: out of memory for --motion\n");
+        return 1;
+    }
+    for (int f = 0; f < take.frame_count; f++)
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            memcpy(take.angles_rad[f][h], runs[h].angles_rad[f], sizeof take.angles_rad[f][h]);
+    int performer;
+    enum tp_grip grip;
+    score_player(score, &performer, &grip);
+    int status = write_motion(opt, db, performer, grip, &take);
+    free(take.angles_rad);
+    return status;
+}
+
+/* Both hands' contacts in one log, in time order. Returns 0 or -1. */
+static int merge_contacts(const struct hand_run runs[TP_HAND_COUNT], struct contact_log *out)
+{
+    memset(out, 0, sizeof *out);
+    out->count = runs[TP_LEFT].contacts.count + runs[TP_RIGHT].contacts.count;
+    out->rows = malloc((out->count + 1) * sizeof *out->rows);
+    if (!out->rows)
+        return -1;
+    int n = 0;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int i = 0; i < runs[h].contacts.count; i++)
+            out->rows[n++] = runs[h].contacts.rows[i];
+    qsort(out->rows, out->count, sizeof *out->rows, by_onset);
+    return 0;
+}
+
+/* Writes the files asked for from the finished runs. */
 static int write_physics_outputs(const struct render_options *opt,
                                  const struct tp_gesture_db *db, const struct tp_score *score,
-                                 struct physics_run *run)
+                                 const struct hand_run runs[TP_HAND_COUNT])
 {
+    struct contact_log contacts;
+    if (merge_contacts(runs, &contacts) != 0) {
+        fprintf(stderr, "timpanistd render: out of memory for the contacts\n");
+        return 1;
+    }
     int status = 0;
-    if (opt->trajectory) {
-        status |= finish_partial(run->trajectory, run->trajectory_partial, opt->trajectory);
-        run->trajectory = NULL;
-    }
+    if (opt->trajectory)
+        status |= write_trajectory(runs, opt->trajectory);
     if (opt->events)
-        status |= write_events(&run->contacts, opt->events);
-    if (opt->motion) {
-        int performer;
-        enum tp_grip grip;
-        score_player(score, &performer, &grip);
-        status |= write_motion(opt, db, performer, grip, &run->take);
-    }
+        status |= write_events(&contacts, opt->events);
+    if (opt->motion)
+        status |= write_physics_motion(opt, db, score, runs);
     if (opt->audio)
-        status |= write_audio(opt, &run->contacts);
+        status |= write_audio(opt, &contacts);
+    free(contacts.rows);
     return status ? 1 : 0;
 }
 
+/* Sets a run up to record what the options ask for until end_s. */
+static void prepare_run(struct hand_run *run, const struct render_options *opt, double end_s)
+{
+    run->end_s = end_s;
+    run->trajectory_stride = opt->trajectory ? sample_stride(run->sim, TRAJECTORY_RATE_HZ) : 0;
+    run->motion_stride = opt->motion ? sample_stride(run->sim, MOTION_RATE_HZ) : 0;
+    run->contacts.open[TP_LEFT] = run->contacts.open[TP_RIGHT] = -1;
+}
+
+static void free_run(struct hand_run *run)
+{
+    free(run->tips);
+    free(run->angles_rad);
+    free(run->contacts.rows);
+    tp_simulation_free(run->sim);
+}
+
+/* The score played by two simulations, one per hand, at the same time; the
+ * files merge them (the same files as one simulation of both hands would
+ * give but for the substeps, which each hand then takes near the head on
+ * its own). */
 static int render_physics(const struct render_options *opt, const struct tp_gesture_db *db,
                           const struct tp_score *score)
 {
-    struct physics_run run;
-    memset(&run, 0, sizeof run);
-    run.contacts.open[TP_LEFT] = run.contacts.open[TP_RIGHT] = -1;
-    int status;
-    run.sim = start_simulation(opt, db, score, &status);
-    if (!run.sim)
-        return status;
-    if (opt->trajectory) {
-        run.trajectory = open_partial(opt->trajectory, run.trajectory_partial,
-                                      sizeof run.trajectory_partial);
-        if (!run.trajectory)
-            status = 1;
-        else
-            fputs(trajectory_header, run.trajectory);
+    struct hand_run runs[TP_HAND_COUNT];
+    memset(runs, 0, sizeof runs);
+    int status = 0;
+    double end_s = score->end_s;
+    for (int h = 0; h < TP_HAND_COUNT && status == 0; h++) {
+        runs[h].hand = (enum tp_hand)h;
+        runs[h].sim = start_simulation(opt, db, score, (enum tp_hand)h, &status);
+        if (runs[h].sim)
+            end_s = fmax(end_s, tp_simulation_score_end_s(runs[h].sim));
     }
-    double end_s = fmax(score->end_s, tp_simulation_score_end_s(run.sim)) + TAIL_S;
-    if (status == 0)
-        status = simulate(&run, end_s, opt->motion != NULL);
-    if (status == 0)
-        status = write_physics_outputs(opt, db, score, &run);
-    if (run.trajectory) {
-        fclose(run.trajectory);
-        remove(run.trajectory_partial);
+    if (status == 0) {
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            prepare_run(&runs[h], opt, end_s + TAIL_S);
+        simulate_both_hands(runs);
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            if (runs[h].failed) {
+                fprintf(stderr, "timpanistd render: %s\n", runs[h].message);
+                status = 1;
+            }
     }
-    free(run.take.angles_rad);
-    free(run.contacts.rows);
-    tp_simulation_free(run.sim);
+    if (status == 0)
+        status = write_physics_outputs(opt, db, score, runs);
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        free_run(&runs[h]);
     return status;
 }
 

@@ -82,6 +82,7 @@ struct engine {
     struct tp_skeleton skeleton;
     enum tp_grip grip;
     int performer;
+    unsigned hand_mask;      /* the hands simulated (config.hand_mask) */
     struct tp_body *body;
     struct tp_drum *drum;
     struct tp_planner *planner;
@@ -140,6 +141,11 @@ static void engine_free(struct engine *e)
     free(e);
 }
 
+static int engine_simulates(const struct engine *e, int hand)
+{
+    return (e->hand_mask >> hand) & 1u;
+}
+
 static void engine_hold_ready(struct engine *e)
 {
     for (int h = 0; h < TP_HAND_COUNT; h++) {
@@ -158,6 +164,7 @@ static struct engine *engine_new(const struct tp_simulation_config *config, enum
         return NULL;
     e->grip = grip;
     e->performer = performer;
+    e->hand_mask = config->hand_mask;
     e->step_s = 1.0 / config->rate_hz;
     e->planner = tp_planner_new(config->db, performer, grip, config->head_radius_m);
     struct tp_drum_config drum_config;
@@ -179,6 +186,8 @@ static struct engine *engine_new(const struct tp_simulation_config *config, enum
         engine_free(e);
         return NULL;
     }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        tp_body_set_arm_enabled(e->body, (enum tp_hand)h, engine_simulates(e, h));
     engine_auto_gains(e);
     engine_hold_ready(e);
     return e;
@@ -356,6 +365,8 @@ static void engine_substep(struct engine *e, double h_s)
         struct tp_arm_target_step target;
         struct tp_arm_state state;
         double torque[TP_ARM_DOF];
+        if (!engine_simulates(e, h))
+            continue;
         engine_target(e, (enum tp_hand)h, e->time_s + h_s, h_s, &target);
         if (tp_drum_penetration_m(e->drum, (enum tp_hand)h) > 0)
             memset(target.acceleration_rps2, 0, sizeof target.acceleration_rps2);
@@ -367,7 +378,7 @@ static void engine_substep(struct engine *e, double h_s)
         }
         tp_body_apply(e->body, (enum tp_hand)h, &state, torque);
     }
-    tp_drum_collide(e->drum, e->body, e->time_s, h_s, (1u << TP_HAND_COUNT) - 1);
+    tp_drum_collide(e->drum, e->body, e->time_s, h_s, e->hand_mask);
     double physics_started = seconds_now();
     tp_body_step(e->body, h_s);
     e->stats.physics_s += seconds_now() - physics_started;
@@ -382,6 +393,8 @@ static int near_head(const struct engine *e)
 {
     for (int h = 0; h < TP_HAND_COUNT; h++) {
         double tip[3], velocity[3];
+        if (!engine_simulates(e, h))
+            continue;
         tp_body_tip(e->body, (enum tp_hand)h, tip, velocity);
         double gap_m = tip[2] - TP_MALLET_RADIUS_M;
         if (gap_m < CONTACT_MARGIN_M + 1.5 * e->step_s * fmax(-velocity[2], 0.0))
@@ -540,6 +553,7 @@ void tp_simulation_config_default(struct tp_simulation_config *config,
     config->seed = 0;
     config->kinematic = 0;
     config->lead_passes = 0;
+    config->hand_mask = (1u << TP_HAND_COUNT) - 1;
 }
 
 static int check_config(const struct tp_simulation_config *config, struct tp_error *err)
@@ -561,6 +575,10 @@ static int check_config(const struct tp_simulation_config *config, struct tp_err
     if (config->lead_passes < 0 || config->lead_passes > MAX_LEAD_PASSES)
         return tp_error_set(err, "", 0, 0, "lead passes %d: expected 0 to %d",
                             config->lead_passes, MAX_LEAD_PASSES);
+    if (config->hand_mask == 0 || config->hand_mask >= (1u << TP_HAND_COUNT))
+        return tp_error_set(err, "", 0, 0,
+                            "hand mask %u: expected 1 (left), 2 (right) or 3 (both)",
+                            config->hand_mask);
     if (!(config->head_radius_m > 0.1 && config->head_radius_m < 0.6))
         return tp_error_set(err, "", 0, 0, "head radius %g m: expected 0.1 to 0.6 m",
                             config->head_radius_m);
@@ -596,6 +614,13 @@ void tp_simulation_free(struct tp_simulation *sim)
         return;
     engine_free(sim->engine);
     free(sim);
+}
+
+int tp_simulation_prepare_thread(struct tp_error *err)
+{
+    if (tp_body_prepare_thread() != 0)
+        return tp_error_set(err, "", 0, 0, "out of memory for the physics on a thread");
+    return 0;
 }
 
 double tp_simulation_time_s(const struct tp_simulation *sim)

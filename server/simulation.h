@@ -63,6 +63,13 @@ struct tp_simulation_config {
                                   times when a score is loaded (default 0: leads
                                   from the plan's kinematics alone; each pass costs
                                   about one play of the score) */
+    unsigned hand_mask;        /* bit h set for each hand simulated (default both,
+                                  (1 << TP_HAND_COUNT) - 1). The arms are separate
+                                  ODE islands: a simulation of one hand plays that
+                                  hand's strokes and holds the other arm still at
+                                  ready (its bodies out of the stepping), so the two
+                                  hands of a score can be simulated apart, e.g. on
+                                  two threads, and their results merged */
 };
 
 /* Fills a config with the defaults. */
@@ -74,6 +81,12 @@ struct tp_simulation;
 struct tp_simulation *tp_simulation_new(const struct tp_simulation_config *config,
                                         struct tp_error *err);
 void tp_simulation_free(struct tp_simulation *sim);
+
+/* Call on a thread before stepping there a simulation made on another
+ * thread. Simulations may be stepped on separate threads at the same time;
+ * tp_simulation_new, tp_simulation_play_score and tp_simulation_free may not
+ * (they share ODE's initialisation count). Returns 0, or -1 with err. */
+int tp_simulation_prepare_thread(struct tp_error *err);
 
 /* Simulated time, s, and the step length, s. */
 double tp_simulation_time_s(const struct tp_simulation *sim);
