@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ode/ode.h>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern "C" {
@@ -50,11 +51,13 @@ struct run_result {
     double range_m[TP_HAND_COUNT] = {0, 0};
 };
 
-tp_simulation *new_simulation(int lead_passes = 0)
+tp_simulation *new_simulation(int lead_passes = 0,
+                              unsigned hand_mask = (1u << TP_HAND_COUNT) - 1)
 {
     tp_simulation_config config;
     tp_simulation_config_default(&config, &database());
     config.lead_passes = lead_passes;
+    config.hand_mask = hand_mask;
     tp_error err;
     tp_simulation *sim = tp_simulation_new(&config, &err);
     REQUIRE(sim);
@@ -553,4 +556,118 @@ TEST_CASE("stopping a score plays no stroke whose impact had not come")
     CHECK(primaries == 11);
     CHECK(r.watchdogs == 0);
     tp_simulation_free(sim);
+}
+
+/* A simulation of one hand with the score loaded (made on this thread:
+ * making simulations is not thread-safe, stepping them is). */
+static tp_simulation *one_hand(const tp_score &score, tp_hand hand)
+{
+    tp_simulation *sim = new_simulation(0, 1u << hand);
+    tp_error err;
+    REQUIRE(tp_simulation_play_score(sim, &score, 0.0, &err) == 0);
+    return sim;
+}
+
+/* Steps a loaded simulation to its score's end, on the calling thread,
+ * collecting its events (no Catch assertion here: it may run on a thread). */
+static void step_to_end(tp_simulation *sim, run_result *out)
+{
+    tp_error err;
+    if (tp_simulation_prepare_thread(&err) != 0)
+        return;
+    double end_s = tp_simulation_score_end_s(sim) + 0.2;
+    double low[TP_HAND_COUNT] = {1e9, 1e9}, high[TP_HAND_COUNT] = {-1e9, -1e9};
+    while (tp_simulation_time_s(sim) < end_s) {
+        tp_simulation_step(sim);
+        take_events(sim, *out);
+        double tips[TP_HAND_COUNT][3];
+        tp_simulation_tips(sim, tips[TP_LEFT], tips[TP_RIGHT]);
+        for (int h = 0; h < TP_HAND_COUNT; h++) {
+            low[h] = std::min(low[h], tips[h][2]);
+            high[h] = std::max(high[h], tips[h][2]);
+        }
+    }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        out->range_m[h] = high[h] - low[h];
+}
+
+static void play_one_hand(const tp_score &score, tp_hand hand, run_result *out)
+{
+    tp_simulation *sim = one_hand(score, hand);
+    step_to_end(sim, out);
+    tp_simulation_free(sim);
+}
+
+TEST_CASE("each hand simulated alone strikes as in the simulation of both hands")
+{
+    score_file file("data/scores/fig8-mixed.score");
+    tp_simulation *both_sim = new_simulation();
+    run_result both = play(both_sim, file.score);
+    tp_simulation_free(both_sim);
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        INFO(tp_hand_name((tp_hand)h));
+        run_result alone;
+        play_one_hand(file.score, (tp_hand)h, &alone);
+        std::vector<tp_impact> expected;
+        for (const tp_impact &c : both.contacts)
+            if (c.hand == h)
+                expected.push_back(c);
+        REQUIRE(!expected.empty());
+        REQUIRE(alone.contacts.size() == expected.size());
+        double worst_time_s = 0, worst_force = 0;
+        for (size_t i = 0; i < expected.size(); i++) {
+            const tp_impact &a = alone.contacts[i], &b = expected[i];
+            CHECK(a.hand == b.hand);
+            CHECK(a.note == b.note);
+            CHECK(a.primary == b.primary);
+            worst_time_s = std::max(worst_time_s, std::fabs(a.time_s - b.time_s));
+            worst_force = std::max(worst_force, std::fabs(a.force_n / b.force_n - 1));
+        }
+        WARN(tp_hand_name((tp_hand)h) << " alone: " << expected.size() << " contacts, onsets "
+                                      << 1e6 * worst_time_s << " us and peak forces "
+                                      << 100 * worst_force << " % from the two-hand run's");
+        CHECK(worst_time_s < 0.0005);
+        CHECK(worst_force < 0.02);
+        CHECK(alone.range_m[1 - h] < 1e-6);
+    }
+}
+
+TEST_CASE("the two hands simulated on two threads at once give the same events as in turn")
+{
+    score_file file("data/scores/fig8-mixed.score");
+    run_result in_turn[TP_HAND_COUNT], at_once[TP_HAND_COUNT];
+    tp_simulation *sims[TP_HAND_COUNT];
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        play_one_hand(file.score, (tp_hand)h, &in_turn[h]);
+        sims[h] = one_hand(file.score, (tp_hand)h);
+    }
+    std::thread left(step_to_end, sims[TP_LEFT], &at_once[TP_LEFT]);
+    step_to_end(sims[TP_RIGHT], &at_once[TP_RIGHT]);
+    left.join();
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        tp_simulation_free(sims[h]);
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        REQUIRE(!in_turn[h].events.empty());
+        REQUIRE(at_once[h].events.size() == in_turn[h].events.size());
+        for (size_t i = 0; i < in_turn[h].events.size(); i++) {
+            const tp_impact &x = in_turn[h].events[i].impact, &y = at_once[h].events[i].impact;
+            CHECK(x.time_s == y.time_s);
+            CHECK(x.note == y.note);
+            CHECK(x.velocity_mps == y.velocity_mps);
+            CHECK(x.force_n == y.force_n);
+            CHECK(x.impulse_ns == y.impulse_ns);
+        }
+    }
+}
+
+TEST_CASE("a hand mask with no hand or an unknown one is refused")
+{
+    tp_simulation_config config;
+    tp_simulation_config_default(&config, &database());
+    tp_error err;
+    config.hand_mask = 0;
+    CHECK(tp_simulation_new(&config, &err) == nullptr);
+    CHECK(std::string(err.msg).find("hand mask") != std::string::npos);
+    config.hand_mask = 4;
+    CHECK(tp_simulation_new(&config, &err) == nullptr);
 }
