@@ -662,6 +662,20 @@ static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
 
 static const double dof_mirror_sign[TP_ARM_DOF] = {-1, 1, -1, 1, -1, 1, -1, 1, -1};
 
+void tp_body_read_angles(const struct tp_body *body, enum tp_hand hand,
+                         double angle_rad[TP_ARM_DOF])
+{
+    struct frame f[TP_SEGMENT_COUNT];
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+        from_ode_rotation(dBodyGetRotation(body->arm[hand].segment[s]), f[s].rotation);
+        if (hand == TP_LEFT)
+            mirror_matrix(f[s].rotation);
+    }
+    decompose(f, angle_rad);
+    if (hand == TP_LEFT)
+        tp_arm_mirror(angle_rad, angle_rad);
+}
+
 void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_state *out)
 {
     struct frame f[TP_SEGMENT_COUNT];

@@ -80,6 +80,11 @@ void tp_body_set_arm_enabled(struct tp_body *body, enum tp_hand hand, int enable
 void tp_body_read(const struct tp_body *body, enum tp_hand hand,
                   struct tp_arm_state *out);
 
+/* The joint angles of one arm alone (as in tp_body_read, without the rest
+ * of the state), rad. */
+void tp_body_read_angles(const struct tp_body *body, enum tp_hand hand,
+                         double angle_rad[TP_ARM_DOF]);
+
 /* Adds generalized torques (N m, one per degree of freedom, in the sign of
  * the arm's own angles) for the next step; state is the arm's state read by
  * tp_body_read since the last step. */

@@ -974,11 +974,8 @@ void tp_simulation_tips(const struct tp_simulation *sim, double left_m[3], doubl
 void tp_simulation_angles(const struct tp_simulation *sim,
                           double angles_rad[TP_HAND_COUNT][TP_ARM_DOF])
 {
-    for (int h = 0; h < TP_HAND_COUNT; h++) {
-        struct tp_arm_state state;
-        tp_body_read(sim->engine->body, (enum tp_hand)h, &state);
-        memcpy(angles_rad[h], state.angle_rad, sizeof state.angle_rad);
-    }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        tp_body_read_angles(sim->engine->body, (enum tp_hand)h, angles_rad[h]);
 }
 
 void tp_simulation_pose(const struct tp_simulation *sim,
