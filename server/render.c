@@ -270,12 +270,49 @@ static int finish_partial(FILE *file, const char *partial, const char *path)
     return 1;
 }
 
-/* One trajectory row: time and both tips. */
+/* x as printf's "%.*f" writes it, at out; returns the characters written
+ * (at most 32). The value is scaled and rounded here unless it is huge or
+ * within a hair of a tie between two roundings: the scaling's error (half an
+ * ulp, under 1e-7 below 1e9) can then not change the rounding, and the text is
+ * printf's; otherwise printf writes it. */
+static int format_fixed(char *out, double x, int decimals)
+{
+    static const double power[] = {1, 10, 100, 1e3, 1e4, 1e5, 1e6};
+    double magnitude = fabs(x) * power[decimals];
+    double whole = floor(magnitude), fraction = magnitude - whole;
+    if (!(magnitude < 1e9) || fabs(fraction - 0.5) < 1e-6)
+        return snprintf(out, 32, "%.*f", decimals, x);
+    long digits = (long)whole + (fraction > 0.5);
+    char reversed[24];
+    int n = 0;
+    for (int i = 0; i < decimals; i++, digits /= 10)
+        reversed[n++] = (char)('0' + digits % 10);
+    if (decimals > 0)
+        reversed[n++] = '.';
+    do {
+        reversed[n++] = (char)('0' + digits % 10);
+        digits /= 10;
+    } while (digits > 0);
+    int length = 0;
+    if (signbit(x))
+        out[length++] = '-';
+    while (n > 0)
+        out[length++] = reversed[--n];
+    return length;
+}
+
+/* One trajectory row: time and both tips ("%.4f,%.6f,...,%.6f\n"). */
 static void write_tips_row(FILE *file, double t_s, const double left_m[3],
                            const double right_m[3])
 {
-    fprintf(file, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t_s, left_m[0], left_m[1],
-            left_m[2], right_m[0], right_m[1], right_m[2]);
+    char row[8 * 34];
+    int length = format_fixed(row, t_s, 4);
+    for (int k = 0; k < 6; k++) {
+        row[length++] = ',';
+        length += format_fixed(row + length, k < 3 ? left_m[k] : right_m[k - 3], 6);
+    }
+    row[length++] = '\n';
+    fwrite(row, 1, length, file);
 }
 
 static const char trajectory_header[] = "time,left_x,left_y,left_z,right_x,right_y,right_z\n";
