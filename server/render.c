@@ -435,55 +435,185 @@ struct motion_take {
     double frame_time_s;
 };
 
-/* Fills every frame: the root as in the database, the arms as recorded. */
-static void fill_frames(struct tp_bvh *bvh, const double *root_row,
-                        const int column[TP_HAND_COUNT][TP_ARM_DOF],
-                        const struct motion_take *take)
+/* A motion value as tp_bvh_write writes it ("%.*f", "-0" as "0"), at out;
+ * returns its length. */
+static int format_bvh_value(char *out, double value, int decimals)
 {
-    for (int f = 0; f < bvh->frame_count; f++) {
-        double *row = bvh->frames + (size_t)f * bvh->channel_count;
-        memcpy(row, root_row, bvh->channel_count * sizeof *row);
-        for (int h = 0; h < TP_HAND_COUNT; h++)
-            for (int i = 0; i < TP_ARM_DOF; i++)
-                row[column[h][i]] = take->angles_rad[f][h][i] * (180.0 / M_PI);
+    int length = format_fixed(out, value, decimals);
+    int negative_zero = out[0] == '-';
+    for (int i = 1; i < length && negative_zero; i++)
+        negative_zero = out[i] == '0' || out[i] == '.';
+    if (negative_zero) {
+        memmove(out, out + 1, length - 1);
+        length--;
     }
+    return length;
 }
 
-/* Writes bvh under a temporary name and renames it onto path. */
-static int write_bvh_file(const struct tp_bvh *bvh, const char *path)
+/* How each channel of a frame row is written: an arm's degree of freedom
+ * (hand * TP_ARM_DOF + dof, with its decimals), or the root's pose, the
+ * same text in every frame. */
+struct motion_row_layout {
+    int channel_count;
+    int *arm_dof;          /* -1: a constant channel */
+    int *decimals;
+    char (*constant)[32];
+    int *constant_length;
+};
+
+static int layout_rows(const struct tp_bvh *bvh, const double *root_row,
+                       const int column[TP_HAND_COUNT][TP_ARM_DOF],
+                       const struct tp_bvh_precision *precision,
+                       struct motion_row_layout *out)
 {
-    static const struct tp_bvh_precision precision = {5, 4, 3};
-    char partial[4200];
-    snprintf(partial, sizeof partial, "%s.partial", path);
-    struct tp_error err;
-    if (tp_bvh_write(partial, bvh, &precision, &err) != 0) {
-        print_error(&err);
-        remove(partial);
-        return 1;
-    }
-    if (rename(partial, path) != 0) {
-        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", path, strerror(errno));
-        remove(partial);
-        return 1;
-    }
+    int n = bvh->channel_count;
+    out->channel_count = n;
+    out->arm_dof = malloc((n + 1) * sizeof *out->arm_dof);
+    out->decimals = malloc((n + 1) * sizeof *out->decimals);
+    out->constant = malloc((n + 1) * sizeof *out->constant);
+    out->constant_length = malloc((n + 1) * sizeof *out->constant_length);
+    if (!out->arm_dof || !out->decimals || !out->constant || !out->constant_length)
+        return -1;
+    for (int j = 0; j < bvh->joint_count; j++)
+        for (int c = 0; c < bvh->joints[j].channel_count; c++)
+            out->decimals[bvh->joints[j].first_channel + c] =
+                bvh->joints[j].channel[c] <= TP_BVH_ZPOSITION ? precision->position_decimals
+                                                              : precision->rotation_decimals;
+    for (int c = 0; c < n; c++)
+        out->arm_dof[c] = -1;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int i = 0; i < TP_ARM_DOF; i++)
+            out->arm_dof[column[h][i]] = h * TP_ARM_DOF + i;
+    for (int c = 0; c < n; c++)
+        out->constant_length[c] = format_bvh_value(out->constant[c], root_row[c],
+                                                   out->decimals[c]);
     return 0;
 }
 
-/* Writes a take as BVH with the database's hierarchy. Returns 0 or 1. */
+static void free_layout(struct motion_row_layout *layout)
+{
+    free(layout->arm_dof);
+    free(layout->decimals);
+    free(layout->constant);
+    free(layout->constant_length);
+}
+
+/* The MOTION section: every frame, the root as in the database, the arms as
+ * recorded (degrees). */
+static void write_motion_rows(FILE *file, const struct motion_row_layout *layout,
+                              const struct motion_take *take, char *row)
+{
+    fprintf(file, "MOTION\nFrames: %d\nFrame Time: %.8f\n", take->frame_count,
+            take->frame_time_s);
+    for (int f = 0; f < take->frame_count; f++) {
+        const double *angles_rad = &take->angles_rad[f][0][0];
+        int length = 0;
+        for (int c = 0; c < layout->channel_count; c++) {
+            if (c > 0)
+                row[length++] = ' ';
+            int dof = layout->arm_dof[c];
+            if (dof >= 0) {
+                length += format_bvh_value(row + length, angles_rad[dof] * (180.0 / M_PI),
+                                           layout->decimals[c]);
+            } else {
+                memcpy(row + length, layout->constant[c], layout->constant_length[c]);
+                length += layout->constant_length[c];
+            }
+        }
+        row[length++] = '\n';
+        fwrite(row, 1, length, file);
+    }
+}
+
+/* The HIERARCHY section as tp_bvh_write writes it (the file up to its
+ * MOTION line), written through partial. Returns a string to free, or NULL
+ * with a message. */
+static char *hierarchy_text(struct tp_bvh *bvh, double frame_time_s, const char *partial)
+{
+    static const struct tp_bvh_precision precision = {5, 4, 3};
+    struct tp_error err;
+    if (tp_bvh_alloc_frames(bvh, 0, frame_time_s) != 0 ||
+        tp_bvh_write(partial, bvh, &precision, &err) != 0) {
+        fprintf(stderr, "timpanistd render: cannot write %s\n", partial);
+        return NULL;
+    }
+    FILE *file = fopen(partial, "r");
+    char *text = malloc(1 << 16);
+    size_t length = file && text ? fread(text, 1, (1 << 16) - 1, file) : 0;
+    if (file)
+        fclose(file);
+    char *motion = NULL;
+    if (text) {
+        text[length] = '\0';
+        motion = strstr(text, "\nMOTION\n");
+    }
+    if (!motion) {
+        fprintf(stderr, "timpanistd render: cannot write %s\n", partial);
+        free(text);
+        return NULL;
+    }
+    motion[1] = '\0';
+    return text;
+}
+
+/* Writes the take as BVH through partial (the hierarchy, then the rows).
+ * Returns 0 or 1. */
+static int write_bvh_take(struct tp_bvh *bvh, const double *root_row,
+                          const int column[TP_HAND_COUNT][TP_ARM_DOF],
+                          const struct motion_take *take, const char *partial)
+{
+    static const struct tp_bvh_precision precision = {5, 4, 3};
+    char *hierarchy = hierarchy_text(bvh, take->frame_time_s, partial);
+    if (!hierarchy)
+        return 1;
+    struct motion_row_layout layout;
+    memset(&layout, 0, sizeof layout);
+    char *row = malloc((size_t)bvh->channel_count * 33 + 2);
+    FILE *file = NULL;
+    if (row && layout_rows(bvh, root_row, column, &precision, &layout) == 0)
+        file = fopen(partial, "w");
+    int status = 1;
+    if (file) {
+        fputs(hierarchy, file);
+        write_motion_rows(file, &layout, take, row);
+        status = ferror(file) != 0;
+        status |= fclose(file) != 0;
+    }
+    if (status)
+        fprintf(stderr, "timpanistd render: cannot write %s\n", partial);
+    free(row);
+    free_layout(&layout);
+    free(hierarchy);
+    return status;
+}
+
+/* Writes a take as BVH with the database's hierarchy, under a temporary
+ * name renamed onto opt->motion when complete. Returns 0 or 1. */
 static int write_motion(const struct render_options *opt, const struct tp_gesture_db *db,
                         int performer, enum tp_grip grip, const struct motion_take *take)
 {
+    if (take->frame_count > TP_BVH_MAX_FRAMES) {
+        fprintf(stderr, "timpanistd render: %d motion frames: more than a BVH file holds "
+                        "(%d)\n", take->frame_count, TP_BVH_MAX_FRAMES);
+        return 1;
+    }
     struct tp_bvh bvh;
     double *root_row;
     if (database_hierarchy(opt->data_dir, db, performer, grip, &bvh, &root_row) != 0)
         return 1;
     int column[TP_HAND_COUNT][TP_ARM_DOF];
+    char partial[4200];
+    snprintf(partial, sizeof partial, "%s.partial", opt->motion);
     int status = 1;
-    if (map_channels(&bvh, opt->motion, column) == 0 &&
-        tp_bvh_alloc_frames(&bvh, take->frame_count, take->frame_time_s) == 0) {
-        fill_frames(&bvh, root_row, column, take);
-        status = write_bvh_file(&bvh, opt->motion);
+    if (map_channels(&bvh, opt->motion, column) == 0)
+        status = write_bvh_take(&bvh, root_row, column, take, partial);
+    if (status == 0 && rename(partial, opt->motion) != 0) {
+        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", opt->motion,
+                strerror(errno));
+        status = 1;
     }
+    if (status != 0)
+        remove(partial);
     free(root_row);
     tp_bvh_free(&bvh);
     return status;
