@@ -129,6 +129,14 @@ check "each primary contact is by the scored hand" awk -F, '
 check "the simulated trajectory is at 200 Hz" awk -F, '
     NR > 2 && ($1 - previous < 0.00499 || $1 - previous > 0.00501) { exit 1 }
     NR > 1 { previous = $1 }' "$work/sim.csv"
+check "the simulated motion has as many frames as its Frames line says, at 125 Hz" awk '
+    /^Frames:/ { frames = $2; next } /^Frame Time:/ { time = $3; body = 1; next }
+    body { rows++; if (NF != width && width) bad = 1; width = NF }
+    END { exit !(frames > 100 && rows == frames && time == 0.008 && !bad) }' "$work/sim.bvh"
+# every 5th and every 8th step of 1 ms: the last samples within 8 steps
+check "the simulated trajectory and motion cover the same steps" bash -c "
+    rows=\$(( \$(wc -l <'$work/sim.csv') - 1 )); frames=\$(awk '/^Frames:/ { print \$2 }' '$work/sim.bvh')
+    gap=\$(( (rows - 1) * 5 - (frames - 1) * 8 )); test \$gap -ge 0 -a \$gap -lt 8"
 check "the audio is a 48 kHz WAV file" \
     bash -c "head -c 4 '$work/sim.wav' | grep -q RIFF && test \$(stat -c %s '$work/sim.wav') -gt 48000"
 run render "$work/two-hands.score" --events "$work/sim-again.csv" --trajectory "$work/sim-again-t.csv" \
