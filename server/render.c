@@ -11,6 +11,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -269,12 +270,49 @@ static int finish_partial(FILE *file, const char *partial, const char *path)
     return 1;
 }
 
-/* One trajectory row: time and both tips. */
+/* x as printf's "%.*f" writes it, at out; returns the characters written
+ * (at most 32). The value is scaled and rounded here unless it is huge or
+ * within a hair of a tie between two roundings: the scaling's error (half an
+ * ulp, under 1e-7 below 1e9) can then not change the rounding, and the text is
+ * printf's; otherwise printf writes it. */
+static int format_fixed(char *out, double x, int decimals)
+{
+    static const double power[] = {1, 10, 100, 1e3, 1e4, 1e5, 1e6};
+    double magnitude = fabs(x) * power[decimals];
+    double whole = floor(magnitude), fraction = magnitude - whole;
+    if (!(magnitude < 1e9) || fabs(fraction - 0.5) < 1e-6)
+        return snprintf(out, 32, "%.*f", decimals, x);
+    long digits = (long)whole + (fraction > 0.5);
+    char reversed[24];
+    int n = 0;
+    for (int i = 0; i < decimals; i++, digits /= 10)
+        reversed[n++] = (char)('0' + digits % 10);
+    if (decimals > 0)
+        reversed[n++] = '.';
+    do {
+        reversed[n++] = (char)('0' + digits % 10);
+        digits /= 10;
+    } while (digits > 0);
+    int length = 0;
+    if (signbit(x))
+        out[length++] = '-';
+    while (n > 0)
+        out[length++] = reversed[--n];
+    return length;
+}
+
+/* One trajectory row: time and both tips ("%.4f,%.6f,...,%.6f\n"). */
 static void write_tips_row(FILE *file, double t_s, const double left_m[3],
                            const double right_m[3])
 {
-    fprintf(file, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t_s, left_m[0], left_m[1],
-            left_m[2], right_m[0], right_m[1], right_m[2]);
+    char row[8 * 34];
+    int length = format_fixed(row, t_s, 4);
+    for (int k = 0; k < 6; k++) {
+        row[length++] = ',';
+        length += format_fixed(row + length, k < 3 ? left_m[k] : right_m[k - 3], 6);
+    }
+    row[length++] = '\n';
+    fwrite(row, 1, length, file);
 }
 
 static const char trajectory_header[] = "time,left_x,left_y,left_z,right_x,right_y,right_z\n";
@@ -397,55 +435,185 @@ struct motion_take {
     double frame_time_s;
 };
 
-/* Fills every frame: the root as in the database, the arms as recorded. */
-static void fill_frames(struct tp_bvh *bvh, const double *root_row,
-                        const int column[TP_HAND_COUNT][TP_ARM_DOF],
-                        const struct motion_take *take)
+/* A motion value as tp_bvh_write writes it ("%.*f", "-0" as "0"), at out;
+ * returns its length. */
+static int format_bvh_value(char *out, double value, int decimals)
 {
-    for (int f = 0; f < bvh->frame_count; f++) {
-        double *row = bvh->frames + (size_t)f * bvh->channel_count;
-        memcpy(row, root_row, bvh->channel_count * sizeof *row);
-        for (int h = 0; h < TP_HAND_COUNT; h++)
-            for (int i = 0; i < TP_ARM_DOF; i++)
-                row[column[h][i]] = take->angles_rad[f][h][i] * (180.0 / M_PI);
+    int length = format_fixed(out, value, decimals);
+    int negative_zero = out[0] == '-';
+    for (int i = 1; i < length && negative_zero; i++)
+        negative_zero = out[i] == '0' || out[i] == '.';
+    if (negative_zero) {
+        memmove(out, out + 1, length - 1);
+        length--;
     }
+    return length;
 }
 
-/* Writes bvh under a temporary name and renames it onto path. */
-static int write_bvh_file(const struct tp_bvh *bvh, const char *path)
+/* How each channel of a frame row is written: an arm's degree of freedom
+ * (hand * TP_ARM_DOF + dof, with its decimals), or the root's pose, the
+ * same text in every frame. */
+struct motion_row_layout {
+    int channel_count;
+    int *arm_dof;          /* -1: a constant channel */
+    int *decimals;
+    char (*constant)[32];
+    int *constant_length;
+};
+
+static int layout_rows(const struct tp_bvh *bvh, const double *root_row,
+                       const int column[TP_HAND_COUNT][TP_ARM_DOF],
+                       const struct tp_bvh_precision *precision,
+                       struct motion_row_layout *out)
 {
-    static const struct tp_bvh_precision precision = {5, 4, 3};
-    char partial[4200];
-    snprintf(partial, sizeof partial, "%s.partial", path);
-    struct tp_error err;
-    if (tp_bvh_write(partial, bvh, &precision, &err) != 0) {
-        print_error(&err);
-        remove(partial);
-        return 1;
-    }
-    if (rename(partial, path) != 0) {
-        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", path, strerror(errno));
-        remove(partial);
-        return 1;
-    }
+    int n = bvh->channel_count;
+    out->channel_count = n;
+    out->arm_dof = malloc((n + 1) * sizeof *out->arm_dof);
+    out->decimals = malloc((n + 1) * sizeof *out->decimals);
+    out->constant = malloc((n + 1) * sizeof *out->constant);
+    out->constant_length = malloc((n + 1) * sizeof *out->constant_length);
+    if (!out->arm_dof || !out->decimals || !out->constant || !out->constant_length)
+        return -1;
+    for (int j = 0; j < bvh->joint_count; j++)
+        for (int c = 0; c < bvh->joints[j].channel_count; c++)
+            out->decimals[bvh->joints[j].first_channel + c] =
+                bvh->joints[j].channel[c] <= TP_BVH_ZPOSITION ? precision->position_decimals
+                                                              : precision->rotation_decimals;
+    for (int c = 0; c < n; c++)
+        out->arm_dof[c] = -1;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int i = 0; i < TP_ARM_DOF; i++)
+            out->arm_dof[column[h][i]] = h * TP_ARM_DOF + i;
+    for (int c = 0; c < n; c++)
+        out->constant_length[c] = format_bvh_value(out->constant[c], root_row[c],
+                                                   out->decimals[c]);
     return 0;
 }
 
-/* Writes a take as BVH with the database's hierarchy. Returns 0 or 1. */
+static void free_layout(struct motion_row_layout *layout)
+{
+    free(layout->arm_dof);
+    free(layout->decimals);
+    free(layout->constant);
+    free(layout->constant_length);
+}
+
+/* The MOTION section: every frame, the root as in the database, the arms as
+ * recorded (degrees). */
+static void write_motion_rows(FILE *file, const struct motion_row_layout *layout,
+                              const struct motion_take *take, char *row)
+{
+    fprintf(file, "MOTION\nFrames: %d\nFrame Time: %.8f\n", take->frame_count,
+            take->frame_time_s);
+    for (int f = 0; f < take->frame_count; f++) {
+        const double *angles_rad = &take->angles_rad[f][0][0];
+        int length = 0;
+        for (int c = 0; c < layout->channel_count; c++) {
+            if (c > 0)
+                row[length++] = ' ';
+            int dof = layout->arm_dof[c];
+            if (dof >= 0) {
+                length += format_bvh_value(row + length, angles_rad[dof] * (180.0 / M_PI),
+                                           layout->decimals[c]);
+            } else {
+                memcpy(row + length, layout->constant[c], layout->constant_length[c]);
+                length += layout->constant_length[c];
+            }
+        }
+        row[length++] = '\n';
+        fwrite(row, 1, length, file);
+    }
+}
+
+/* The HIERARCHY section as tp_bvh_write writes it (the file up to its
+ * MOTION line), written through partial. Returns a string to free, or NULL
+ * with a message. */
+static char *hierarchy_text(struct tp_bvh *bvh, double frame_time_s, const char *partial)
+{
+    static const struct tp_bvh_precision precision = {5, 4, 3};
+    struct tp_error err;
+    if (tp_bvh_alloc_frames(bvh, 0, frame_time_s) != 0 ||
+        tp_bvh_write(partial, bvh, &precision, &err) != 0) {
+        fprintf(stderr, "timpanistd render: cannot write %s\n", partial);
+        return NULL;
+    }
+    FILE *file = fopen(partial, "r");
+    char *text = malloc(1 << 16);
+    size_t length = file && text ? fread(text, 1, (1 << 16) - 1, file) : 0;
+    if (file)
+        fclose(file);
+    char *motion = NULL;
+    if (text) {
+        text[length] = '\0';
+        motion = strstr(text, "\nMOTION\n");
+    }
+    if (!motion) {
+        fprintf(stderr, "timpanistd render: cannot write %s\n", partial);
+        free(text);
+        return NULL;
+    }
+    motion[1] = '\0';
+    return text;
+}
+
+/* Writes the take as BVH through partial (the hierarchy, then the rows).
+ * Returns 0 or 1. */
+static int write_bvh_take(struct tp_bvh *bvh, const double *root_row,
+                          const int column[TP_HAND_COUNT][TP_ARM_DOF],
+                          const struct motion_take *take, const char *partial)
+{
+    static const struct tp_bvh_precision precision = {5, 4, 3};
+    char *hierarchy = hierarchy_text(bvh, take->frame_time_s, partial);
+    if (!hierarchy)
+        return 1;
+    struct motion_row_layout layout;
+    memset(&layout, 0, sizeof layout);
+    char *row = malloc((size_t)bvh->channel_count * 33 + 2);
+    FILE *file = NULL;
+    if (row && layout_rows(bvh, root_row, column, &precision, &layout) == 0)
+        file = fopen(partial, "w");
+    int status = 1;
+    if (file) {
+        fputs(hierarchy, file);
+        write_motion_rows(file, &layout, take, row);
+        status = ferror(file) != 0;
+        status |= fclose(file) != 0;
+    }
+    if (status)
+        fprintf(stderr, "timpanistd render: cannot write %s\n", partial);
+    free(row);
+    free_layout(&layout);
+    free(hierarchy);
+    return status;
+}
+
+/* Writes a take as BVH with the database's hierarchy, under a temporary
+ * name renamed onto opt->motion when complete. Returns 0 or 1. */
 static int write_motion(const struct render_options *opt, const struct tp_gesture_db *db,
                         int performer, enum tp_grip grip, const struct motion_take *take)
 {
+    if (take->frame_count > TP_BVH_MAX_FRAMES) {
+        fprintf(stderr, "timpanistd render: %d motion frames: more than a BVH file holds "
+                        "(%d)\n", take->frame_count, TP_BVH_MAX_FRAMES);
+        return 1;
+    }
     struct tp_bvh bvh;
     double *root_row;
     if (database_hierarchy(opt->data_dir, db, performer, grip, &bvh, &root_row) != 0)
         return 1;
     int column[TP_HAND_COUNT][TP_ARM_DOF];
+    char partial[4200];
+    snprintf(partial, sizeof partial, "%s.partial", opt->motion);
     int status = 1;
-    if (map_channels(&bvh, opt->motion, column) == 0 &&
-        tp_bvh_alloc_frames(&bvh, take->frame_count, take->frame_time_s) == 0) {
-        fill_frames(&bvh, root_row, column, take);
-        status = write_bvh_file(&bvh, opt->motion);
+    if (map_channels(&bvh, opt->motion, column) == 0)
+        status = write_bvh_take(&bvh, root_row, column, take, partial);
+    if (status == 0 && rename(partial, opt->motion) != 0) {
+        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", opt->motion,
+                strerror(errno));
+        status = 1;
     }
+    if (status != 0)
+        remove(partial);
     free(root_row);
     tp_bvh_free(&bvh);
     return status;
@@ -506,21 +674,26 @@ static int log_contact(struct contact_log *log, const struct tp_event *event)
     return 0;
 }
 
+/* Time order; at the same onset the left hand first, then by note and
+ * primary first: a total order, so the file does not depend on the sort. */
 static int by_onset(const void *a, const void *b)
 {
     const struct tp_impact *x = a, *y = b;
     if (x->time_s != y->time_s)
         return x->time_s < y->time_s ? -1 : 1;
-    return (int)x->hand - (int)y->hand;
+    if (x->hand != y->hand)
+        return (int)x->hand - (int)y->hand;
+    if (x->note != y->note)
+        return x->note - y->note;
+    return y->primary - x->primary;
 }
 
-static int write_events(struct contact_log *log, const char *path)
+static int write_events(const struct contact_log *log, const char *path)
 {
     char partial[4200];
     FILE *file = open_partial(path, partial, sizeof partial);
     if (!file)
         return 1;
-    qsort(log->rows, log->count, sizeof *log->rows, by_onset);
     fputs("time,hand,note,primary,x,y,r,theta,velocity,force,contact_ms,impulse\n", file);
     for (int i = 0; i < log->count; i++) {
         const struct tp_impact *c = &log->rows[i];
@@ -531,17 +704,36 @@ static int write_events(struct contact_log *log, const char *path)
     return finish_partial(file, partial, path);
 }
 
-/* What a physics run records besides the contacts. */
-struct physics_run {
+/* One hand's run: a simulation of that hand alone (each arm is its own ODE
+ * island, so the hands are simulated apart, on two threads), and what it
+ * records: its tip and its angles every so many steps, its contacts. */
+struct hand_run {
     struct tp_simulation *sim;
-    FILE *trajectory;
-    char trajectory_partial[4200];
-    struct motion_take take;
-    int take_capacity;
+    enum tp_hand hand;
+    double end_s;
+    long trajectory_stride, motion_stride; /* steps between samples; 0: none */
+    double (*tips)[4];                     /* time s, tip x, y, z m per sample */
+    long tip_count, tip_capacity;
+    double (*angles_rad)[TP_ARM_DOF];      /* per motion frame */
+    long frame_count, frame_capacity;
     struct contact_log contacts;
-    long steps;                           /* taken so far */
-    long trajectory_stride, motion_stride; /* steps between samples */
+    int failed;
+    char message[300];                     /* why it failed */
 };
+
+/* Room for one more element in a growing array. Returns 0 or -1. */
+static int grow(void **array, long *capacity, long count, size_t size)
+{
+    if (count < *capacity)
+        return 0;
+    long wanted = *capacity ? 2 * *capacity : 1024;
+    void *grown = realloc(*array, wanted * size);
+    if (!grown)
+        return -1;
+    *array = grown;
+    *capacity = wanted;
+    return 0;
+}
 
 /* Steps between samples at about rate_hz. */
 static long sample_stride(const struct tp_simulation *sim, double rate_hz)
@@ -550,64 +742,94 @@ static long sample_stride(const struct tp_simulation *sim, double rate_hz)
     return stride > 1 ? stride : 1;
 }
 
-/* Records the tips and the angles when their next sample is due. */
-static int record_samples(struct physics_run *run, int want_motion)
+/* Records the hand's tip and angles when their next sample is due after
+ * `step` steps. */
+static int record_samples(struct hand_run *run, long step)
 {
-    if (run->trajectory && run->steps % run->trajectory_stride == 0) {
-        double left[3], right[3];
-        tp_simulation_tips(run->sim, left, right);
-        write_tips_row(run->trajectory, tp_simulation_time_s(run->sim), left, right);
+    if (run->trajectory_stride && step % run->trajectory_stride == 0) {
+        if (grow((void **)&run->tips, &run->tip_capacity, run->tip_count, sizeof *run->tips))
+            return -1;
+        double tips_m[TP_HAND_COUNT][3];
+        tp_simulation_tips(run->sim, tips_m[TP_LEFT], tips_m[TP_RIGHT]);
+        double *row = run->tips[run->tip_count++];
+        row[0] = tp_simulation_time_s(run->sim);
+        memcpy(row + 1, tips_m[run->hand], sizeof tips_m[run->hand]);
     }
-    struct motion_take *take = &run->take;
-    if (want_motion && run->steps % run->motion_stride == 0) {
-        if (take->frame_count == run->take_capacity) {
-            int capacity = run->take_capacity ? 2 * run->take_capacity : 1024;
-            void *grown = realloc(take->angles_rad, capacity * sizeof *take->angles_rad);
-            if (!grown)
-                return -1;
-            take->angles_rad = grown;
-            run->take_capacity = capacity;
-        }
-        tp_simulation_angles(run->sim, take->angles_rad[take->frame_count++]);
+    if (run->motion_stride && step % run->motion_stride == 0) {
+        if (grow((void **)&run->angles_rad, &run->frame_capacity, run->frame_count,
+                 sizeof *run->angles_rad))
+            return -1;
+        double angles_rad[TP_HAND_COUNT][TP_ARM_DOF];
+        tp_simulation_angles(run->sim, angles_rad);
+        memcpy(run->angles_rad[run->frame_count++], angles_rad[run->hand],
+               sizeof angles_rad[run->hand]);
     }
     return 0;
 }
 
-/* Steps until end_s, taking the events after every step. Returns 0 or 1
- * (the watchdog fired, or memory ran out). */
-static int simulate(struct physics_run *run, double end_s, int want_motion)
+static void fail_run(struct hand_run *run, const char *message)
 {
-    run->trajectory_stride = sample_stride(run->sim, TRAJECTORY_RATE_HZ);
-    run->motion_stride = sample_stride(run->sim, MOTION_RATE_HZ);
-    run->take.frame_time_s = run->motion_stride * tp_simulation_step_s(run->sim);
-    if (record_samples(run, want_motion) != 0)
-        return 1;
-    while (tp_simulation_time_s(run->sim) < end_s) {
+    run->failed = 1;
+    snprintf(run->message, sizeof run->message, "%s", message);
+}
+
+/* Steps the hand's simulation until end_s, taking its events after every
+ * step; on a watchdog reset or without memory it stops, failed. */
+static void *simulate_hand(void *arg)
+{
+    struct hand_run *run = arg;
+    struct tp_error err;
+    if (tp_simulation_prepare_thread(&err) != 0) {
+        fail_run(run, err.msg);
+        return NULL;
+    }
+    long step = 0;
+    int out_of_memory = record_samples(run, step) != 0;
+    while (!out_of_memory && tp_simulation_time_s(run->sim) < run->end_s) {
         tp_simulation_step(run->sim);
-        run->steps++;
+        step++;
         struct tp_event event;
         while (tp_simulation_next_event(run->sim, &event)) {
             if (event.kind == TP_EVENT_WATCHDOG) {
-                fprintf(stderr, "timpanistd render: the simulation was reset at %.3f s: %s\n",
-                        tp_simulation_time_s(run->sim), event.message);
-                return 1;
+                run->failed = 1;
+                snprintf(run->message, sizeof run->message,
+                         "the simulation was reset at %.3f s: %s",
+                         tp_simulation_time_s(run->sim), event.message);
+                return NULL;
             }
-            if (log_contact(&run->contacts, &event) != 0)
-                return 1;
+            out_of_memory |= log_contact(&run->contacts, &event) != 0;
         }
-        if (record_samples(run, want_motion) != 0)
-            return 1;
+        out_of_memory |= record_samples(run, step) != 0;
     }
-    return 0;
+    if (out_of_memory)
+        fail_run(run, "out of memory for the recorded motion");
+    return NULL;
 }
 
-/* A simulation of the score's player, with the gains asked for, playing. */
+/* Both hands at once: the left on a thread of its own, the right on this
+ * one (or after the left when no thread can be started). The runs share
+ * nothing, so the results do not depend on the threads' timing. */
+static void simulate_both_hands(struct hand_run runs[TP_HAND_COUNT])
+{
+    pthread_t left;
+    int threaded = pthread_create(&left, NULL, simulate_hand, &runs[TP_LEFT]) == 0;
+    if (!threaded)
+        simulate_hand(&runs[TP_LEFT]);
+    simulate_hand(&runs[TP_RIGHT]);
+    if (threaded)
+        pthread_join(left, NULL);
+}
+
+/* A simulation of the score's player for one hand, with the gains asked
+ * for, playing. */
 static struct tp_simulation *start_simulation(const struct render_options *opt,
                                               const struct tp_gesture_db *db,
-                                              const struct tp_score *score, int *status)
+                                              const struct tp_score *score,
+                                              enum tp_hand hand, int *status)
 {
     struct tp_simulation_config config;
     tp_simulation_config_default(&config, db);
+    config.hand_mask = 1u << hand;
     config.rate_hz = opt->rate_hz;
     config.seed = opt->seed;
     score_player(score, &config.performer, &config.grip);
@@ -688,59 +910,134 @@ static int write_audio(const struct render_options *opt, const struct contact_lo
     return 0;
 }
 
-/* Writes the files asked for from a finished run. */
+/* The trajectory: both hands' tips, sample by sample. */
+static int write_trajectory(const struct hand_run runs[TP_HAND_COUNT], const char *path)
+{
+    char partial[4200];
+    FILE *file = open_partial(path, partial, sizeof partial);
+    if (!file)
+        return 1;
+    fputs(trajectory_header, file);
+    const struct hand_run *left = &runs[TP_LEFT], *right = &runs[TP_RIGHT];
+    long rows = left->tip_count < right->tip_count ? left->tip_count : right->tip_count;
+    for (long i = 0; i < rows; i++)
+        write_tips_row(file, right->tips[i][0], left->tips[i] + 1, right->tips[i] + 1);
+    return finish_partial(file, partial, path);
+}
+
+/* The motion: both hands' angles, frame by frame. */
+static int write_physics_motion(const struct render_options *opt,
+                                const struct tp_gesture_db *db, const struct tp_score *score,
+                                const struct hand_run runs[TP_HAND_COUNT])
+{
+    const struct hand_run *left = &runs[TP_LEFT], *right = &runs[TP_RIGHT];
+    struct motion_take take;
+    take.frame_count = (int)(left->frame_count < right->frame_count ? left->frame_count
+                                                                    : right->frame_count);
+    take.frame_time_s = right->motion_stride * tp_simulation_step_s(right->sim);
+    take.angles_rad = malloc((take.frame_count + 1) * sizeof *take.angles_rad);
+    if (!take.angles_rad) {
+        fprintf(stderr, "timpanistd render: out of memory for --motion\n");
+        return 1;
+    }
+    for (int f = 0; f < take.frame_count; f++)
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            memcpy(take.angles_rad[f][h], runs[h].angles_rad[f], sizeof take.angles_rad[f][h]);
+    int performer;
+    enum tp_grip grip;
+    score_player(score, &performer, &grip);
+    int status = write_motion(opt, db, performer, grip, &take);
+    free(take.angles_rad);
+    return status;
+}
+
+/* Both hands' contacts in one log, in time order. Returns 0 or -1. */
+static int merge_contacts(const struct hand_run runs[TP_HAND_COUNT], struct contact_log *out)
+{
+    memset(out, 0, sizeof *out);
+    out->count = runs[TP_LEFT].contacts.count + runs[TP_RIGHT].contacts.count;
+    out->rows = malloc((out->count + 1) * sizeof *out->rows);
+    if (!out->rows)
+        return -1;
+    int n = 0;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int i = 0; i < runs[h].contacts.count; i++)
+            out->rows[n++] = runs[h].contacts.rows[i];
+    qsort(out->rows, out->count, sizeof *out->rows, by_onset);
+    return 0;
+}
+
+/* Writes the files asked for from the finished runs. */
 static int write_physics_outputs(const struct render_options *opt,
                                  const struct tp_gesture_db *db, const struct tp_score *score,
-                                 struct physics_run *run)
+                                 const struct hand_run runs[TP_HAND_COUNT])
 {
+    struct contact_log contacts;
+    if (merge_contacts(runs, &contacts) != 0) {
+        fprintf(stderr, "timpanistd render: out of memory for the contacts\n");
+        return 1;
+    }
     int status = 0;
-    if (opt->trajectory) {
-        status |= finish_partial(run->trajectory, run->trajectory_partial, opt->trajectory);
-        run->trajectory = NULL;
-    }
+    if (opt->trajectory)
+        status |= write_trajectory(runs, opt->trajectory);
     if (opt->events)
-        status |= write_events(&run->contacts, opt->events);
-    if (opt->motion) {
-        int performer;
-        enum tp_grip grip;
-        score_player(score, &performer, &grip);
-        status |= write_motion(opt, db, performer, grip, &run->take);
-    }
+        status |= write_events(&contacts, opt->events);
+    if (opt->motion)
+        status |= write_physics_motion(opt, db, score, runs);
     if (opt->audio)
-        status |= write_audio(opt, &run->contacts);
+        status |= write_audio(opt, &contacts);
+    free(contacts.rows);
     return status ? 1 : 0;
 }
 
+/* Sets a run up to record what the options ask for until end_s. */
+static void prepare_run(struct hand_run *run, const struct render_options *opt, double end_s)
+{
+    run->end_s = end_s;
+    run->trajectory_stride = opt->trajectory ? sample_stride(run->sim, TRAJECTORY_RATE_HZ) : 0;
+    run->motion_stride = opt->motion ? sample_stride(run->sim, MOTION_RATE_HZ) : 0;
+    run->contacts.open[TP_LEFT] = run->contacts.open[TP_RIGHT] = -1;
+}
+
+static void free_run(struct hand_run *run)
+{
+    free(run->tips);
+    free(run->angles_rad);
+    free(run->contacts.rows);
+    tp_simulation_free(run->sim);
+}
+
+/* The score played by two simulations, one per hand, at the same time; the
+ * files merge them (the same files as one simulation of both hands would
+ * give but for the substeps, which each hand then takes near the head on
+ * its own). */
 static int render_physics(const struct render_options *opt, const struct tp_gesture_db *db,
                           const struct tp_score *score)
 {
-    struct physics_run run;
-    memset(&run, 0, sizeof run);
-    run.contacts.open[TP_LEFT] = run.contacts.open[TP_RIGHT] = -1;
-    int status;
-    run.sim = start_simulation(opt, db, score, &status);
-    if (!run.sim)
-        return status;
-    if (opt->trajectory) {
-        run.trajectory = open_partial(opt->trajectory, run.trajectory_partial,
-                                      sizeof run.trajectory_partial);
-        if (!run.trajectory)
-            status = 1;
-        else
-            fputs(trajectory_header, run.trajectory);
+    struct hand_run runs[TP_HAND_COUNT];
+    memset(runs, 0, sizeof runs);
+    int status = 0;
+    double end_s = score->end_s;
+    for (int h = 0; h < TP_HAND_COUNT && status == 0; h++) {
+        runs[h].hand = (enum tp_hand)h;
+        runs[h].sim = start_simulation(opt, db, score, (enum tp_hand)h, &status);
+        if (runs[h].sim)
+            end_s = fmax(end_s, tp_simulation_score_end_s(runs[h].sim));
     }
-    double end_s = fmax(score->end_s, tp_simulation_score_end_s(run.sim)) + TAIL_S;
-    if (status == 0)
-        status = simulate(&run, end_s, opt->motion != NULL);
-    if (status == 0)
-        status = write_physics_outputs(opt, db, score, &run);
-    if (run.trajectory) {
-        fclose(run.trajectory);
-        remove(run.trajectory_partial);
+    if (status == 0) {
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            prepare_run(&runs[h], opt, end_s + TAIL_S);
+        simulate_both_hands(runs);
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            if (runs[h].failed) {
+                fprintf(stderr, "timpanistd render: %s\n", runs[h].message);
+                status = 1;
+            }
     }
-    free(run.take.angles_rad);
-    free(run.contacts.rows);
-    tp_simulation_free(run.sim);
+    if (status == 0)
+        status = write_physics_outputs(opt, db, score, runs);
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        free_run(&runs[h]);
     return status;
 }
 
