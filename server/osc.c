@@ -119,6 +119,9 @@ static void print_help(const char *program, const char *data_dir)
            "  /pose s hand f*15 (shoulder, elbow, wrist, fulcrum, tip xyz), /pong,\n"
            "  /status (key value pairs), /hit/planned s hand f in_ms f late_ms,\n"
            "  /score/loaded i notes f seconds, /error s message.\n\n"
+           "Looping: each round of a looping score begins where the last one's last\n"
+           "event ends; once a /tempo was sent, rounds after the first play with the\n"
+           "score's first tempo set to it (times scaled alike).\n\n"
            "Exit status: 0 stopped by SIGINT/SIGTERM, 1 runtime failure, 2 bad usage or\n"
            "bad input. See timpanistd(1).\n",
            program, data_dir, TP_OSC_RATE_MIN_HZ, TP_OSC_RATE_MAX_HZ, addresses);

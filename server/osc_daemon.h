@@ -121,6 +121,8 @@ struct tp_osc_live {
     struct tp_prepared_score *loaded_prepared, *playing_prepared; /* their strokes */
     struct tp_prepared_body *pending_body; /* a /grip's body, swapped in when idle */
     double score_offset_s;     /* simulated time of the playing score's time 0 */
+    double next_onset_s;       /* when the last round queued ends: the next one's first onset */
+    int tempo_sent;            /* a /tempo came: looping rounds follow tempo_bpm */
     int looping, tips_on;
     long impacts;
     struct tp_osc_pending_hit pending[TP_HAND_COUNT];

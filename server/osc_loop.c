@@ -27,6 +27,9 @@
 /* A command that holds the loop longer than this is logged (the simulation
  * plans a score or rebuilds the body in it; the clock then skips ahead). */
 #define TP_OSC_SLOW_COMMAND_S 0.01
+/* A looping score's next round is planned this long before its first
+ * onset: more than a stroke's preparation (about 0.66 s, /status). */
+#define TP_OSC_LOOP_LOOKAHEAD_S 1.5
 /* The /tip stream's rate (DESIGN.md: 100 Hz). */
 #define TP_OSC_TIP_RATE_HZ 100.0
 
@@ -181,6 +184,7 @@ static int start_score(struct tp_osc_daemon *daemon, struct tp_error *err)
     live->playing = live->loaded;
     live->playing_prepared = live->loaded_prepared;
     live->score_offset_s = offset_s;
+    live->next_onset_s = offset_s + live->loaded->end_s;
     return 0;
 }
 
@@ -197,24 +201,44 @@ static void loop_score_play(struct tp_osc_daemon *daemon,
         push_error(daemon, &command->reply, "/score/play", &err);
 }
 
-/* Ends or loops the playing score once its last event is over. */
+/* Plans the looping score's next round to begin where the last one ends,
+ * at the /tempo tempo once one was sent (the round's first tempo becomes
+ * it, the rest scaled alike). */
+static void queue_round(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_live *live = &daemon->live;
+    const struct tp_score *score = live->playing;
+    double scale = live->tempo_sent && score->note_count > 0
+                       ? score->notes[0].tempo_bpm / live->tempo_bpm
+                       : 1.0;
+    double length_s = (score->end_s - score->start_s) * scale;
+    struct tp_error err;
+    if (!(length_s > 0)) {
+        tp_error_set(&err, "", 0, 0, "a score of no length cannot loop");
+    } else if (tp_simulation_queue_prepared(daemon->sim, live->playing_prepared,
+                                            live->next_onset_s, scale, &err) == 0) {
+        live->score_offset_s = live->next_onset_s - score->start_s * scale;
+        live->next_onset_s += length_s;
+        return;
+    }
+    push_message(daemon, &(struct tp_osc_reply_to){"", ""}, "/score/loop", err.msg);
+    stop_playing(daemon);
+}
+
+/* Loops the playing score ahead of its end, or ends it once its last
+ * motion is over. */
 static void loop_score_progress(struct tp_osc_daemon *daemon)
 {
     struct tp_osc_live *live = &daemon->live;
     if (!live->playing)
         return;
     double t = now_s(daemon);
-    if (t < live->score_offset_s + live->playing->end_s)
-        return;
-    struct tp_error err;
     if (live->looping && live->playing == live->loaded) {
-        if (start_score(daemon, &err) != 0) {
-            push_message(daemon, &(struct tp_osc_reply_to){"", ""}, "/score/loop", err.msg);
-            stop_playing(daemon);
-        }
+        if (t >= live->next_onset_s - TP_OSC_LOOP_LOOKAHEAD_S)
+            queue_round(daemon);
         return;
     }
-    if (tp_simulation_score_end_s(daemon->sim) < t)
+    if (t >= live->next_onset_s && tp_simulation_score_end_s(daemon->sim) < t)
         stop_playing(daemon);
 }
 
@@ -290,7 +314,10 @@ static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop
     case TP_OSC_VARIATION: live->variation = osc->variation; break;
     case TP_OSC_LOCATION: live->location = osc->location; break;
     case TP_OSC_DYNAMIC: live->dynamic = osc->dynamic; break;
-    case TP_OSC_TEMPO: live->tempo_bpm = osc->tempo_bpm; break;
+    case TP_OSC_TEMPO:
+        live->tempo_bpm = osc->tempo_bpm;
+        live->tempo_sent = 1;
+        break;
     case TP_OSC_SCORE_LOOP: live->looping = osc->on; break;
     case TP_OSC_TIPS: live->tips_on = osc->on; break;
     case TP_OSC_GAINS:

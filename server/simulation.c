@@ -1059,6 +1059,58 @@ struct tp_prepared_score {
     struct tp_prepared_body *body;  /* a body of the score's grip, or NULL */
 };
 
+/* Keeps the score strokes whose impact is less than a second past, first in
+ * the array; the live ones and the contacts' strokes follow the move. */
+static int keep_recent_strokes(struct engine *e)
+{
+    int kept = 0;
+    for (int i = 0; i < e->live_first; i++) {
+        if (e->strokes[i].onset_s < e->time_s - 1.0)
+            continue;
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            if (e->contact_stroke[h] == i)
+                e->contact_stroke[h] = kept;
+        e->strokes[kept++] = e->strokes[i];
+    }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        if (e->contact_stroke[h] >= kept)
+            e->contact_stroke[h] = -1;
+    return kept;
+}
+
+int tp_simulation_queue_prepared(struct tp_simulation *sim,
+                                 const struct tp_prepared_score *prepared,
+                                 double first_onset_s, double time_scale,
+                                 struct tp_error *err)
+{
+    struct engine *e = sim->engine;
+    if (!(time_scale > 0 && isfinite(time_scale)) || !isfinite(first_onset_s))
+        return tp_error_set(err, "", 0, 0, "loop: expected a finite onset and a scale > 0");
+    if (prepared->count > 0 && (prepared->grip != e->grip || prepared->performer != e->performer))
+        return tp_error_set(err, "", 0, 0, "loop: the score's grip is not the body's");
+    int kept = keep_recent_strokes(e);
+    if (engine_reserve(e, kept + prepared->count, err) != 0)
+        return -1;
+    double start_s = prepared->score->start_s;
+    tp_planner_forget(e->planner, e->time_s - 1.0);
+    for (int i = 0; i < prepared->count; i++) {
+        struct stroke_record *r = &e->strokes[kept + i];
+        *r = prepared->records[i];
+        r->onset_s = first_onset_s + (r->onset_s - start_s) * time_scale;
+        r->stroke.impact_s = r->onset_s;
+        r->stroke.tempo_bpm /= time_scale;
+        if (tp_planner_add_stroke(e->planner, &r->stroke, err) != 0) {
+            e->stroke_count = e->live_first = kept + i;
+            e->live_next = 0;
+            return -1;
+        }
+    }
+    e->stroke_count = e->live_first = kept + prepared->count;
+    e->live_next = 0;
+    sim->score_end_s = tp_planner_end_s(e->planner);
+    return 0;
+}
+
 struct tp_prepared_body {
     struct engine *engine;
     double live_lead_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];

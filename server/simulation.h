@@ -203,6 +203,17 @@ int tp_simulation_play_prepared(struct tp_simulation *sim,
                                 struct tp_prepared_score *prepared, double offset_s,
                                 struct tp_error *err);
 
+/* Adds another round of a prepared score after the strokes already planned,
+ * without disturbing them (looping): its first onset at first_onset_s, its
+ * time from the score's start on multiplied by time_scale (> 0; its tempi
+ * divided by it). The strokes of earlier rounds whose impacts are more than
+ * a second past are dropped; so are live strokes. The score's grip and
+ * performer must be the simulation's. Returns 0, or -1 with err. */
+int tp_simulation_queue_prepared(struct tp_simulation *sim,
+                                 const struct tp_prepared_score *prepared,
+                                 double first_onset_s, double time_scale,
+                                 struct tp_error *err);
+
 struct tp_prepared_body;
 
 /* The score's grip and performer, for tp_prepared_score_give_body. */

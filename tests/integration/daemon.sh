@@ -188,6 +188,32 @@ check "/score/loop 1 plays the score again and again ($rounds rounds in 4 s)" te
 check "after /score/stop no more notes are played" \
     test "$(sed -n '/^stopped$/,$p' <<<"$out" | grep -cE '^recv /impact .* 0( |$)')" -eq 0
 
+# Looping follows /tempo and is seamless: a one-beat score at 120 bpm looped
+# with /tempo 180 strikes 500 ms after round 1, then every 333 ms (not every
+# 500 ms, and with no second 0.3 s start silence between rounds).
+out=$(client <<'EOF'
+send /subscribe i $PORT
+send /tempo f 180
+send /score/text s tempo\s120\nstart\s0.3\nR\slegato\sone_third\n
+expect /score/loaded 2000
+at 0 /ping
+send /score/loop i 1
+send /score/play
+wait 3300
+send /score/loop i 0
+send /score/stop
+wait 800
+send /tempo f 90
+send /unsubscribe i $PORT
+EOF
+)
+intervals=$(grep -E '^recv /impact right ' <<<"$out" | sed -n 's/.*dt_ms=\([0-9.]*\).*/\1/p' |
+    awk '$1 - last > 150 { if (n++) printf "%.0f ", $1 - last; last = $1 } END { print "" }')
+echo "# looping at /tempo 180, ms between rounds: $intervals"
+check "a looping score's later rounds follow /tempo 180, seamlessly (500, then 333 ms apart: $intervals)" \
+    awk -v list="$intervals" 'BEGIN { n = split(list, d, " "); if (n < 5 || d[1] < 485 || d[1] > 515) exit 1
+        for (i = 2; i <= n; i++) if (d[i] < 318 || d[i] > 348) exit 1 }'
+
 out=$(client <<'EOF'
 send /score/load s two.score
 expect /score/loaded 2000

@@ -147,3 +147,51 @@ TEST_CASE("a cancelled preparation gives up with an error and builds nothing")
     CHECK(tp_simulation_prepare_score(&config, &score.score, &cancel, &err) == nullptr);
     CHECK(std::string(err.msg).find("cancelled") != std::string::npos);
 }
+
+TEST_CASE("a queued round begins where the last event ends, with no second start silence")
+{
+    parsed_score score(four_notes);
+    tp_simulation_config config = prepare_config();
+    tp_error err;
+    tp_simulation *sim = tp_simulation_new(&config, &err);
+    REQUIRE(sim);
+    tp_prepared_score *prepared = tp_simulation_prepare_score(&config, &score.score, NULL, &err);
+    REQUIRE(prepared);
+    double offset_s = tp_simulation_time_s(sim);
+    REQUIRE(tp_simulation_play_prepared(sim, prepared, offset_s, &err) == 0);
+    std::vector<double> onsets = primary_onsets(sim, offset_s + 1.0);
+    double next_s = offset_s + score.score.end_s;
+    REQUIRE(tp_simulation_queue_prepared(sim, prepared, next_s, 1.0, &err) == 0);
+    std::vector<double> later = primary_onsets(sim, next_s + score.score.end_s);
+    onsets.insert(onsets.end(), later.begin(), later.end());
+    REQUIRE(onsets.size() == 8);
+    WARN("round 2's first onset - round 1's last event's end: " << (onsets[4] - next_s) * 1e3
+                                                                << " ms");
+    CHECK(std::fabs(onsets[4] - next_s) < 3e-3);
+    for (size_t i = 1; i < onsets.size(); i++)
+        CHECK(onsets[i] - onsets[i - 1] == Approx(0.5).margin(3e-3));
+    tp_prepared_score_free(prepared);
+    tp_simulation_free(sim);
+}
+
+TEST_CASE("a round queued at three quarters of the time plays its notes at 160 bpm")
+{
+    parsed_score score(four_notes);
+    tp_simulation_config config = prepare_config();
+    tp_error err;
+    tp_simulation *sim = tp_simulation_new(&config, &err);
+    REQUIRE(sim);
+    tp_prepared_score *prepared = tp_simulation_prepare_score(&config, &score.score, NULL, &err);
+    REQUIRE(prepared);
+    double first_s = tp_simulation_time_s(sim) + 1.0;
+    REQUIRE(tp_simulation_queue_prepared(sim, prepared, first_s, 0.75, &err) == 0);
+    std::vector<double> onsets = primary_onsets(sim, first_s + 2.0);
+    REQUIRE(onsets.size() == 4);
+    CHECK(std::fabs(onsets[0] - first_s) < 3e-3);
+    for (size_t i = 1; i < onsets.size(); i++) {
+        WARN("onset spacing at 160 bpm: " << (onsets[i] - onsets[i - 1]) * 1e3 << " ms");
+        CHECK(onsets[i] - onsets[i - 1] == Approx(60.0 / 160.0).margin(3e-3));
+    }
+    tp_prepared_score_free(prepared);
+    tp_simulation_free(sim);
+}
