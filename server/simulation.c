@@ -433,13 +433,15 @@ static int engine_reserve(struct engine *e, int score_strokes, struct tp_error *
     return 0;
 }
 
-/* Plans the strokes again from the records (their leads included), with the
- * target handed over from the body's present pose. */
+/* Plans the strokes of the hands simulated again from the records (their
+ * leads included), with the target handed over from the body's present
+ * pose. */
 static int engine_replan(struct engine *e, struct tp_error *err)
 {
     tp_planner_forget(e->planner, INFINITY);
     for (int i = 0; i < e->stroke_count; i++)
-        if (tp_planner_add_stroke(e->planner, &e->strokes[i].stroke, err) != 0)
+        if (engine_simulates(e, e->strokes[i].stroke.hand) &&
+            tp_planner_add_stroke(e->planner, &e->strokes[i].stroke, err) != 0)
             return -1;
     for (int h = 0; h < TP_HAND_COUNT; h++) {
         struct tp_arm_state state;
@@ -504,7 +506,9 @@ static int kinematic_leads(struct engine *shadow, struct stroke_record *records,
     if (engine_replan(shadow, err) != 0)
         return -1;
     for (int i = 0; i < count; i++)
-        records[i].stroke.lead_s += planned_contact_s(shadow, &records[i]) - records[i].onset_s;
+        if (engine_simulates(shadow, records[i].stroke.hand))
+            records[i].stroke.lead_s +=
+                planned_contact_s(shadow, &records[i]) - records[i].onset_s;
     return 0;
 }
 

@@ -65,11 +65,13 @@ struct tp_simulation_config {
                                   about one play of the score) */
     unsigned hand_mask;        /* bit h set for each hand simulated (default both,
                                   (1 << TP_HAND_COUNT) - 1). The arms are separate
-                                  ODE islands: a simulation of one hand plays that
-                                  hand's strokes and holds the other arm still at
-                                  ready (its bodies out of the stepping), so the two
-                                  hands of a score can be simulated apart, e.g. on
-                                  two threads, and their results merged */
+                                  ODE islands: a simulation of one hand plans and
+                                  plays that hand's strokes alone (its score ends
+                                  with that hand's last motion) and holds the other
+                                  arm still at ready (its bodies out of the
+                                  stepping), so the two hands of a score can be
+                                  simulated apart, e.g. on two threads, and their
+                                  results merged */
 };
 
 /* Fills a config with the defaults. */
