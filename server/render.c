@@ -7,7 +7,11 @@
  * trajectory CSV, the motion as BVH, the audio; each written under a
  * temporary name and renamed when complete, byte-identical for the same
  * inputs. With --kinematic the plan alone is rendered (section 3.2: the
- * planner's targets through forward kinematics, no physics).
+ * planner's targets through forward kinematics, no physics). With the
+ * physics, the two arms (separate ODE islands) are simulated apart, each in
+ * a simulation of its own hand on a thread of its own, and merged: contacts
+ * by onset, tips and angles step by step; the files do not depend on the
+ * threads' timing.
  */
 #include <errno.h>
 #include <math.h>
@@ -538,8 +542,11 @@ static char *hierarchy_text(struct tp_bvh *bvh, double frame_time_s, const char 
         return NULL;
     }
     FILE *file = fopen(partial, "r");
-    char *text = malloc(1 << 16);
-    size_t length = file && text ? fread(text, 1, (1 << 16) - 1, file) : 0;
+    long size = file && fseek(file, 0, SEEK_END) == 0 ? ftell(file) : -1;
+    char *text = size >= 0 ? malloc(size + 1) : NULL;
+    size_t length = 0;
+    if (text && fseek(file, 0, SEEK_SET) == 0)
+        length = fread(text, 1, size, file);
     if (file)
         fclose(file);
     char *motion = NULL;
