@@ -744,6 +744,7 @@ static int load_engine(struct serve *serve)
         fprintf(stderr, "%s\n", tp_error_format(&err, formatted, sizeof formatted));
         return 1;
     }
+    tp_simulation_skip_at_rest(serve->daemon.sim, 1);
     return 0;
 }
 

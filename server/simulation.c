@@ -112,6 +112,7 @@ struct tp_simulation {
     double live_lead_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];
     int pending_grip;
     enum tp_grip next_grip;
+    int skip_at_rest;      /* tp_simulation_skip_at_rest */
 };
 
 static double seconds_now(void)
@@ -705,12 +706,37 @@ static int rebuild_engine(struct tp_simulation *sim, enum tp_grip grip, int perf
     return 0;
 }
 
+/* Below these speeds a settled body counts as at rest, m/s and rad/s. */
+#define REST_LINEAR_MPS 1e-4
+#define REST_ANGULAR_RPS 1e-3
+
+/* Both hands idle and settled (tp_simulation_skip_at_rest). */
+static int engine_at_rest(const struct engine *e)
+{
+    if (!engine_idle(e) || e->time_s < e->handover_from_s + HANDOVER_S || near_head(e))
+        return 0;
+    double linear, angular;
+    tp_body_max_speed(e->body, &linear, &angular);
+    return linear < REST_LINEAR_MPS && angular < REST_ANGULAR_RPS;
+}
+
+void tp_simulation_skip_at_rest(struct tp_simulation *sim, int on)
+{
+    sim->skip_at_rest = on != 0;
+}
+
 void tp_simulation_step(struct tp_simulation *sim)
 {
     if (sim->pending_grip && engine_idle(sim->engine) &&
         rebuild_engine(sim, sim->next_grip, sim->engine->performer, NULL) == 0)
         sim->pending_grip = 0;
-    engine_step(sim->engine);
+    struct engine *e = sim->engine;
+    if (sim->skip_at_rest && engine_at_rest(e)) {
+        e->time_s += e->step_s;
+        e->stats.steps++;
+        return;
+    }
+    engine_step(e);
 }
 
 int tp_simulation_next_event(struct tp_simulation *sim, struct tp_event *out)

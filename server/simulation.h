@@ -97,6 +97,14 @@ double tp_simulation_step_s(const struct tp_simulation *sim);
 /* Advances by one step. */
 void tp_simulation_step(struct tp_simulation *sim);
 
+/* With on = 1, a step while both hands are idle and at rest (no stroke
+ * planned, the hand-over to the ready pose over, every segment slower than
+ * a hair's breadth a second, both tips clear of the head) only advances
+ * time: the body stays as it is instead of being stepped by ODE (the
+ * daemon's idle CPU). Off (0) by default, which keeps offline runs as they
+ * are. */
+void tp_simulation_skip_at_rest(struct tp_simulation *sim, int on);
+
 /* Takes the next pending event; returns 0 when none. Events are kept in a
  * bounded queue between steps; take them after every step. */
 int tp_simulation_next_event(struct tp_simulation *sim, struct tp_event *out);

@@ -195,3 +195,30 @@ TEST_CASE("a round queued at three quarters of the time plays its notes at 160 b
     tp_prepared_score_free(prepared);
     tp_simulation_free(sim);
 }
+
+TEST_CASE("a simulation at rest skips ODE's steps, and a hit after them plays on time")
+{
+    tp_simulation_config config = prepare_config();
+    tp_error err;
+    tp_simulation *sim = tp_simulation_new(&config, &err);
+    REQUIRE(sim);
+    REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
+    tp_simulation_skip_at_rest(sim, 1);
+    run_idle(sim, 1.0);
+    tp_simulation_stats before, after;
+    tp_simulation_stats(sim, &before);
+    run_idle(sim, 1.0);
+    tp_simulation_stats(sim, &after);
+    WARN("ODE time over 1 s at rest: " << (after.physics_s - before.physics_s) * 1e3 << " ms");
+    CHECK(after.steps - before.steps == 1000);
+    CHECK(after.physics_s == before.physics_s);
+    tp_hit hit = {TP_LEFT, TP_ACCENT, TP_ONE_THIRD, TP_F, 90.0, -1.0};
+    double planned_s = 0;
+    REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+    std::vector<double> onsets = primary_onsets(sim, planned_s + 0.3);
+    REQUIRE(onsets.size() == 1);
+    CHECK(std::fabs(onsets[0] - planned_s) < 2e-3);
+    tp_simulation_stats(sim, &after);
+    CHECK(after.physics_s > before.physics_s);
+    tp_simulation_free(sim);
+}
