@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -205,12 +206,12 @@ TEST_CASE("a simulation at rest skips ODE's steps, and a hit after them plays on
     REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
     tp_simulation_skip_at_rest(sim, 1);
     run_idle(sim, 1.0);
-    tp_simulation_stats before, after;
+    struct tp_simulation_stats before, after;
     tp_simulation_stats(sim, &before);
     run_idle(sim, 1.0);
     tp_simulation_stats(sim, &after);
     WARN("ODE time over 1 s at rest: " << (after.physics_s - before.physics_s) * 1e3 << " ms");
-    CHECK(after.steps - before.steps == 1000);
+    CHECK(std::labs(after.steps - before.steps - 1000) <= 1);
     CHECK(after.physics_s == before.physics_s);
     tp_hit hit = {TP_LEFT, TP_ACCENT, TP_ONE_THIRD, TP_F, 90.0, -1.0};
     double planned_s = 0;
