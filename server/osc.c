@@ -338,7 +338,10 @@ static struct tp_prepared_score *prepare_score(struct serve *serve, const char *
     if (prepared && score->note_count > 0)
         tp_prepared_score_grip(prepared, &grip, &performer);
     struct tp_prepared_body *body = NULL;
-    if (prepared && (grip != serve->asked_grip || performer != serve->config.performer) &&
+    int body_grip = atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed);
+    if (prepared &&
+        (grip != serve->asked_grip || (int)grip != body_grip ||
+         performer != serve->config.performer) &&
         !(body = tp_simulation_prepare_body(&serve->config, grip, performer, &tp_serve_cancel,
                                             &err))) {
         tp_prepared_score_free(prepared);
@@ -356,13 +359,15 @@ static struct tp_prepared_score *prepare_score(struct serve *serve, const char *
     return NULL;
 }
 
-/* A new grip's body and live leads, built here (a second or so) rather than
- * in the step loop; NULL when the grip is the one asked before. */
+/* A new grip's body and live leads, built here (a fraction of a second)
+ * rather than in the step loop; NULL when the grip is the one asked before
+ * and the body's. */
 static int prepare_grip(struct serve *serve, const struct tp_osc_command *command,
                         struct tp_prepared_body **body, const struct tp_osc_reply_to *from)
 {
     *body = NULL;
-    if (command->grip == serve->asked_grip)
+    if (command->grip == serve->asked_grip &&
+        (int)command->grip == atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed))
         return 0;
     struct tp_error err;
     *body = tp_simulation_prepare_body(&serve->config, command->grip, serve->config.performer,
@@ -761,6 +766,7 @@ static int make_channels(struct serve *serve)
     daemon->stop = &tp_serve_stop_requested;
     atomic_init(&daemon->busy_command, -1);
     atomic_init(&daemon->loop_done, 0);
+    atomic_init(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim));
     daemon->clock.rate_hz = serve->options.rate_hz;
     tp_osc_live_init(&daemon->live);
     serve->channels_made = 1;

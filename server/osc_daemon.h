@@ -143,6 +143,7 @@ struct tp_osc_daemon {
     atomic_int *stop;             /* set by SIGINT / SIGTERM */
     atomic_int busy_command;      /* the command kind being applied, -1 none */
     atomic_int loop_done;         /* the step loop has returned */
+    atomic_int body_grip;         /* the simulated body's grip, kept by the loop */
     struct tp_osc_live live;
 };
 

@@ -437,6 +437,8 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
         tp_loop_clock_wait(&daemon->clock);
         loop_commands(daemon);
         loop_body_swap(daemon);
+        atomic_store_explicit(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim),
+                              memory_order_relaxed);
         tp_simulation_step(daemon->sim);
         loop_events(daemon);
         loop_tips(daemon, tip_every_steps);

@@ -1073,6 +1073,11 @@ void tp_simulation_stats(const struct tp_simulation *sim, struct tp_simulation_s
     *out = sim->engine->stats;
 }
 
+enum tp_grip tp_simulation_grip(const struct tp_simulation *sim)
+{
+    return sim->engine->grip;
+}
+
 const struct tp_skeleton *tp_simulation_skeleton(const struct tp_simulation *sim)
 {
     return &sim->engine->skeleton;

@@ -246,6 +246,9 @@ void tp_prepared_body_free(struct tp_prepared_body *prepared);
  * (not idle: try again after a later step). */
 int tp_simulation_swap_body(struct tp_simulation *sim, struct tp_prepared_body *prepared);
 
+/* The grip of the body being simulated. */
+enum tp_grip tp_simulation_grip(const struct tp_simulation *sim);
+
 /* The skeleton being simulated. */
 const struct tp_skeleton *tp_simulation_skeleton(const struct tp_simulation *sim);
 
