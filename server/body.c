@@ -15,6 +15,7 @@
 #include "body.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -288,18 +289,31 @@ static dBodyID create_segment(struct tp_body *body, const struct arm *arm, int s
     return b;
 }
 
+/* ODE is initialised once for the process, whichever thread first makes a
+ * body: its initialisation count is not safe to change from several threads,
+ * and bodies are made and freed on different threads by the daemon. */
+static pthread_once_t ode_initialised = PTHREAD_ONCE_INIT;
+
+static void initialise_ode(void)
+{
+    dInitODE2(0);
+}
+
 static struct tp_body *create_world(const struct tp_skeleton *sk)
 {
+    pthread_once(&ode_initialised, initialise_ode);
+    if (!dAllocateODEDataForThread(dAllocateMaskAll))
+        return NULL;
     struct tp_body *body = calloc(1, sizeof *body);
     if (!body)
         return NULL;
-    dInitODE2(0);
     body->sk = *sk;
     body->world = dWorldCreate();
+    /* each world its own threading implementation: ODE's shared default one
+     * breaks when two threads step two worlds at once */
     body->threading = dThreadingAllocateSelfThreadedImplementation();
     if (!body->threading) {
         dWorldDestroy(body->world);
-        dCloseODE();
         free(body);
         return NULL;
     }
@@ -345,6 +359,7 @@ struct tp_body *tp_body_new_free_mallet(const struct tp_skeleton *sk,
 
 int tp_body_prepare_thread(void)
 {
+    pthread_once(&ode_initialised, initialise_ode);
     return dAllocateODEDataForThread(dAllocateMaskAll) ? 0 : -1;
 }
 
@@ -355,7 +370,6 @@ void tp_body_free(struct tp_body *body)
     dWorldSetStepThreadingImplementation(body->world, NULL, NULL);
     dThreadingFreeImplementation(body->threading);
     dWorldDestroy(body->world);
-    dCloseODE();
     free(body);
 }
 

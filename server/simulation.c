@@ -99,7 +99,6 @@ struct engine {
     struct tp_event events[EVENT_CAPACITY];
     int event_head, event_count;
     struct tp_simulation_stats stats;
-    dThreadingImplementationID threading; /* the world's own, see engine_own_threading */
     const struct tp_cancel *cancel; /* polled by engine_run_until; NULL none */
     int cancelled;                  /* engine_run_until gave up on cancel */
 };
@@ -141,25 +140,8 @@ static void engine_free(struct engine *e)
     tp_drum_free(e->drum);
     tp_body_free(e->body);
     tp_planner_free(e->planner);
-    if (e->threading)
-        dThreadingFreeImplementation(e->threading);
     free(e->strokes);
     free(e);
-}
-
-/* ODE's worlds share one default threading implementation, whose job list
- * breaks when two threads step two worlds at once (a preparation off the
- * step loop does): each engine's world gets its own. */
-static int engine_own_threading(struct engine *e)
-{
-    dAllocateODEDataForThread(dAllocateMaskAll);
-    e->threading = dThreadingAllocateSelfThreadedImplementation();
-    if (!e->threading)
-        return -1;
-    dWorldSetStepThreadingImplementation(tp_body_world(e->body),
-                                         dThreadingImplementationGetFunctions(e->threading),
-                                         e->threading);
-    return 0;
 }
 
 static int engine_simulates(const struct engine *e, int hand)
@@ -203,7 +185,7 @@ static struct engine *engine_new(const struct tp_simulation_config *config, enum
         memcpy(e->ready_q[h], ready[h].angle_rad, sizeof ready[h].angle_rad);
     }
     e->body = tp_body_new(&e->skeleton, (const double(*)[TP_ARM_DOF])e->ready_q);
-    if (!e->body || engine_own_threading(e) != 0) {
+    if (!e->body) {
         engine_free(e);
         return NULL;
     }

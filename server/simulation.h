@@ -85,9 +85,8 @@ struct tp_simulation *tp_simulation_new(const struct tp_simulation_config *confi
 void tp_simulation_free(struct tp_simulation *sim);
 
 /* Call on a thread before stepping there a simulation made on another
- * thread. Simulations may be stepped on separate threads at the same time;
- * tp_simulation_new, tp_simulation_play_score and tp_simulation_free may not
- * (they share ODE's initialisation count). Returns 0, or -1 with err. */
+ * thread. Simulations of their own may be made, stepped and freed on separate
+ * threads at the same time. Returns 0, or -1 with err. */
 int tp_simulation_prepare_thread(struct tp_error *err);
 
 /* Simulated time, s, and the step length, s. */
