@@ -50,27 +50,6 @@ struct frame {
     double mass_kg;
 };
 
-/* 3x3 row-major products, local to the step's hot loops (the same as
- * skeleton.h's tp_rot_apply and tp_rot_mul, inlined). */
-static inline void mat_apply(const double r[9], const double v[3], double out[3])
-{
-    double x = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
-    double y = r[3] * v[0] + r[4] * v[1] + r[5] * v[2];
-    double z = r[6] * v[0] + r[7] * v[1] + r[8] * v[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
-static inline void mat_mul(const double a[9], const double b[9], double out[9])
-{
-    double r[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            r[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
-    memcpy(out, r, sizeof r);
-}
-
 static void copy3(double out[3], const double in[3])
 {
     memcpy(out, in, 3 * sizeof(double));
@@ -120,8 +99,8 @@ static void rotate_tensor(const double r[9], const double local[9], double out[9
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             rt[i * 3 + j] = r[j * 3 + i];
-    mat_mul(r, local, tmp);
-    mat_mul(tmp, rt, out);
+    tp_rot_mul(r, local, tmp);
+    tp_rot_mul(tmp, rt, out);
 }
 
 /* The reflection S in y = 0, for points and for tensors/rotations. */
@@ -215,7 +194,7 @@ static void place_arm(struct tp_body *body, enum tp_hand hand, const double q[TP
     tp_arm_fk(&body->sk, hand, q, &pose);
     for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
         double offset[3], com[3];
-        mat_apply(pose.rotation[s], arm->proximal_local_m[s], offset);
+        tp_rot_apply(pose.rotation[s], arm->proximal_local_m[s], offset);
         const double *joint = joint_point(&pose, s);
         for (int k = 0; k < 3; k++)
             com[k] = joint[k] - offset[k];
@@ -408,7 +387,7 @@ static void read_frames(const struct tp_body *body, enum tp_hand hand,
         copy3(f[s].position_m, dBodyGetPosition(b));
         copy3(f[s].angular_rps, dBodyGetAngularVel(b));
         double offset[3];
-        mat_apply(f[s].rotation, arm->proximal_local_m[s], offset);
+        tp_rot_apply(f[s].rotation, arm->proximal_local_m[s], offset);
         for (int k = 0; k < 3; k++)
             f[s].proximal_m[k] = f[s].position_m[k] + offset[k];
         rotate_tensor(f[s].rotation, arm->inertia_local[s], f[s].inertia);
@@ -430,7 +409,7 @@ static void relative(const double a[9], const double b[9], double out[9])
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             at[i * 3 + j] = a[j * 3 + i];
-    mat_mul(at, b, out);
+    tp_rot_mul(at, b, out);
 }
 
 /* a in [-3 pi, 3 pi] to (-pi, pi]. */
@@ -591,7 +570,7 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
         double turn[3], lever[3], offset[3];
         cross3(p, axis[d], twist_linear[d]);
         cross3(axis[d], c->moment_kgm, turn);
-        mat_apply(c->inertia, axis[d], angular[d]);
+        tp_rot_apply(c->inertia, axis[d], angular[d]);
         cross3(c->moment_kgm, twist_linear[d], lever);
         for (int k = 0; k < 3; k++) {
             momentum[d][k] = c->mass_kg * twist_linear[d][k] + turn[k];
@@ -648,8 +627,8 @@ static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
     double force_sum[3] = {0, 0, 0}, moment_sum[3] = {0, 0, 0};
     for (int s = TP_SEGMENT_COUNT - 1; s >= 0; s--) {
         double iw[3], gyro[3], own[3], lever[3], c[3], inertial[3];
-        mat_apply(f[s].inertia, seg_w[s], iw);
-        mat_apply(f[s].inertia, seg_alpha[s], own);
+        tp_rot_apply(f[s].inertia, seg_w[s], iw);
+        tp_rot_apply(f[s].inertia, seg_alpha[s], own);
         cross3(seg_w[s], iw, gyro);
         for (int i = 0; i < 3; i++) {
             inertial[i] = f[s].mass_kg * com_acc[s][i];

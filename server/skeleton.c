@@ -57,25 +57,6 @@ void tp_rot_axis(int axis, double angle_rad, double out[9])
     out[j * 3 + j] = c;
 }
 
-void tp_rot_mul(const double a[9], const double b[9], double out[9])
-{
-    double r[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            r[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
-    memcpy(out, r, sizeof r);
-}
-
-void tp_rot_apply(const double r[9], const double v[3], double out[3])
-{
-    double x = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
-    double y = r[3] * v[0] + r[4] * v[1] + r[5] * v[2];
-    double z = r[6] * v[0] + r[7] * v[1] + r[8] * v[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
 static void set_limits(struct tp_skeleton *sk)
 {
     /* Right-arm ranges of motion, deg (generous joint-range estimates). */

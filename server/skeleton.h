@@ -116,10 +116,31 @@ double tp_arm_ik_tip(const struct tp_skeleton *sk, enum tp_hand hand,
                      const double rest[TP_ARM_DOF], double rest_pull,
                      double q[TP_ARM_DOF], int iterations);
 
-/* 3x3 row-major rotation helpers used by the kinematic model. */
+/* 3x3 row-major rotation helpers used by the kinematic model and the body
+ * (inline: the body uses them in the physics step). */
 void tp_rot_axis(int axis, double angle_rad, double out[9]); /* axis 0 x, 1 y, 2 z */
-void tp_rot_mul(const double a[9], const double b[9], double out[9]);
-void tp_rot_apply(const double r[9], const double v[3], double out[3]);
+
+/* out = a b; out may alias a or b. */
+static inline void tp_rot_mul(const double a[9], const double b[9], double out[9])
+{
+    double r[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            r[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
+    for (int k = 0; k < 9; k++)
+        out[k] = r[k];
+}
+
+/* out = r v; out may alias v. */
+static inline void tp_rot_apply(const double r[9], const double v[3], double out[3])
+{
+    double x = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
+    double y = r[3] * v[0] + r[4] * v[1] + r[5] * v[2];
+    double z = r[6] * v[0] + r[7] * v[1] + r[8] * v[2];
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+}
 
 #ifdef __cplusplus
 }

@@ -2,6 +2,8 @@
  * driven by generalized torques (server/body.h). */
 #include <catch2/catch.hpp>
 
+#include "fixtures.hpp"
+
 #include <cmath>
 #include <ode/ode.h>
 
@@ -9,18 +11,6 @@ extern "C" {
 #include "body.h"
 }
 
-/* A playing pose: the right arm's angles found by inverse kinematics with the
- * tip 10 cm above the beating spot, the left arm its mirror image. */
-static void playing_pose(const tp_skeleton &sk, double q[TP_HAND_COUNT][TP_ARM_DOF])
-{
-    double right[TP_ARM_DOF] = {0.3, -0.9, 0.0, 1.0, -0.3, 0.1, 0.0, 0.0, 0.0};
-    const double mobility[TP_ARM_DOF] = {0.3, 0.3, 0.3, 1, 1, 1, 0.5, 0.3, 0.3};
-    const double target[3] = {0.2, 0.1, 0.1};
-    tp_arm_ik_tip(&sk, TP_RIGHT, target, mobility, right, 0.01, right, 60);
-    for (int d = 0; d < TP_ARM_DOF; d++)
-        q[TP_RIGHT][d] = right[d];
-    tp_arm_mirror(right, q[TP_LEFT]);
-}
 
 TEST_CASE("a body built in a pose reads back that pose's angles and tips")
 {

@@ -1,6 +1,8 @@
 /* The servos: automatic gains, stable PD, feed-forward (server/control.h). */
 #include <catch2/catch.hpp>
 
+#include "fixtures.hpp"
+
 #include <cmath>
 #include <ode/ode.h>
 #include <vector>
@@ -9,16 +11,6 @@ extern "C" {
 #include "control.h"
 }
 
-static void playing_pose(const tp_skeleton &sk, double q[TP_HAND_COUNT][TP_ARM_DOF])
-{
-    double right[TP_ARM_DOF] = {0.3, -0.9, 0.0, 1.0, -0.3, 0.1, 0.0, 0.0, 0.0};
-    const double mobility[TP_ARM_DOF] = {0.3, 0.3, 0.3, 1, 1, 1, 0.5, 0.3, 0.3};
-    const double target[3] = {0.2, 0.1, 0.1};
-    tp_arm_ik_tip(&sk, TP_RIGHT, target, mobility, right, 0.01, right, 60);
-    for (int d = 0; d < TP_ARM_DOF; d++)
-        q[TP_RIGHT][d] = right[d];
-    tp_arm_mirror(right, q[TP_LEFT]);
-}
 
 /* Runs both arms' servos towards the fixed targets for duration_s and
  * records one axis of the right arm. */

@@ -5,6 +5,8 @@
  * preparation gives up with an error. */
 #include <catch2/catch.hpp>
 
+#include "fixtures.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -16,23 +18,12 @@ extern "C" {
 
 namespace {
 
-const tp_gesture_db &prepare_database()
-{
-    static tp_gesture_db db;
-    static bool loaded = false;
-    if (!loaded) {
-        tp_error err;
-        REQUIRE(tp_gesture_db_load("data/gestures", &db, &err) == 0);
-        loaded = true;
-    }
-    return db;
-}
 
 struct parsed_score {
     tp_score score{};
     explicit parsed_score(const char *text)
     {
-        const tp_gesture_db &db = prepare_database();
+        const tp_gesture_db &db = shipped_database();
         std::vector<const char *> names(db.performer_count);
         tp_gesture_db_performer_names(&db, names.data());
         tp_performer_names performers = {names.data(), db.performer_count};
@@ -45,7 +36,7 @@ struct parsed_score {
 tp_simulation_config prepare_config()
 {
     tp_simulation_config config;
-    tp_simulation_config_default(&config, &prepare_database());
+    tp_simulation_config_default(&config, &shipped_database());
     return config;
 }
 

@@ -3,6 +3,8 @@
  * prints the figures it measures (WARN) so that they appear in the log. */
 #include <catch2/catch.hpp>
 
+#include "fixtures.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <ode/ode.h>
@@ -17,23 +19,12 @@ extern "C" {
 
 namespace {
 
-const tp_gesture_db &database()
-{
-    static tp_gesture_db db;
-    static bool loaded = false;
-    if (!loaded) {
-        tp_error err;
-        REQUIRE(tp_gesture_db_load("data/gestures", &db, &err) == 0);
-        loaded = true;
-    }
-    return db;
-}
 
 struct score_file {
     tp_score score{};
     explicit score_file(const std::string &path)
     {
-        const tp_gesture_db &db = database();
+        const tp_gesture_db &db = shipped_database();
         std::vector<const char *> names(db.performer_count);
         tp_gesture_db_performer_names(&db, names.data());
         tp_performer_names performers = {names.data(), db.performer_count};
@@ -55,7 +46,7 @@ tp_simulation *new_simulation(int lead_passes = 0,
                               unsigned hand_mask = (1u << TP_HAND_COUNT) - 1)
 {
     tp_simulation_config config;
-    tp_simulation_config_default(&config, &database());
+    tp_simulation_config_default(&config, &shipped_database());
     config.lead_passes = lead_passes;
     config.hand_mask = hand_mask;
     tp_error err;
@@ -213,7 +204,7 @@ TEST_CASE("primary impacts land within 0.05 of the scored radius")
 /* The tip's planned speed where the plan crosses the head, m/s, per note. */
 static std::vector<double> planned_speeds(const tp_score &score)
 {
-    tp_planner *planner = tp_planner_new(&database(), 0, score.notes[0].grip, 0.33);
+    tp_planner *planner = tp_planner_new(&shipped_database(), 0, score.notes[0].grip, 0.33);
     tp_error err;
     REQUIRE(tp_planner_add_score(planner, &score, nullptr, &err) == 0);
     const tp_skeleton *sk = tp_planner_skeleton(planner);
@@ -495,7 +486,7 @@ TEST_CASE("gains are refused for unknown joints and negative values, the kinemat
     CHECK(tp_simulation_set_gains(sim, "grip_y", 2.0, 0.1, &err) == 0);
     tp_simulation_free(sim);
     tp_simulation_config config;
-    tp_simulation_config_default(&config, &database());
+    tp_simulation_config_default(&config, &shipped_database());
     config.kinematic = 1;
     CHECK(tp_simulation_new(&config, &err) == nullptr);
     CHECK(std::string(err.msg).find("kinematic") != std::string::npos);
@@ -507,7 +498,7 @@ TEST_CASE("gains are refused for unknown joints and negative values, the kinemat
 TEST_CASE("an idle body holds the planner's ready pose: its tips on the plan's kinematics")
 {
     tp_simulation *sim = new_simulation();
-    tp_planner *planner = tp_planner_new(&database(), 0, TP_GERMAN, 0.33);
+    tp_planner *planner = tp_planner_new(&shipped_database(), 0, TP_GERMAN, 0.33);
     REQUIRE(planner);
     for (int i = 0; i < 1000; i++)
         tp_simulation_step(sim);
@@ -663,7 +654,7 @@ TEST_CASE("the two hands simulated on two threads at once give the same events a
 TEST_CASE("a hand mask with no hand or an unknown one is refused")
 {
     tp_simulation_config config;
-    tp_simulation_config_default(&config, &database());
+    tp_simulation_config_default(&config, &shipped_database());
     tp_error err;
     config.hand_mask = 0;
     CHECK(tp_simulation_new(&config, &err) == nullptr);

@@ -1,0 +1,39 @@
+/* Fixtures shared by the unit tests: the shipped gesture database, loaded
+ * once, and a playing pose of both arms. */
+#ifndef TP_TEST_FIXTURES_HPP
+#define TP_TEST_FIXTURES_HPP
+
+#include <catch2/catch.hpp>
+
+extern "C" {
+#include "gesture_db.h"
+#include "skeleton.h"
+}
+
+/* data/gestures/, loaded on first use (the tests run from the top of the tree). */
+inline const tp_gesture_db &shipped_database()
+{
+    static tp_gesture_db db;
+    static bool loaded = false;
+    if (!loaded) {
+        tp_error err;
+        REQUIRE(tp_gesture_db_load("data/gestures", &db, &err) == 0);
+        loaded = true;
+    }
+    return db;
+}
+
+/* A playing pose: the right arm's angles found by inverse kinematics with the
+ * tip 10 cm above the beating spot, the left arm its mirror image. */
+inline void playing_pose(const tp_skeleton &sk, double q[TP_HAND_COUNT][TP_ARM_DOF])
+{
+    double right[TP_ARM_DOF] = {0.3, -0.9, 0.0, 1.0, -0.3, 0.1, 0.0, 0.0, 0.0};
+    const double mobility[TP_ARM_DOF] = {0.3, 0.3, 0.3, 1, 1, 1, 0.5, 0.3, 0.3};
+    const double target[3] = {0.2, 0.1, 0.1};
+    tp_arm_ik_tip(&sk, TP_RIGHT, target, mobility, right, 0.01, right, 60);
+    for (int d = 0; d < TP_ARM_DOF; d++)
+        q[TP_RIGHT][d] = right[d];
+    tp_arm_mirror(right, q[TP_LEFT]);
+}
+
+#endif
