@@ -26,10 +26,6 @@ timeout 30 "$PD" "${PD_FLAGS[@]}" -nogui -nrt -nosound -noprefs -stderr \
 pd_status=$?
 
 failed=0
-check() { # check NAME COMMAND...
-    local name=$1; shift
-    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
-}
 log=$out/pd.log
 check "the daemon answers tp-client's /ping" grep -q '^from-daemon: pong' "$log"
 check "the stroke's /impact reaches Pd through tp-client" \

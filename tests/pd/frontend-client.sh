@@ -34,10 +34,6 @@ kill "$dump_pid" 2>/dev/null
 wait "$dump_pid" 2>/dev/null
 
 failed=0
-check() { # check NAME COMMAND...
-    local name=$1; shift
-    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
-}
 sent=$out/sent.txt
 log=$out/pd.log
 check "tp-client pings the daemon" grep -qE '/ping $' "$sent"

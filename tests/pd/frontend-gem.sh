@@ -34,10 +34,6 @@ timeout 30 xvfb-run -a -s "-screen 0 1280x800x24 +extension GLX" bash -c '
 gui_status=$?
 
 failed=0
-check() { # check NAME COMMAND...
-    local name=$1; shift
-    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
-}
 # pixels of one colour (the arms' Gem colours, as 8-bit RGB), within 12 %
 pixels_of() {
     convert "$out/screen.png" -fuzz 12% -transparent "$1" -alpha extract -negate \

@@ -14,10 +14,6 @@ status=$?
 sent=$(sed -n 's/^to-daemon: //p' "$out/pd.log")
 
 failed=0
-check() { # check NAME COMMAND...
-    local name=$1; shift
-    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
-}
 expected_sync=$'/grip german\n/variation legato\n/location one_third\n/dynamic mf\n/tempo 90'
 check "sync puts out the five defaults of the score format, and nothing came before" \
     test "$(printf '%s\n' "$sent" | head -n 5)" = "$expected_sync"

@@ -1,6 +1,6 @@
 # lib.bash — helpers shared by the Pd front-end tests (sourced by tests/pd/frontend*.sh and tests/integration/frontend*.sh):
 # free UDP ports, a patch that sets tp-client's ports before the patch under
-# test loads, and a headless Pd bounded in time.
+# test loads, a headless Pd bounded in time, and the check reporter.
 
 PD=${PD:-pd}
 # extra options for every Pd started by these tests (e.g. -path DIR)
@@ -41,4 +41,11 @@ PATCH
 # created, errors, warnings, and connections that failed.
 frontend_problems() {
     grep -E "couldn't create|error|warning|connection failed|bad arguments" "$1"
+}
+
+# check NAME COMMAND...: prints "ok NAME" when COMMAND succeeds, else
+# "not ok NAME" and sets failed=1.
+check() {
+    local name=$1; shift
+    if "$@" >/dev/null 2>&1; then echo "ok $name"; else echo "not ok $name"; failed=1; fi
 }
