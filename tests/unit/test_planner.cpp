@@ -477,6 +477,22 @@ const char *const shipped_scores[] = {"fig6-legato", "fig7-accel-decel", "fig8-m
                                       "impact-map",  "timing",           "consistency",
                                       "dynamics",    "demo"};
 
+/* Plans every shipped score and calls visit(score name, planner, note number,
+ * note) for each of its notes. */
+template <typename Visit> void for_each_shipped_note(const shipped &data, Visit visit)
+{
+    for (const char *name : shipped_scores) {
+        tp_score score;
+        REQUIRE(data.load(std::string("data/scores/") + name + ".score", &score));
+        tp_planner *planner = data.plan(score);
+        REQUIRE(planner);
+        for (int n = 0; n < score.note_count; n++)
+            visit(name, planner, n, score.notes[n]);
+        tp_planner_free(planner);
+        tp_score_free(&score);
+    }
+}
+
 /* When the hand's tip is lowest within 40 ms of t_s (0.1 ms resolution). */
 double lowest_tip_time_s(const tp_planner *planner, tp_hand hand, double t_s)
 {
@@ -510,21 +526,13 @@ TEST_CASE("on the shipped scores every planned impact lands within 1 ms of its o
     shipped data;
     REQUIRE(data.loaded);
     double worst_s = 0;
-    for (const char *name : shipped_scores) {
-        tp_score score;
-        REQUIRE(data.load(std::string("data/scores/") + name + ".score", &score));
-        tp_planner *planner = data.plan(score);
-        REQUIRE(planner);
-        for (int n = 0; n < score.note_count; n++) {
-            const tp_score_note &note = score.notes[n];
-            double error_s = lowest_tip_time_s(planner, note.hand, note.onset_s) - note.onset_s;
-            INFO(name << " note " << n);
-            CHECK(std::fabs(error_s) <= 0.001);
-            worst_s = std::max(worst_s, std::fabs(error_s));
-        }
-        tp_planner_free(planner);
-        tp_score_free(&score);
-    }
+    for_each_shipped_note(data, [&](const char *name, const tp_planner *planner, int n,
+                                    const tp_score_note &note) {
+        double error_s = lowest_tip_time_s(planner, note.hand, note.onset_s) - note.onset_s;
+        INFO(name << " note " << n);
+        CHECK(std::fabs(error_s) <= 0.001);
+        worst_s = std::max(worst_s, std::fabs(error_s));
+    });
     std::printf("planned impacts: the lowest tip point is at most %.2f ms from the onset\n",
                 worst_s * 1e3);
 }
@@ -534,24 +542,16 @@ TEST_CASE("on the shipped scores the tip at each impact is on the scored radius"
     shipped data;
     REQUIRE(data.loaded);
     double worst = 0;
-    for (const char *name : shipped_scores) {
-        tp_score score;
-        REQUIRE(data.load(std::string("data/scores/") + name + ".score", &score));
-        tp_planner *planner = data.plan(score);
-        REQUIRE(planner);
-        for (int n = 0; n < score.note_count; n++) {
-            const tp_score_note &note = score.notes[n];
-            double tip[3];
-            tip_at(planner, note.hand, note.onset_s, tip);
-            double error = std::hypot(tip[0], tip[1]) / head_radius_m -
-                           tp_location_radius(note.location);
-            INFO(name << " note " << n);
-            CHECK(std::fabs(error) <= 0.02);
-            worst = std::max(worst, std::fabs(error));
-        }
-        tp_planner_free(planner);
-        tp_score_free(&score);
-    }
+    for_each_shipped_note(data, [&](const char *name, const tp_planner *planner, int n,
+                                    const tp_score_note &note) {
+        double tip[3];
+        tip_at(planner, note.hand, note.onset_s, tip);
+        double error =
+            std::hypot(tip[0], tip[1]) / head_radius_m - tp_location_radius(note.location);
+        INFO(name << " note " << n);
+        CHECK(std::fabs(error) <= 0.02);
+        worst = std::max(worst, std::fabs(error));
+    });
     std::printf("planned impacts: aimed r/a within %.4f of the scored location\n", worst);
 }
 
