@@ -3,6 +3,9 @@
 #   make deps    install the Debian packages the project needs (when missing)
 #   make         build server/timpanistd and the Pd externals
 #   make test    build and run every test suite (unit, Pd, integration)
+#   make check-asan  the unit and integration tests against a build with
+#                AddressSanitizer and UndefinedBehaviorSanitizer (clang, -O1 -g)
+#                in build/asan/; fails on any sanitizer report, leaks included
 #   make demo    render data/scores/demo.score into out/
 #   make run     start the daemon and open patches/timpanist.pd with audio
 #   make bench   benchmarks (physics, synthesis, OSC); never part of make test
@@ -46,7 +49,7 @@ UNIT_SRC := $(wildcard tests/unit/*.cpp)
 UNIT_OBJ := $(UNIT_SRC:.cpp=.o)
 UNIT_BIN := tests/unit/unit-tests
 
-.PHONY: all deps test demo run bench data figures samples clean install externals screenshot
+.PHONY: all deps test check-asan demo run bench data figures samples clean install externals screenshot
 
 all: $(DAEMON) externals
 
@@ -93,6 +96,61 @@ $(UNIT_BIN): $(UNIT_OBJ) $(ENGINE_LIB) $(SYNTH_LIB)
 # ---------------------------------------------------------------------------
 test: all $(UNIT_BIN)
 	@tests/run-all
+
+# ---------------------------------------------------------------------------
+# make check-asan: the daemon, both libraries and the unit tests compiled
+# again with ASan and UBSan into build/asan/ (the normal objects untouched),
+# then tests/run-all's unit and integration suites against those binaries.
+# Every sanitizer report goes to build/asan/reports/ (log_path); any file
+# there, or a sanitizer line in a suite's log, fails the run. build/asan/data
+# links to data/, so the daemon finds it beside itself as server/timpanistd does.
+ASAN_DIR := build/asan
+ASAN_CC ?= $(if $(shell command -v clang),clang,gcc)
+ASAN_CXX ?= $(if $(shell command -v clang++),clang++,g++)
+ASAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
+	-fno-sanitize-recover=undefined
+ASAN_CFLAGS := -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(ASAN_FLAGS)
+ASAN_ENGINE_OBJ := $(addprefix $(ASAN_DIR)/,$(ENGINE_OBJ))
+ASAN_SHELL_OBJ := $(addprefix $(ASAN_DIR)/,$(SHELL_OBJ))
+ASAN_SYNTH_OBJ := $(addprefix $(ASAN_DIR)/,$(SYNTH_OBJ))
+ASAN_UNIT_OBJ := $(addprefix $(ASAN_DIR)/,$(UNIT_OBJ))
+ASAN_DAEMON := $(ASAN_DIR)/server/timpanistd
+ASAN_UNIT_BIN := $(ASAN_DIR)/unit-tests
+ASAN_REPORTS := $(ASAN_DIR)/reports
+
+$(ASAN_DIR)/server/%.o: server/%.c $(wildcard server/*.h) | deps
+	@mkdir -p $(dir $@)
+	$(ASAN_CC) $(CPPFLAGS_ALL) $(ASAN_CFLAGS) -c $< -o $@
+
+$(ASAN_DIR)/server/main.o: ASAN_CFLAGS += -DTP_DATADIR='"$(PREFIX)/share/timpanist"'
+
+$(ASAN_DIR)/pd-externals/synth/%.o: pd-externals/synth/%.c $(wildcard pd-externals/synth/*.h) | deps
+	@mkdir -p $(dir $@)
+	$(ASAN_CC) $(CPPFLAGS_ALL) $(ASAN_CFLAGS) -ffast-math -fno-finite-math-only -c $< -o $@
+
+$(ASAN_DIR)/tests/unit/%.o: tests/unit/%.cpp $(wildcard tests/unit/*.hpp) $(wildcard server/*.h) \
+		$(wildcard pd-externals/synth/*.h) | deps
+	@mkdir -p $(dir $@)
+	$(ASAN_CXX) $(CPPFLAGS_ALL) -std=c++14 $(WARN) $(ASAN_FLAGS) -c $< -o $@
+
+$(ASAN_DIR)/libtimpanist.a: $(ASAN_ENGINE_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(ASAN_DIR)/libtpsynth.a: $(ASAN_SYNTH_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(ASAN_DAEMON): $(ASAN_SHELL_OBJ) $(ASAN_DIR)/libtimpanist.a $(ASAN_DIR)/libtpsynth.a
+	$(ASAN_CC) $(ASAN_FLAGS) -o $@ $^ $(LIBS)
+
+$(ASAN_UNIT_BIN): $(ASAN_UNIT_OBJ) $(ASAN_DIR)/libtimpanist.a $(ASAN_DIR)/libtpsynth.a
+	$(ASAN_CXX) $(ASAN_FLAGS) -o $@ $^ $(LIBS)
+
+check-asan: all $(ASAN_DAEMON) $(ASAN_UNIT_BIN)
+	@rm -rf $(ASAN_REPORTS) && mkdir -p $(ASAN_REPORTS) && ln -sfn ../../data $(ASAN_DIR)/data
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:halt_on_error=1:log_path=$(CURDIR)/$(ASAN_REPORTS)/asan \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(CURDIR)/$(ASAN_REPORTS)/ubsan \
+	  UNIT_TESTS=$(ASAN_UNIT_BIN) TIMPANISTD=$(ASAN_DAEMON) TEST_SUITES="unit integration" \
+	  SANITIZER_REPORTS=$(ASAN_REPORTS) tests/run-all
 
 data: $(DAEMON)
 	@$(MAKE) -C data/tools
@@ -147,6 +205,6 @@ install: all
 clean:
 	rm -f server/*.o server/*.a $(DAEMON) pd-externals/synth/*.o pd-externals/synth/*.a
 	rm -f tests/unit/*.o $(UNIT_BIN)
-	rm -rf out tests/out
+	rm -rf out tests/out build
 	@if [ -f pd-externals/Makefile ]; then $(MAKE) -C pd-externals clean; fi
 	@if [ -f data/tools/Makefile ]; then $(MAKE) -C data/tools clean; fi

@@ -8,7 +8,7 @@ set -u
 cd "$(dirname "$0")/../.."
 unset TIMPANIST_DATA
 
-bin=server/timpanistd
+bin=${TIMPANISTD:-server/timpanistd}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 failures=0

@@ -17,7 +17,7 @@ daemon_port=$(frontend_free_udp_port) && listen_port=$(frontend_free_udp_port) |
     echo "not ok frontend-e2e: no free UDP port"; exit 1; }
 frontend_ports_patch "$out/ports.pd" "$daemon_port" "$listen_port"
 
-timeout 40 server/timpanistd serve --port "$daemon_port" --data data >"$out/daemon.log" 2>&1 &
+timeout 40 "${TIMPANISTD:-server/timpanistd}" serve --port "$daemon_port" --data data >"$out/daemon.log" 2>&1 &
 daemon_pid=$!
 trap 'kill "$daemon_pid" 2>/dev/null; wait "$daemon_pid" 2>/dev/null' EXIT
 

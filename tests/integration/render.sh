@@ -5,7 +5,7 @@
 # gesture database. Out: one "ok NAME" / "not ok NAME" line per check.
 set -u
 cd "$(dirname "$0")/../.."
-daemon=server/timpanistd
+daemon=${TIMPANISTD:-server/timpanistd}
 work=tests/out/render
 rm -rf "$work" && mkdir -p "$work"
 failures=0

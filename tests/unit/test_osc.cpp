@@ -56,6 +56,10 @@ TEST_CASE("a port with a fraction, out of range or as a string is refused")
     lo_message_add_int32(too_big, 70000);
     CHECK(parse("/subscribe", too_big, &command, &err) == -1);
     CHECK(std::string(err.msg).find("out of range") != std::string::npos);
+    lo_message beyond_int = lo_message_new();
+    lo_message_add_double(beyond_int, 2.94e14);
+    CHECK(parse("/subscribe", beyond_int, &command, &err) == -1);
+    CHECK(std::string(err.msg).find("out of range") != std::string::npos);
     lo_message text = lo_message_new();
     lo_message_add_string(text, "9001");
     CHECK(parse("/subscribe", text, &command, &err) == -1);

@@ -79,8 +79,8 @@ TEST_CASE("a producer and a consumer thread pass 200000 records intact and in or
 {
     tp_queue *queue = tp_queue_new(64, sizeof(record));
     REQUIRE(queue);
-    const uint64_t count = 200000;
-    std::thread producer([queue, count] {
+    constexpr uint64_t count = 200000;
+    std::thread producer([queue] {
         for (uint64_t i = 0; i < count; i++) {
             record r = {i, i * 2654435761u};
             while (tp_queue_push(queue, &r) != 0)
