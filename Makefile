@@ -28,7 +28,7 @@ LIBS := -lode -llo -lsndfile -lpthread -lm
 # Debian 12 packages (DESIGN.md) and what the tests and tools use besides.
 DEB_PACKAGES := libode-dev liblo-dev liblo-tools puredata-core puredata-dev \
 	libsndfile1-dev catch2 pd-lib-builder gnuplot-nox fluidsynth fluid-soundfont-gm \
-	pkg-config xvfb xauth imagemagick
+	pkg-config xvfb xauth imagemagick valgrind
 
 # ---------------------------------------------------------------------------
 # The engine (a library with no I/O in its loop), the synthesis library, and
@@ -105,8 +105,11 @@ test: all $(UNIT_BIN)
 # there, or a sanitizer line in a suite's log, fails the run. build/asan/data
 # links to data/, so the daemon finds it beside itself as server/timpanistd does.
 ASAN_DIR := build/asan
-ASAN_CC ?= $(if $(shell command -v clang),clang,gcc)
-ASAN_CXX ?= $(if $(shell command -v clang++),clang++,g++)
+# clang (with libclang-rt-14-dev's runtimes) when it is there, else gcc; the
+# C and C++ compilers are of one family, so that one sanitizer runtime links.
+ASAN_CLANG := $(if $(shell command -v clang++),clang)
+ASAN_CC ?= $(if $(ASAN_CLANG),clang,gcc)
+ASAN_CXX ?= $(if $(ASAN_CLANG),clang++,g++)
 ASAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
 	-fno-sanitize-recover=undefined
 ASAN_CFLAGS := -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(ASAN_FLAGS)
