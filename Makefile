@@ -7,6 +7,7 @@
 #   make run     start the daemon and open patches/timpanist.pd with audio
 #   make bench   benchmarks (physics, synthesis, OSC); never part of make test
 #   make data    regenerate the synthetic gesture database in data/gestures/
+#   make fuzz    the libFuzzer targets, each for FUZZ_SECONDS (tests/fuzz/)
 
 SHELL := /bin/bash
 CC ?= cc
@@ -25,7 +26,7 @@ LIBS := -lode -llo -lsndfile -lpthread -lm
 # Debian 12 packages (DESIGN.md) and what the tests and tools use besides.
 DEB_PACKAGES := libode-dev liblo-dev liblo-tools puredata-core puredata-dev \
 	libsndfile1-dev catch2 pd-lib-builder gnuplot-nox fluidsynth fluid-soundfont-gm \
-	pkg-config xvfb xauth imagemagick
+	pkg-config xvfb xauth imagemagick clang libclang-rt-14-dev
 
 # ---------------------------------------------------------------------------
 # The engine (a library with no I/O in its loop), the synthesis library, and
@@ -101,6 +102,60 @@ data: $(DAEMON)
 bench: all $(UNIT_BIN)
 	@tests/bench/run
 
+# Fuzzing (tests/fuzz/): libFuzzer targets for the OSC dispatch, the score
+# parser and the BVH reader, built with clang and the address and
+# undefined-behaviour sanitizers into build/fuzz/, apart from the normal
+# build. `make fuzz` runs each for FUZZ_SECONDS (or FUZZ_RUNS executions),
+# keeps what it finds in tests/fuzz/crashes/ and fails if a target crashed.
+# The replay binaries are the same harnesses built with $(CC) and no
+# libFuzzer: tests/integration/fuzz-replay.sh runs every seed and regression
+# input through them in make test.
+FUZZ_TARGETS := osc score bvh
+FUZZ_DIR := build/fuzz
+FUZZ_CC ?= clang-14
+FUZZ_SECONDS ?= 60
+FUZZ_RUNS ?=
+FUZZ_SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=all
+FUZZ_CFLAGS := -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -g -O1 \
+	$(FUZZ_SANITIZE)
+FUZZ_DEFINES := -DTP_FUZZ_DATA_DIR='"$(CURDIR)/data"' -DTP_FUZZ_WORK_DIR='"$(CURDIR)/$(FUZZ_DIR)/work"'
+FUZZ_ENGINE_OBJ := $(patsubst server/%.c,$(FUZZ_DIR)/obj/%.o,$(ENGINE_SRC))
+FUZZ_SUPPORT := tests/fuzz/fuzz_support.c tests/fuzz/fuzz_support.h
+FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_DIR)/fuzz-%)
+FUZZ_REPLAYS := $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay-%)
+
+.PHONY: fuzz fuzz-build fuzz-replay fuzz-seeds
+.SECONDARY: $(FUZZ_ENGINE_OBJ)
+
+fuzz: fuzz-build
+	@FUZZ_SECONDS='$(FUZZ_SECONDS)' FUZZ_RUNS='$(FUZZ_RUNS)' tests/fuzz/run-fuzz.sh $(FUZZ_TARGETS)
+
+fuzz-build: $(FUZZ_BINS)
+
+fuzz-replay: $(FUZZ_REPLAYS)
+
+$(FUZZ_DIR)/obj/%.o: server/%.c $(wildcard server/*.h) | deps
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(CPPFLAGS_ALL) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+
+$(FUZZ_DIR)/fuzz-%: tests/fuzz/fuzz_%.c $(FUZZ_SUPPORT) $(FUZZ_ENGINE_OBJ)
+	$(FUZZ_CC) $(CPPFLAGS_ALL) $(FUZZ_CFLAGS) $(FUZZ_DEFINES) -fsanitize=fuzzer -o $@ \
+	  $< tests/fuzz/fuzz_support.c $(FUZZ_ENGINE_OBJ) $(LIBS)
+
+$(FUZZ_DIR)/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(FUZZ_SUPPORT) $(ENGINE_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_ALL) $(ALL_CFLAGS) $(FUZZ_DEFINES) -o $@ \
+	  $< tests/fuzz/replay.c tests/fuzz/fuzz_support.c $(ENGINE_LIB) $(LIBS)
+
+# Writes the OSC seeds (tests/fuzz/corpus/osc/) from the messages the
+# daemon's integration tests send.
+fuzz-seeds: $(FUZZ_DIR)/osc-seeds
+	$(FUZZ_DIR)/osc-seeds tests/fuzz/corpus/osc
+
+$(FUZZ_DIR)/osc-seeds: tests/fuzz/osc_seeds.c | deps
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_ALL) $(ALL_CFLAGS) -o $@ $< -llo
+
 samples: | deps
 	@$(MAKE) -C data/samples
 
@@ -147,6 +202,6 @@ install: all
 clean:
 	rm -f server/*.o server/*.a $(DAEMON) pd-externals/synth/*.o pd-externals/synth/*.a
 	rm -f tests/unit/*.o $(UNIT_BIN)
-	rm -rf out tests/out
+	rm -rf out tests/out build
 	@if [ -f pd-externals/Makefile ]; then $(MAKE) -C pd-externals clean; fi
 	@if [ -f data/tools/Makefile ]; then $(MAKE) -C data/tools clean; fi

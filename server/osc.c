@@ -31,16 +31,13 @@
 
 #include "gesture_db.h"
 #include "osc_daemon.h"
-#include "osc_paths.h"
+#include "osc_dispatch.h"
 #include "score.h"
 #include "shells.h"
 
-#define TP_OSC_COMMAND_QUEUE 256     /* commands waiting for the loop */
 #define TP_OSC_OUTGOING_QUEUE 2048   /* records waiting for the sender */
 #define TP_OSC_RATE_MIN_HZ 100.0
 #define TP_OSC_RATE_MAX_HZ 10000.0
-/* Seconds from the NTP epoch (1900) of OSC timetags to the Unix epoch. */
-#define TP_NTP_UNIX_OFFSET_S 2208988800.0
 /* How long after SIGINT / SIGTERM the step loop may stay inside one long
  * simulation call (a score's planning, a grip change) before the process
  * exits without waiting for it: the stop takes at most about this long. */
@@ -63,7 +60,7 @@ struct serve {
     const char **performer_names;
     struct tp_performer_names performers;
     struct tp_simulation_config config; /* the simulation's, for preparations */
-    enum tp_grip asked_grip;            /* the last /grip passed to the loop */
+    struct tp_osc_dispatch dispatch;    /* the OSC thread's handling of a message */
     lo_server_thread osc_thread;
     lo_server server;
     pthread_t sender;
@@ -254,65 +251,19 @@ static void reply_pong(struct serve *serve, const struct tp_osc_reply_to *to)
 
 /* ---- the OSC thread -------------------------------------------------------- */
 
-static void handle_subscription(struct serve *serve, const struct tp_osc_command *command,
-                                const struct tp_osc_reply_to *from)
+static void dispatch_error(void *user, const struct tp_osc_reply_to *to, const char *text)
 {
-    const char *host = command->host[0] ? command->host : from->host;
-    struct tp_error err;
-    int status = command->kind == TP_OSC_SUBSCRIBE
-                     ? tp_subscribers_add(&serve->daemon.subscribers, host, command->port, &err)
-                     : tp_subscribers_remove(&serve->daemon.subscribers, host, command->port,
-                                             &err);
-    if (status != 0) {
-        char text[sizeof err.msg + 16];
-        snprintf(text, sizeof text, "%s: %s",
-                 command->kind == TP_OSC_SUBSCRIBE ? "/subscribe" : "/unsubscribe", err.msg);
-        reply_error(serve, from, text);
-        return;
-    }
-    log_line(serve, 1, "%s %s:%d", command->kind == TP_OSC_SUBSCRIBE ? "subscribed" : "unsubscribed",
-             host, command->port);
+    reply_error(user, to, text);
 }
 
-static void reply_load_error(struct serve *serve, const struct tp_osc_reply_to *from,
-                             const char *address, const struct tp_error *err)
+static void dispatch_pong(void *user, const struct tp_osc_reply_to *to)
 {
-    char formatted[sizeof err->msg + sizeof err->file + 40], text[sizeof formatted + 16];
-    tp_error_format(err, formatted, sizeof formatted);
-    snprintf(text, sizeof text, "%s: %s", address, formatted);
-    reply_error(serve, from, text);
+    reply_pong(user, to);
 }
 
-/* Reads (/score/load) or parses (/score/text) a score into a new heap score.
- * Returns NULL after answering /error. */
-static struct tp_score *load_score(struct serve *serve, const struct tp_osc_command *command,
-                                   const struct tp_osc_reply_to *from)
+static void dispatch_log(void *user, const char *text)
 {
-    const char *address = command->kind == TP_OSC_SCORE_LOAD ? "/score/load" : "/score/text";
-    struct tp_score *score = calloc(1, sizeof *score);
-    struct tp_error err;
-    char resolved[4096];
-    int status = -1;
-    if (!score)
-        tp_error_set(&err, "", 0, 0, "out of memory");
-    else if (command->kind == TP_OSC_SCORE_TEXT)
-        status = tp_score_parse(command->text, "text", &serve->performers, score, &err);
-    else if (tp_score_path_resolve(serve->options.scores_dir, command->text, resolved,
-                                   sizeof resolved, &err) == 0) {
-        status = tp_score_load(resolved, &serve->performers, score, &err);
-        snprintf(err.file, sizeof err.file, "%s", command->text);
-    }
-    if (status == 0 && score->note_count > TP_OSC_SCORE_NOTES_MAX) {
-        status = tp_error_set(&err, command->kind == TP_OSC_SCORE_TEXT ? "text" : command->text,
-                              0, 0, "%d notes exceed %d", score->note_count,
-                              TP_OSC_SCORE_NOTES_MAX);
-        tp_score_free(score);
-    }
-    if (status == 0)
-        return score;
-    reply_load_error(serve, from, address, &err);
-    free(score);
-    return NULL;
+    log_line(user, 1, "%s", text);
 }
 
 static int stop_was_asked(void *user)
@@ -323,95 +274,20 @@ static int stop_was_asked(void *user)
 
 static const struct tp_cancel tp_serve_cancel = {.cancelled = stop_was_asked, .user = NULL};
 
-/* The strokes of a loaded score, planned here rather than in the step loop,
- * and a body of the score's grip when it is not the one asked by /grip.
- * NULL after answering /error (and freeing the score). */
-static struct tp_prepared_score *prepare_score(struct serve *serve, const char *address,
-                                               struct tp_score *score,
-                                               const struct tp_osc_reply_to *from)
+/* The OSC thread's part of the daemon (osc_dispatch.h), for on_message. */
+static void dispatch_init(struct serve *serve)
 {
-    struct tp_error err;
-    struct tp_prepared_score *prepared =
-        tp_simulation_prepare_score(&serve->config, score, &tp_serve_cancel, &err);
-    enum tp_grip grip = serve->asked_grip;
-    int performer = serve->config.performer;
-    if (prepared && score->note_count > 0)
-        tp_prepared_score_grip(prepared, &grip, &performer);
-    struct tp_prepared_body *body = NULL;
-    int body_grip = atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed);
-    if (prepared &&
-        (grip != serve->asked_grip || (int)grip != body_grip ||
-         performer != serve->config.performer) &&
-        !(body = tp_simulation_prepare_body(&serve->config, grip, performer, &tp_serve_cancel,
-                                            &err))) {
-        tp_prepared_score_free(prepared);
-        prepared = NULL;
-    }
-    if (prepared) {
-        tp_prepared_score_give_body(prepared, body);
-        return prepared;
-    }
-    if (!err.file[0])
-        snprintf(err.file, sizeof err.file, "%s", "score");
-    reply_load_error(serve, from, address, &err);
-    tp_score_free(score);
-    free(score);
-    return NULL;
-}
-
-/* A new grip's body and live leads, built here (a fraction of a second)
- * rather than in the step loop; NULL when the grip is the one asked before
- * and the body's. */
-static int prepare_grip(struct serve *serve, const struct tp_osc_command *command,
-                        struct tp_prepared_body **body, const struct tp_osc_reply_to *from)
-{
-    *body = NULL;
-    if (command->grip == serve->asked_grip &&
-        (int)command->grip == atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed))
-        return 0;
-    struct tp_error err;
-    *body = tp_simulation_prepare_body(&serve->config, command->grip, serve->config.performer,
-                                       &tp_serve_cancel, &err);
-    if (*body) {
-        serve->asked_grip = command->grip;
-        return 0;
-    }
-    char text[sizeof err.msg + 16];
-    snprintf(text, sizeof text, "/grip: %s", err.msg);
-    reply_error(serve, from, text);
-    return -1;
-}
-
-
-/* A bundle's timetag on CLOCK_MONOTONIC, s; < 0 for "immediately". */
-static double timetag_to_monotonic_s(lo_message message)
-{
-    lo_timetag tag = lo_message_get_timestamp(message);
-    if (tag.sec == 0)
-        return -1.0;
-    struct timespec wall;
-    clock_gettime(CLOCK_REALTIME, &wall);
-    double wall_s = (double)wall.tv_sec + wall.tv_nsec * 1e-9;
-    double tag_wall_s = (double)tag.sec - TP_NTP_UNIX_OFFSET_S + tag.frac / 4294967296.0;
-    return tp_monotonic_s() + (tag_wall_s - wall_s);
-}
-
-static void pass_to_loop(struct serve *serve, const struct tp_osc_loop_command *prepared,
-                         lo_message message, const struct tp_osc_reply_to *from)
-{
-    struct tp_osc_loop_command record = *prepared;
-    record.osc.text = NULL;
-    record.received_mono_s = tp_monotonic_s();
-    record.wanted_mono_s = record.osc.kind == TP_OSC_HIT ? timetag_to_monotonic_s(message) : -1.0;
-    record.reply = *from;
-    if (tp_queue_push(serve->daemon.commands, &record) == 0)
-        return;
-    atomic_fetch_add(&serve->daemon.commands_refused, 1);
-    tp_osc_free_retired(record.score, record.prepared, record.body);
-    char text[96];
-    snprintf(text, sizeof text, "busy: %zu commands already waiting, try again",
-             tp_queue_capacity(serve->daemon.commands));
-    reply_error(serve, from, text);
+    serve->dispatch = (struct tp_osc_dispatch){
+        .daemon = &serve->daemon,
+        .scores_dir = serve->options.scores_dir,
+        .performers = &serve->performers,
+        .config = &serve->config,
+        .cancel = &tp_serve_cancel,
+        .asked_grip = serve->config.grip,
+        .verbose = serve->options.verbose,
+        .replies = {.error = dispatch_error, .pong = dispatch_pong, .log = dispatch_log,
+                    .user = serve},
+    };
 }
 
 static int on_message(const char *address, const char *types, lo_arg **argv, int argc,
@@ -421,39 +297,13 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
     struct tp_osc_reply_to from;
     sender_of(message, &from);
     log_line(serve, 2, "from %s:%s %s %s", from.host, from.port, address, types);
-    size_t length = lo_message_length(message, address);
-    struct tp_osc_command command;
-    struct tp_error err;
-    if (length > TP_OSC_MESSAGE_MAX) {
-        char text[120];
-        snprintf(text, sizeof text, "%.40s: message of %zu bytes exceeds %d bytes", address,
-                 length, TP_OSC_MESSAGE_MAX);
-        reply_error(serve, &from, text);
+    struct tp_osc_loop_command record;
+    if (!tp_osc_dispatch_accept(&serve->dispatch, address, types, argv, argc,
+                                lo_message_length(message, address), &from, &record) ||
+        tp_osc_dispatch_prepare(&serve->dispatch, address, &record, &from) != 0)
         return 0;
-    }
-    if (tp_osc_parse(address, types, argv, argc, &command, &err) != 0) {
-        reply_error(serve, &from, err.msg);
-        return 0;
-    }
-    struct tp_osc_loop_command record = {.osc = command};
-    switch (command.kind) {
-    case TP_OSC_PING: reply_pong(serve, &from); return 0;
-    case TP_OSC_SUBSCRIBE:
-    case TP_OSC_UNSUBSCRIBE: handle_subscription(serve, &command, &from); return 0;
-    case TP_OSC_SCORE_LOAD:
-    case TP_OSC_SCORE_TEXT:
-        if (!(record.score = load_score(serve, &command, &from)) ||
-            !(record.prepared = prepare_score(serve, address, record.score, &from)))
-            return 0;
-        break;
-    case TP_OSC_GRIP:
-        if (prepare_grip(serve, &command, &record.body, &from) != 0)
-            return 0;
-        break;
-    default: break;
-    }
     log_line(serve, 1, "from %s:%s %s", from.host, from.port, address);
-    pass_to_loop(serve, &record, message, &from);
+    tp_osc_dispatch_queue(&serve->dispatch, &record, lo_message_get_timestamp(message), &from);
     return 0;
 }
 
@@ -743,7 +593,7 @@ static int load_engine(struct serve *serve)
     tp_simulation_config_default(&config, &serve->db);
     config.rate_hz = serve->options.rate_hz;
     serve->config = config;
-    serve->asked_grip = config.grip;
+    dispatch_init(serve);
     serve->daemon.sim = tp_simulation_new(&config, &err);
     if (!serve->daemon.sim || tp_simulation_prepare_live(serve->daemon.sim, &err) != 0) {
         fprintf(stderr, "%s\n", tp_error_format(&err, formatted, sizeof formatted));

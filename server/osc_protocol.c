@@ -96,11 +96,13 @@ static int no_arguments(lo_arg **argv, const char *types, int argc,
     return 0;
 }
 
-static int check_port(double port, struct tp_error *err)
+/* Checked before the conversion: a float beyond int's range has no int value. */
+static int set_port(double port, struct tp_osc_command *command, struct tp_error *err)
 {
     if (port < 1 || port > 65535)
         return tp_error_set(err, "", 0, 0, "port %.0f out of range: expected 1..65535",
                             port);
+    command->port = (int)port;
     return 0;
 }
 
@@ -124,8 +126,7 @@ static int parse_port_only(lo_arg **argv, const char *types, int argc,
 {
     (void)argc;
     command->host[0] = '\0';
-    command->port = (int)number_arg(argv, types, 0);
-    return check_port(number_arg(argv, types, 0), err);
+    return set_port(number_arg(argv, types, 0), command, err);
 }
 
 static int parse_host_port(lo_arg **argv, const char *types, int argc,
@@ -134,8 +135,7 @@ static int parse_host_port(lo_arg **argv, const char *types, int argc,
     (void)argc;
     if (check_host(string_arg(argv, 0), command->host, err) != 0)
         return -1;
-    command->port = (int)number_arg(argv, types, 1);
-    return check_port(number_arg(argv, types, 1), err);
+    return set_port(number_arg(argv, types, 1), command, err);
 }
 
 static int parse_grip(lo_arg **argv, const char *types, int argc,

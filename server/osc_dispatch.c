@@ -1,0 +1,248 @@
+/* osc_dispatch.c — see osc_dispatch.h. Runs on the daemon's OSC thread
+ * (liblo's server thread); nothing here touches the simulation being
+ * stepped, only the queue to it.
+ */
+#include "osc_dispatch.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "osc_paths.h"
+
+/* Seconds from the NTP epoch (1900) of OSC timetags to the Unix epoch. */
+#define TP_NTP_UNIX_OFFSET_S 2208988800.0
+
+static void log_command(const struct tp_osc_dispatch *dispatch, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+static void log_command(const struct tp_osc_dispatch *dispatch, const char *fmt, ...)
+{
+    if (dispatch->verbose < 1 || !dispatch->replies.log)
+        return;
+    char line[512];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(line, sizeof line, fmt, args);
+    va_end(args);
+    dispatch->replies.log(dispatch->replies.user, line);
+}
+
+static void reply_error(const struct tp_osc_dispatch *dispatch,
+                        const struct tp_osc_reply_to *to, const char *text)
+{
+    dispatch->replies.error(dispatch->replies.user, to, text);
+}
+
+static void reply_load_error(const struct tp_osc_dispatch *dispatch,
+                             const struct tp_osc_reply_to *from, const char *address,
+                             const struct tp_error *err)
+{
+    char formatted[sizeof err->msg + sizeof err->file + 40], text[sizeof formatted + 16];
+    tp_error_format(err, formatted, sizeof formatted);
+    snprintf(text, sizeof text, "%s: %s", address, formatted);
+    reply_error(dispatch, from, text);
+}
+
+/* ---- stage 1: what is answered here -------------------------------------- */
+
+static void handle_subscription(struct tp_osc_dispatch *dispatch,
+                                const struct tp_osc_command *command,
+                                const struct tp_osc_reply_to *from)
+{
+    const char *host = command->host[0] ? command->host : from->host;
+    struct tp_subscribers *subscribers = &dispatch->daemon->subscribers;
+    struct tp_error err;
+    int subscribe = command->kind == TP_OSC_SUBSCRIBE;
+    int status = subscribe ? tp_subscribers_add(subscribers, host, command->port, &err)
+                           : tp_subscribers_remove(subscribers, host, command->port, &err);
+    if (status != 0) {
+        char text[sizeof err.msg + 16];
+        snprintf(text, sizeof text, "%s: %s", subscribe ? "/subscribe" : "/unsubscribe",
+                 err.msg);
+        reply_error(dispatch, from, text);
+        return;
+    }
+    log_command(dispatch, "%s %s:%d", subscribe ? "subscribed" : "unsubscribed", host,
+                command->port);
+}
+
+/* Reads (/score/load) or parses (/score/text) a score into a new heap score.
+ * Returns NULL after answering /error. */
+static struct tp_score *load_score(const struct tp_osc_dispatch *dispatch,
+                                   const struct tp_osc_command *command,
+                                   const struct tp_osc_reply_to *from)
+{
+    const char *address = command->kind == TP_OSC_SCORE_LOAD ? "/score/load" : "/score/text";
+    struct tp_score *score = calloc(1, sizeof *score);
+    struct tp_error err;
+    char resolved[4096];
+    int status = -1;
+    if (!score)
+        tp_error_set(&err, "", 0, 0, "out of memory");
+    else if (command->kind == TP_OSC_SCORE_TEXT)
+        status = tp_score_parse(command->text, "text", dispatch->performers, score, &err);
+    else if (tp_score_path_resolve(dispatch->scores_dir, command->text, resolved,
+                                   sizeof resolved, &err) == 0) {
+        status = tp_score_load(resolved, dispatch->performers, score, &err);
+        snprintf(err.file, sizeof err.file, "%s", command->text);
+    }
+    if (status == 0 && score->note_count > TP_OSC_SCORE_NOTES_MAX) {
+        status = tp_error_set(&err, command->kind == TP_OSC_SCORE_TEXT ? "text" : command->text,
+                              0, 0, "%d notes exceed %d", score->note_count,
+                              TP_OSC_SCORE_NOTES_MAX);
+        tp_score_free(score);
+    }
+    if (status == 0)
+        return score;
+    reply_load_error(dispatch, from, address, &err);
+    free(score);
+    return NULL;
+}
+
+int tp_osc_dispatch_accept(struct tp_osc_dispatch *dispatch, const char *address,
+                           const char *types, lo_arg **argv, int argc, size_t length_bytes,
+                           const struct tp_osc_reply_to *from,
+                           struct tp_osc_loop_command *record)
+{
+    struct tp_osc_command command;
+    struct tp_error err;
+    memset(record, 0, sizeof *record);
+    if (length_bytes > TP_OSC_MESSAGE_MAX) {
+        char text[120];
+        snprintf(text, sizeof text, "%.40s: message of %zu bytes exceeds %d bytes", address,
+                 length_bytes, TP_OSC_MESSAGE_MAX);
+        reply_error(dispatch, from, text);
+        return 0;
+    }
+    if (tp_osc_parse(address, types, argv, argc, &command, &err) != 0) {
+        reply_error(dispatch, from, err.msg);
+        return 0;
+    }
+    record->osc = command;
+    switch (command.kind) {
+    case TP_OSC_PING: dispatch->replies.pong(dispatch->replies.user, from); return 0;
+    case TP_OSC_SUBSCRIBE:
+    case TP_OSC_UNSUBSCRIBE: handle_subscription(dispatch, &command, from); return 0;
+    case TP_OSC_SCORE_LOAD:
+    case TP_OSC_SCORE_TEXT: return (record->score = load_score(dispatch, &command, from)) != NULL;
+    default: return 1;
+    }
+}
+
+/* ---- stage 2: planning and bodies ------------------------------------------ */
+
+static int body_grip(const struct tp_osc_dispatch *dispatch)
+{
+    return atomic_load_explicit(&dispatch->daemon->body_grip, memory_order_relaxed);
+}
+
+/* The strokes of a loaded score, planned here rather than in the step loop,
+ * and a body of the score's grip when it is not the one asked by /grip.
+ * NULL after answering /error (and freeing the score). */
+static struct tp_prepared_score *prepare_score(struct tp_osc_dispatch *dispatch,
+                                               const char *address, struct tp_score *score,
+                                               const struct tp_osc_reply_to *from)
+{
+    const struct tp_simulation_config *config = dispatch->config;
+    struct tp_error err;
+    struct tp_prepared_score *prepared =
+        tp_simulation_prepare_score(config, score, dispatch->cancel, &err);
+    enum tp_grip grip = dispatch->asked_grip;
+    int performer = config->performer;
+    if (prepared && score->note_count > 0)
+        tp_prepared_score_grip(prepared, &grip, &performer);
+    struct tp_prepared_body *body = NULL;
+    if (prepared &&
+        (grip != dispatch->asked_grip || (int)grip != body_grip(dispatch) ||
+         performer != config->performer) &&
+        !(body = tp_simulation_prepare_body(config, grip, performer, dispatch->cancel, &err))) {
+        tp_prepared_score_free(prepared);
+        prepared = NULL;
+    }
+    if (prepared) {
+        tp_prepared_score_give_body(prepared, body);
+        return prepared;
+    }
+    if (!err.file[0])
+        snprintf(err.file, sizeof err.file, "%s", "score");
+    reply_load_error(dispatch, from, address, &err);
+    tp_score_free(score);
+    free(score);
+    return NULL;
+}
+
+/* A new grip's body and live leads, built here (a fraction of a second)
+ * rather than in the step loop; none when the grip is the one asked before
+ * and the body's. */
+static int prepare_grip(struct tp_osc_dispatch *dispatch, const struct tp_osc_command *command,
+                        struct tp_prepared_body **body, const struct tp_osc_reply_to *from)
+{
+    *body = NULL;
+    if (command->grip == dispatch->asked_grip && (int)command->grip == body_grip(dispatch))
+        return 0;
+    struct tp_error err;
+    *body = tp_simulation_prepare_body(dispatch->config, command->grip,
+                                       dispatch->config->performer, dispatch->cancel, &err);
+    if (*body) {
+        dispatch->asked_grip = command->grip;
+        return 0;
+    }
+    char text[sizeof err.msg + 16];
+    snprintf(text, sizeof text, "/grip: %s", err.msg);
+    reply_error(dispatch, from, text);
+    return -1;
+}
+
+int tp_osc_dispatch_prepare(struct tp_osc_dispatch *dispatch, const char *address,
+                            struct tp_osc_loop_command *record,
+                            const struct tp_osc_reply_to *from)
+{
+    if (record->score) {
+        record->prepared = prepare_score(dispatch, address, record->score, from);
+        if (!record->prepared) {
+            record->score = NULL;
+            return -1;
+        }
+    } else if (record->osc.kind == TP_OSC_GRIP) {
+        return prepare_grip(dispatch, &record->osc, &record->body, from);
+    }
+    return 0;
+}
+
+/* ---- stage 3: to the step loop --------------------------------------------- */
+
+double tp_osc_timetag_to_monotonic_s(lo_timetag timetag)
+{
+    if (timetag.sec == 0)
+        return -1.0;
+    struct timespec wall;
+    clock_gettime(CLOCK_REALTIME, &wall);
+    double wall_s = (double)wall.tv_sec + wall.tv_nsec * 1e-9;
+    double tag_wall_s =
+        (double)timetag.sec - TP_NTP_UNIX_OFFSET_S + timetag.frac / 4294967296.0;
+    return tp_monotonic_s() + (tag_wall_s - wall_s);
+}
+
+void tp_osc_dispatch_queue(struct tp_osc_dispatch *dispatch,
+                           const struct tp_osc_loop_command *prepared, lo_timetag timetag,
+                           const struct tp_osc_reply_to *from)
+{
+    struct tp_osc_daemon *daemon = dispatch->daemon;
+    struct tp_osc_loop_command record = *prepared;
+    record.osc.text = NULL;
+    record.received_mono_s = tp_monotonic_s();
+    record.wanted_mono_s =
+        record.osc.kind == TP_OSC_HIT ? tp_osc_timetag_to_monotonic_s(timetag) : -1.0;
+    record.reply = *from;
+    if (tp_queue_push(daemon->commands, &record) == 0)
+        return;
+    atomic_fetch_add(&daemon->commands_refused, 1);
+    tp_osc_free_retired(record.score, record.prepared, record.body);
+    char text[96];
+    snprintf(text, sizeof text, "busy: %zu commands already waiting, try again",
+             tp_queue_capacity(daemon->commands));
+    reply_error(dispatch, from, text);
+}

@@ -1,0 +1,80 @@
+/* osc_dispatch.h — what the daemon's OSC thread does with one message
+ * (DESIGN.md, "OSC address space"), apart from the socket.
+ *
+ * In: one OSC message as liblo hands it over (address, type tags, arguments,
+ * its serialised length and its bundle's timetag) and its sender. Out: a
+ * reply through the callbacks (/pong, /error, log lines), a change of the
+ * subscriber set, or a command record pushed on the queue to the step loop.
+ *
+ * Three stages, which the daemon runs in this order for every message:
+ *  1. tp_osc_dispatch_accept: the size bound, the address table of
+ *     osc_protocol.c, /ping, /subscribe and /unsubscribe, and the reading
+ *     and parsing of scores (with /score/load's path confinement);
+ *  2. tp_osc_dispatch_prepare: a score's strokes planned and, for a score or
+ *     a /grip of another grip or performer, a new body built (ODE: a
+ *     fraction of a second each), so that the step loop never waits for them;
+ *  3. tp_osc_dispatch_queue: the record, with its timetag on the monotonic
+ *     clock, onto the command queue ("busy" when it is full).
+ */
+#ifndef TP_OSC_DISPATCH_H
+#define TP_OSC_DISPATCH_H
+
+#include <lo/lo.h>
+#include <stddef.h>
+
+#include "osc_daemon.h"
+#include "score.h"
+#include "simulation.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TP_OSC_COMMAND_QUEUE 256 /* commands waiting for the loop */
+
+/* How the OSC thread answers; user is passed back to each. */
+struct tp_osc_replies {
+    void (*error)(void *user, const struct tp_osc_reply_to *to, const char *text);
+    void (*pong)(void *user, const struct tp_osc_reply_to *to);
+    void (*log)(void *user, const char *text);
+    void *user;
+};
+
+struct tp_osc_dispatch {
+    struct tp_osc_daemon *daemon;  /* subscribers, command queue, counters, body grip */
+    const char *scores_dir;        /* where /score/load may read */
+    const struct tp_performer_names *performers;
+    const struct tp_simulation_config *config; /* for planning and bodies */
+    const struct tp_cancel *cancel;            /* ends a long preparation early */
+    enum tp_grip asked_grip;       /* the last /grip passed to the loop */
+    int verbose;                   /* 1: log commands and refusals */
+    struct tp_osc_replies replies;
+};
+
+/* Stage 1. Returns 1 when *record (filled here) goes on to stages 2 and 3,
+ * 0 when the message was answered or refused here. */
+int tp_osc_dispatch_accept(struct tp_osc_dispatch *dispatch, const char *address,
+                           const char *types, lo_arg **argv, int argc, size_t length_bytes,
+                           const struct tp_osc_reply_to *from,
+                           struct tp_osc_loop_command *record);
+
+/* Stage 2. Returns 0, or -1 after answering /error (the record's score is
+ * then freed and the record must be dropped). */
+int tp_osc_dispatch_prepare(struct tp_osc_dispatch *dispatch, const char *address,
+                            struct tp_osc_loop_command *record,
+                            const struct tp_osc_reply_to *from);
+
+/* Stage 3. The timetag is used by /hit only (0 seconds: immediately). On a
+ * full queue the record's score and body are freed and "busy" is answered. */
+void tp_osc_dispatch_queue(struct tp_osc_dispatch *dispatch,
+                           const struct tp_osc_loop_command *record, lo_timetag timetag,
+                           const struct tp_osc_reply_to *from);
+
+/* A timetag on CLOCK_MONOTONIC, s; < 0 for "immediately" (0 seconds). */
+double tp_osc_timetag_to_monotonic_s(lo_timetag timetag);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

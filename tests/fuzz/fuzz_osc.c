@@ -1,0 +1,210 @@
+/* fuzz_osc.c — fuzzing target: the daemon's handling of one UDP datagram.
+ *
+ * In: any bytes, taken as a datagram the daemon's socket received. They go
+ * through liblo's own deserialisation and dispatch (lo_server_dispatch_data
+ * on a server whose thread never runs: messages and bundles, nested, with
+ * timetags; the server set up as the daemon sets up its own) into the
+ * daemon's OSC-thread code of osc_dispatch.h, as osc.c's handler calls it:
+ * the size bound, the address table, /ping, the subscriber set, score
+ * parsing and /score/load's path confinement, and the queue to the step
+ * loop, which is emptied after each datagram.
+ *
+ * Stage 2 (planning a score's strokes, building a body) runs only where it
+ * builds no simulation (a score without notes, a /grip of the current
+ * grip): the rest costs an ODE world and a calibration, a fraction of a
+ * second each, and goes to the queue unprepared (the loop is not fuzzed).
+ *
+ * Out: nothing; a crash, a sanitizer report or a broken property (an abort)
+ * is a finding. The properties: every message gets at most one reply, and
+ * none when it goes on to the loop; a reply's text is short and non-empty;
+ * the subscribers stay within their bound; a score /score/load reads lies
+ * below the scores directory.
+ */
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "fuzz_support.h"
+#include "osc_dispatch.h"
+
+/* The largest datagram the daemon's server takes (osc.c, open_osc). */
+#define FUZZ_OSC_MAX_MESSAGE 65536
+
+struct harness {
+    lo_server server;
+    struct tp_osc_daemon daemon;
+    struct tp_simulation_config config;
+    struct tp_osc_dispatch dispatch;
+    struct tp_osc_reply_to from;
+    char scores_dir[PATH_MAX];
+    char scores_real[PATH_MAX];
+    long replies;
+};
+
+static struct harness harness;
+
+static void count_reply(struct harness *h, const char *text)
+{
+    h->replies++;
+    tp_fuzz_require(text && text[0] != '\0' && strlen(text) < 512,
+                    "a reply's text is short and non-empty");
+}
+
+static void on_error(void *user, const struct tp_osc_reply_to *to, const char *text)
+{
+    tp_fuzz_require(to == &((struct harness *)user)->from, "an /error goes to the sender");
+    count_reply(user, text);
+}
+
+static void on_pong(void *user, const struct tp_osc_reply_to *to)
+{
+    tp_fuzz_require(to == &((struct harness *)user)->from, "a /pong goes to the sender");
+    count_reply(user, "/pong");
+}
+
+/* A /score/load that was accepted read a file below the scores directory. */
+static void check_confined(const struct harness *h, const struct tp_osc_loop_command *record)
+{
+    if (record->osc.kind != TP_OSC_SCORE_LOAD)
+        return;
+    char joined[PATH_MAX * 2], real[PATH_MAX];
+    snprintf(joined, sizeof joined, "%s/%s", h->scores_real, record->osc.text);
+    size_t length = strlen(h->scores_real);
+    tp_fuzz_require(realpath(joined, real) && strncmp(real, h->scores_real, length) == 0 &&
+                        real[length] == '/',
+                    "/score/load reads only below the scores directory");
+}
+
+/* Stage 2 runs where it builds no simulation (see the header comment). */
+static int preparation_is_cheap(const struct harness *h, const struct tp_osc_loop_command *record)
+{
+    if (record->score)
+        return record->score->note_count == 0;
+    return record->osc.kind != TP_OSC_GRIP || record->osc.grip == h->dispatch.asked_grip;
+}
+
+/* What osc.c's on_message does, from a fixed sender. */
+static int on_message(const char *address, const char *types, lo_arg **argv, int argc,
+                      lo_message message, void *user)
+{
+    struct harness *h = user;
+    long replies_before = h->replies;
+    struct tp_osc_loop_command record;
+    int accepted = tp_osc_dispatch_accept(&h->dispatch, address, types, argv, argc,
+                                          lo_message_length(message, address), &h->from,
+                                          &record);
+    tp_fuzz_require(h->replies - replies_before <= 1, "a message gets at most one reply");
+    tp_fuzz_require(tp_subscribers_count(&h->daemon.subscribers) <= TP_SUBSCRIBERS_MAX,
+                    "the subscribers stay within their bound");
+    if (!accepted)
+        return 0;
+    tp_fuzz_require(h->replies == replies_before, "a command for the loop gets no reply here");
+    check_confined(h, &record);
+    if (preparation_is_cheap(h, &record) &&
+        tp_osc_dispatch_prepare(&h->dispatch, address, &record, &h->from) != 0)
+        return 0;
+    tp_osc_dispatch_queue(&h->dispatch, &record, lo_message_get_timestamp(message), &h->from);
+    return 0;
+}
+
+static void on_liblo_error(int number, const char *message, const char *where)
+{
+    (void)number, (void)message, (void)where;
+}
+
+static void write_file(const char *path, const char *text)
+{
+    FILE *file = fopen(path, "w");
+    tp_fuzz_require(file && fputs(text, file) >= 0 && fclose(file) == 0,
+                    "the scores directory can be written");
+}
+
+/* WORK/root/scores with a score, a subdirectory with another, and links out
+ * of it and around it; WORK/root/secret.score, a valid score outside it. */
+static void make_scores_dir(struct harness *h)
+{
+    char root[PATH_MAX / 2], path[PATH_MAX + 64];
+    snprintf(root, sizeof root, "%s/root", tp_fuzz_work_dir());
+    snprintf(h->scores_dir, sizeof h->scores_dir, "%s/scores", root);
+    mkdir(root, 0755);
+    mkdir(h->scores_dir, 0755);
+    snprintf(path, sizeof path, "%s/sub", h->scores_dir);
+    mkdir(path, 0755);
+    const char *two = "tempo 120\nstart 0.5\nR legato one_third\nL legato one_third\n";
+    snprintf(path, sizeof path, "%s/two.score", h->scores_dir);
+    write_file(path, two);
+    snprintf(path, sizeof path, "%s/sub/inner.score", h->scores_dir);
+    write_file(path, "# no notes\ntempo 100\n");
+    snprintf(path, sizeof path, "%s/secret.score", root);
+    write_file(path, two);
+    const char *links[][2] = {{"escape.score", "../secret.score"}, {"up", ".."},
+                              {"here", "."}, {"loop.score", "loop.score"}};
+    for (size_t i = 0; i < sizeof links / sizeof links[0]; i++) {
+        snprintf(path, sizeof path, "%s/%s", h->scores_dir, links[i][0]);
+        unlink(path);
+        tp_fuzz_require(symlink(links[i][1], path) == 0, "the scores directory's links");
+    }
+    tp_fuzz_require(realpath(h->scores_dir, h->scores_real) != NULL, "the scores directory");
+}
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+    (void)argc, (void)argv;
+    struct harness *h = &harness;
+    make_scores_dir(h);
+    tp_simulation_config_default(&h->config, tp_fuzz_gesture_db());
+    h->daemon.commands = tp_queue_new(TP_OSC_COMMAND_QUEUE, sizeof(struct tp_osc_loop_command));
+    tp_fuzz_require(h->daemon.commands != NULL, "the command queue");
+    snprintf(h->from.host, sizeof h->from.host, "127.0.0.1");
+    snprintf(h->from.port, sizeof h->from.port, "9");
+    h->server = lo_server_new_with_proto(NULL, LO_UDP, on_liblo_error);
+    tp_fuzz_require(h->server != NULL, "a liblo server");
+    lo_server_enable_queue(h->server, 0, 1);
+    lo_server_max_msg_size(h->server, FUZZ_OSC_MAX_MESSAGE);
+    lo_server_add_method(h->server, NULL, NULL, on_message, h);
+    return 0;
+}
+
+/* The daemon's OSC-thread state as a fresh daemon has it. */
+static void reset(struct harness *h)
+{
+    tp_subscribers_init(&h->daemon.subscribers);
+    atomic_init(&h->daemon.commands_refused, 0);
+    atomic_init(&h->daemon.body_grip, (int)h->config.grip);
+    h->dispatch = (struct tp_osc_dispatch){
+        .daemon = &h->daemon,
+        .scores_dir = h->scores_dir,
+        .performers = tp_fuzz_performers(),
+        .config = &h->config,
+        .cancel = NULL,
+        .asked_grip = h->config.grip,
+        .verbose = 0,
+        .replies = {.error = on_error, .pong = on_pong, .log = NULL, .user = h},
+    };
+}
+
+static void drain(struct harness *h)
+{
+    struct tp_osc_loop_command record;
+    while (tp_queue_pop(h->daemon.commands, &record))
+        tp_osc_free_retired(record.score, record.prepared, record.body);
+    tp_subscribers_destroy(&h->daemon.subscribers);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (size > FUZZ_OSC_MAX_MESSAGE)
+        return 0;
+    struct harness *h = &harness;
+    reset(h);
+    void *datagram = malloc(size ? size : 1);
+    tp_fuzz_require(datagram != NULL, "memory for the datagram");
+    memcpy(datagram, data, size);
+    lo_server_dispatch_data(h->server, datagram, size);
+    free(datagram);
+    drain(h);
+    return 0;
+}
