@@ -107,9 +107,10 @@ bench: all $(UNIT_BIN)
 # undefined-behaviour sanitizers into build/fuzz/, apart from the normal
 # build. `make fuzz` runs each for FUZZ_SECONDS (or FUZZ_RUNS executions),
 # keeps what it finds in tests/fuzz/crashes/ and fails if a target crashed.
-# The replay binaries are the same harnesses built with $(CC) and no
-# libFuzzer: tests/integration/fuzz-replay.sh runs every seed and regression
-# input through them in make test.
+# The replay binaries are the same harnesses with a main of their own and no
+# libFuzzer, built with $(CC) (replay-TARGET) and with the fuzzers' sanitized
+# objects (replay-san-TARGET): tests/integration/fuzz-replay.sh runs every
+# seed and regression input through both in make test.
 FUZZ_TARGETS := osc score bvh
 FUZZ_DIR := build/fuzz
 FUZZ_CC ?= clang-14
@@ -122,7 +123,7 @@ FUZZ_DEFINES := -DTP_FUZZ_DATA_DIR='"$(CURDIR)/data"' -DTP_FUZZ_WORK_DIR='"$(CUR
 FUZZ_ENGINE_OBJ := $(patsubst server/%.c,$(FUZZ_DIR)/obj/%.o,$(ENGINE_SRC))
 FUZZ_SUPPORT := tests/fuzz/fuzz_support.c tests/fuzz/fuzz_support.h
 FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_DIR)/fuzz-%)
-FUZZ_REPLAYS := $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay-%)
+FUZZ_REPLAYS := $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay-%) $(FUZZ_TARGETS:%=$(FUZZ_DIR)/replay-san-%)
 
 .PHONY: fuzz fuzz-build fuzz-replay fuzz-seeds
 .SECONDARY: $(FUZZ_ENGINE_OBJ)
@@ -146,6 +147,12 @@ $(FUZZ_DIR)/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(FUZZ_SUPPORT) $(
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_ALL) $(ALL_CFLAGS) $(FUZZ_DEFINES) -o $@ \
 	  $< tests/fuzz/replay.c tests/fuzz/fuzz_support.c $(ENGINE_LIB) $(LIBS)
+
+# The replay main with the fuzzers' sanitized objects, for the inputs that
+# only a sanitizer tells apart (undefined behaviour, a leak, an overrun).
+$(FUZZ_DIR)/replay-san-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(FUZZ_SUPPORT) $(FUZZ_ENGINE_OBJ)
+	$(FUZZ_CC) $(CPPFLAGS_ALL) $(FUZZ_CFLAGS) $(FUZZ_DEFINES) -o $@ \
+	  $< tests/fuzz/replay.c tests/fuzz/fuzz_support.c $(FUZZ_ENGINE_OBJ) $(LIBS)
 
 # Writes the OSC seeds (tests/fuzz/corpus/osc/) from the messages the
 # daemon's integration tests send.
