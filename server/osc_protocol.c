@@ -96,14 +96,13 @@ static int no_arguments(lo_arg **argv, const char *types, int argc,
     return 0;
 }
 
-/* Range-checked before the conversion: a double beyond int's range has no
- * int value (undefined behaviour). */
-static int check_port(double port, int *port_out, struct tp_error *err)
+/* Checked before the conversion: a float beyond int's range has no int value. */
+static int set_port(double port, struct tp_osc_command *command, struct tp_error *err)
 {
     if (port < 1 || port > 65535)
         return tp_error_set(err, "", 0, 0, "port %.0f out of range: expected 1..65535",
                             port);
-    *port_out = (int)port;
+    command->port = (int)port;
     return 0;
 }
 
@@ -127,7 +126,7 @@ static int parse_port_only(lo_arg **argv, const char *types, int argc,
 {
     (void)argc;
     command->host[0] = '\0';
-    return check_port(number_arg(argv, types, 0), &command->port, err);
+    return set_port(number_arg(argv, types, 0), command, err);
 }
 
 static int parse_host_port(lo_arg **argv, const char *types, int argc,
@@ -136,7 +135,7 @@ static int parse_host_port(lo_arg **argv, const char *types, int argc,
     (void)argc;
     if (check_host(string_arg(argv, 0), command->host, err) != 0)
         return -1;
-    return check_port(number_arg(argv, types, 1), &command->port, err);
+    return set_port(number_arg(argv, types, 1), command, err);
 }
 
 static int parse_grip(lo_arg **argv, const char *types, int argc,
