@@ -19,9 +19,28 @@ frontend_free_udp_port() {
     return 1
 }
 
+# The first of N consecutive UDP ports nobody is bound to (for patches whose
+# clients listen on tp-listen-port + k).
+frontend_free_udp_ports() {
+    local count=$1 port k taken
+    for _ in $(seq 50); do
+        port=$((20000 + RANDOM % 20000))
+        taken=0
+        for ((k = 0; k < count; k++)); do
+            ss -Hlun "sport = :$((port + k))" | grep -q . && taken=1
+        done
+        if [ "$taken" -eq 0 ]; then
+            echo "$port"
+            return 0
+        fi
+    done
+    return 1
+}
+
 # frontend_ports_patch FILE DAEMON_PORT LISTEN_PORT: writes a patch that sets
 # [value tp-daemon-port] and [value tp-listen-port] when it loads, so that a
-# patch opened after it talks on those ports (tp-client reads them first).
+# patch opened after it talks on those ports (tp-client reads them first; a
+# client whose own port is 9001 + k listens on LISTEN_PORT + k).
 frontend_ports_patch() {
     cat >"$1" <<PATCH
 #N canvas 0 0 300 120 10;
