@@ -44,7 +44,9 @@ fi
 "$PD" "${PD_FLAGS[@]}" -nrt -nosound -noprefs -open "$work/ports.pd" \
     -open patches/timpanist.pd -open "$work/play.pd" >"$work/pd.log" 2>&1 &
 pd_pid=$!
-sleep "${SCREENSHOT_WAIT_S:-9}"
+# 12 s: the score has played 10 s (1.5 s after Pd starts), into its mp-mf
+# section, so the tip plot is full and the meter reads a stroke
+sleep "${SCREENSHOT_WAIT_S:-12}"
 # the main patch's window (#N canvas 20 40 900 640 in timpanist.pd), below
 # its menu bar
 import -window root -crop 900x640+20+70 +repage "$png"
