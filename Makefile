@@ -114,6 +114,9 @@ ASAN_CXX ?= $(if $(ASAN_CLANG),clang++,g++)
 ASAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
 	-fno-sanitize-recover=undefined
 ASAN_CFLAGS := -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(ASAN_FLAGS)
+# g++ 12 with -fsanitize=address warns falsely inside libstdc++'s <regex>,
+# which Catch2 includes (GCC bug 105616).
+ASAN_CXXFLAGS := -std=c++14 $(WARN) $(ASAN_FLAGS) $(if $(ASAN_CLANG),,-Wno-maybe-uninitialized)
 ASAN_ENGINE_OBJ := $(addprefix $(ASAN_DIR)/,$(ENGINE_OBJ))
 ASAN_SHELL_OBJ := $(addprefix $(ASAN_DIR)/,$(SHELL_OBJ))
 ASAN_SYNTH_OBJ := $(addprefix $(ASAN_DIR)/,$(SYNTH_OBJ))
@@ -135,7 +138,7 @@ $(ASAN_DIR)/pd-externals/synth/%.o: pd-externals/synth/%.c $(wildcard pd-externa
 $(ASAN_DIR)/tests/unit/%.o: tests/unit/%.cpp $(wildcard tests/unit/*.hpp) $(wildcard server/*.h) \
 		$(wildcard pd-externals/synth/*.h) | deps
 	@mkdir -p $(dir $@)
-	$(ASAN_CXX) $(CPPFLAGS_ALL) -std=c++14 $(WARN) $(ASAN_FLAGS) -c $< -o $@
+	$(ASAN_CXX) $(CPPFLAGS_ALL) $(ASAN_CXXFLAGS) -c $< -o $@
 
 $(ASAN_DIR)/libtimpanist.a: $(ASAN_ENGINE_OBJ)
 	rm -f $@ && ar rcs $@ $^
