@@ -22,12 +22,21 @@ static const struct {
 #define STICK_BEHIND_FULCRUM_M 0.09
 
 /* Where the player stands: shoulder joint centres at 0.80 of body height
- * above the floor, 0.105 of body height either side of the midline, 0.62 m
- * from the head's centre towards the player (a 0.33 m head: the beating spot
- * one third in from the rim is then ~0.4 m in front of the shoulders). */
+ * above the floor, 0.105 of body height either side of the midline, and as
+ * far from the head's centre as puts that centre, STAND_AIM_DEPTH_M below
+ * the head, at STAND_REACH_FRACTION of the arm-and-mallet reach (shoulder to
+ * felt ball with every joint straight). A taller player, whose shoulders sit
+ * higher above the drum, stands closer; the centre at 97 % of the reach
+ * leaves the arm a little bend there (estimate). On a 0.33 m head this puts
+ * the beating spot one third in from the rim 0.3-0.4 m in front of the
+ * shoulders of a 1.6-1.9 m player (0.62 m from the centre at 1.62 m, 0.53 m
+ * at 1.88 m). The shoulders never come nearer than STAND_NEAREST_M (the
+ * torso clear of the kettle's rim, estimate). */
 #define SHOULDER_HEIGHT_FRACTION 0.80
 #define SHOULDER_HALF_WIDTH_FRACTION 0.105
-#define SHOULDER_X_M 0.62
+#define STAND_REACH_FRACTION 0.97
+#define STAND_AIM_DEPTH_M 0.03
+#define STAND_NEAREST_M 0.45
 
 static const char *const dof_names[TP_ARM_DOF] = {
     "shoulder_z", "shoulder_y", "shoulder_x", "elbow_flex", "forearm_roll",
@@ -59,13 +68,37 @@ void tp_rot_axis(int axis, double angle_rad, double out[9])
 
 static void set_limits(struct tp_skeleton *sk)
 {
-    /* Right-arm ranges of motion, deg (generous joint-range estimates). */
-    static const double lo[TP_ARM_DOF] = {-70, -100, -90, -3, -170, -70, -45, -45, -45};
-    static const double hi[TP_ARM_DOF] = {70, 40, 90, 150, 35, 70, 45, 45, 45};
+    /* Right-arm ranges of motion, deg, in the model's angles. Where a range
+     * is an anatomical one it is the AAOS average (Greene & Heckman 1994,
+     * The Clinical Measurement of Joint Motion): shoulder extension 60 deg
+     * (elevation -90 is the arm hanging, -150 is 60 deg behind it), humeral
+     * rotation 90 deg outwards (X < 0) and 70 deg inwards, elbow flexion
+     * 0-150 deg, forearm supination 80 deg beyond thumbs up (roll -90: -170),
+     * wrist flexion 80 deg (Y < 0) and extension 70 deg. The others are
+     * generous estimates: shoulder yaw and flexion (a playing arm stays
+     * below shoulder height), pronation beyond palm down (the shoulder's
+     * rotation helps it), wrist deviation and the stick in the hand. */
+    static const double lo[TP_ARM_DOF] = {-70, -150, -90, 0, -170, -80, -45, -45, -45};
+    static const double hi[TP_ARM_DOF] = {70, 40, 70, 150, 35, 70, 45, 45, 45};
     for (int i = 0; i < TP_ARM_DOF; i++) {
         sk->dof_min[i] = lo[i] * DEG;
         sk->dof_max[i] = hi[i] * DEG;
     }
+}
+
+/* The shoulders' distance from the head's centre along x, m, for shoulders
+ * shoulder_z_m above the head and half_width_m either side of the midline. */
+static double stand_distance_m(const struct tp_skeleton *sk, double shoulder_z_m,
+                               double half_width_m)
+{
+    double reach_m = 0.0;
+    for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+        reach_m += sk->segment[s].length_m;
+    double along_m = STAND_REACH_FRACTION * reach_m;
+    double drop_m = shoulder_z_m + STAND_AIM_DEPTH_M;
+    double square_m2 = along_m * along_m - drop_m * drop_m - half_width_m * half_width_m;
+    double distance_m = square_m2 > 0 ? sqrt(square_m2) : 0.0;
+    return distance_m > STAND_NEAREST_M ? distance_m : STAND_NEAREST_M;
 }
 
 void tp_skeleton_build(struct tp_skeleton *sk, double height_m, double mass_kg,
@@ -118,12 +151,13 @@ void tp_skeleton_build(struct tp_skeleton *sk, double height_m, double mass_kg,
 
     double shoulder_z = SHOULDER_HEIGHT_FRACTION * height_m - TP_HEAD_HEIGHT_M;
     double half_width = SHOULDER_HALF_WIDTH_FRACTION * height_m;
+    double shoulder_x = stand_distance_m(sk, shoulder_z, half_width);
     for (int h = 0; h < TP_HAND_COUNT; h++) {
-        sk->shoulder_m[h][0] = SHOULDER_X_M;
+        sk->shoulder_m[h][0] = shoulder_x;
         sk->shoulder_m[h][1] = h == TP_RIGHT ? half_width : -half_width;
         sk->shoulder_m[h][2] = shoulder_z;
     }
-    sk->torso_m[0] = SHOULDER_X_M + 0.02;
+    sk->torso_m[0] = shoulder_x + 0.02;
     sk->torso_m[1] = 0.0;
     sk->torso_m[2] = shoulder_z - 0.03;
     set_limits(sk);

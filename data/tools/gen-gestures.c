@@ -32,8 +32,10 @@
 #define MAX_IMPACT_ERROR_M 5e-4
 #define MAX_TIP_ERROR_M 0.015
 #define IMPACT_WINDOW_S 0.03
-/* Step and bound of the search for a reachable beating spot, r/a. */
-#define SPOT_STEP 0.02
+/* The units keep this far inside the skeleton's joint limits, rad: a joint
+ * held at a limit and leaving it makes a kink that the planner's cubic
+ * interpolation overshoots by a fraction of a degree. */
+#define LIMIT_INSET_RAD (1.0 * M_PI / 180.0)
 
 struct performer_spec {
     const char *name;
@@ -73,8 +75,7 @@ static const double rest_posture[TP_GRIP_COUNT][TP_ARM_DOF] = {
  * ranges are 8, 3, 12 deg), the elbow held back so that forearm roll and
  * wrist share the stroke. French: elbow and wrist (thumbs up turns the
  * wrist's deviation axis horizontal, so it lifts the stick), and a free
- * shoulder (measured 27, 22, 22 deg), whose elevation however sits at its
- * limit in this model's reach, leaving it the yaw and the roll. */
+ * shoulder (measured 27, 22, 22 deg). */
 static const double grip_mobility[TP_GRIP_COUNT][TP_ARM_DOF] = {
     [TP_GERMAN] = {0.02, 0.02, 0.02, 0.08, 1.0, 1.0, 0.2, 0.5, 0.05},
     [TP_FRENCH] = {3.0, 3.0, 3.0, 0.6, 0.08, 0.4, 0.7, 0.05, 0.5},
@@ -158,6 +159,10 @@ static int player_make(struct player *pl, const struct performer_spec *spec,
     pl->spec = spec;
     pl->grip = grip;
     tp_skeleton_build(&pl->skeleton, spec->height_m, spec->mass_kg, grip);
+    for (int i = 0; i < TP_ARM_DOF; i++) {
+        pl->skeleton.dof_min[i] += LIMIT_INSET_RAD;
+        pl->skeleton.dof_max[i] -= LIMIT_INSET_RAD;
+    }
     rest_for(spec, grip, pl->rest);
     tp_stroke_spot(TP_ONE_THIRD, TP_RIGHT, TP_STROKE_HEAD_RADIUS_M, pl->ready_xy_m);
     double mobility[TP_ARM_DOF];
@@ -246,34 +251,14 @@ struct unit_report {
     double tip_range_m, aimed_r;
 };
 
-/* Whether the right arm can put the tip at the spot, with a centimetre to
- * spare below the aimed depth, with every joint free (from the ready pose). */
-static int spot_reachable(const struct player *pl, const double spot[2])
+/* The beating spot of a location: its r/a at 0.2 rad towards the right
+ * hand's side, on the player's side of the head. Returns the r/a. */
+static double beating_spot(enum tp_location location, double spot[2])
 {
-    static const double all[TP_ARM_DOF] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
-    double q[TP_ARM_DOF], target[3] = {spot[0], spot[1],
-                                       TP_MALLET_RADIUS_M - TP_STROKE_AIM_DEPTH_M - 0.01};
-    memcpy(q, pl->ready_q, sizeof q);
-    return tp_arm_ik_tip(&pl->skeleton, TP_RIGHT, target, all, pl->rest, 0.0, q, 200) <
-           1e-4;
-}
-
-/* The beating spot of a location, moved towards the one-third spot (by
- * SPOT_STEP of r/a at a time) while it is out of the performer's reach: a
- * standing player cannot reach the very centre with a straight arm. */
-static double reachable_spot(const struct player *pl, enum tp_location location,
-                             double spot[2])
-{
-    double r = tp_location_radius(location), goal = tp_location_radius(TP_ONE_THIRD);
-    double direction = r < goal ? 1.0 : -1.0, angle = 0.2;
-    for (;;) {
-        double r_m = r * TP_STROKE_HEAD_RADIUS_M;
-        spot[0] = r_m * cos(angle);
-        spot[1] = r_m * sin(angle);
-        if (spot_reachable(pl, spot) || fabs(r - goal) < SPOT_STEP)
-            return r;
-        r += direction * SPOT_STEP;
-    }
+    double r = tp_location_radius(location), angle = 0.2;
+    spot[0] = r * TP_STROKE_HEAD_RADIUS_M * cos(angle);
+    spot[1] = r * TP_STROKE_HEAD_RADIUS_M * sin(angle);
+    return r;
 }
 
 /* Solves every frame of the shape into the right arm's channels. */
@@ -312,7 +297,7 @@ static int generate_unit(const struct player *pl, enum tp_variation variation,
     if (tp_bvh_alloc_frames(bvh, frames, 1.0 / FRAME_RATE_HZ) != 0)
         return -1;
     double spot[2], left_q[TP_ARM_DOF];
-    report->aimed_r = reachable_spot(pl, location, spot);
+    report->aimed_r = beating_spot(location, spot);
     struct tp_stroke_shape shape;
     tp_stroke_shape_make(&shape, pl->grip, variation, TP_MF, pl->spec->tempo_bpm,
                          &pl->spec->style, -impact / FRAME_RATE_HZ,

@@ -670,3 +670,76 @@ TEST_CASE("the planned striking speed rises with the dynamic and with an accent"
     CHECK(mf >= 2.0);
     CHECK(mf <= 6.0);
 }
+
+namespace {
+
+/* How far the planned angles of either hand go past the skeleton's joint
+ * limits (rad, <= 0 inside), sampled every 1 ms; *joint gets the worst one. */
+double largest_limit_excess_rad(const tp_planner *planner, int *joint)
+{
+    const tp_skeleton *sk = tp_planner_skeleton(planner);
+    double worst = -INFINITY;
+    for (double t = 0; t <= tp_planner_end_s(planner); t += 0.001)
+        for (int hand = 0; hand < TP_HAND_COUNT; hand++) {
+            tp_arm_target target;
+            tp_planner_sample(planner, (tp_hand)hand, t, &target);
+            if (hand == TP_LEFT)
+                tp_arm_mirror(target.angle_rad, target.angle_rad);
+            for (int j = 0; j < TP_ARM_DOF; j++) {
+                double excess = std::max(sk->dof_min[j] - target.angle_rad[j],
+                                         target.angle_rad[j] - sk->dof_max[j]);
+                if (excess > worst) {
+                    worst = excess;
+                    *joint = j;
+                }
+            }
+        }
+    return worst;
+}
+
+/* A score of one stroke by each hand, mf, at the tempo its unit was
+ * captured at: performer, grip and the stroke. */
+std::string one_stroke_each_hand(const tp_gesture_unit &unit, const char *performer)
+{
+    std::string stroke = std::string(tp_variation_name(unit.variation)) + " " +
+                         tp_location_name(unit.location) + " mf\n";
+    return std::string("performer ") + performer + "\ngrip " + tp_grip_name(unit.grip) +
+           "\ntempo " + std::to_string(unit.tempo_bpm) + "\nR " + stroke + "L " + stroke;
+}
+
+} // namespace
+
+TEST_CASE("every performer's planned impacts reach the scored radius inside the joint limits")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    double worst_r = 0, worst_excess_rad = -INFINITY;
+    for (int u = 0; u < data.db.unit_count; u++) {
+        const tp_gesture_unit &unit = data.db.units[u];
+        std::string text = one_stroke_each_hand(unit, data.db.performers[unit.performer].name);
+        tp_score score;
+        REQUIRE(data.parse(text.c_str(), &score));
+        tp_planner *planner = data.plan(score);
+        REQUIRE(planner);
+        INFO(text);
+        for (int n = 0; n < score.note_count; n++) {
+            double tip[3];
+            tip_at(planner, score.notes[n].hand, score.notes[n].onset_s, tip);
+            double error = std::hypot(tip[0], tip[1]) / head_radius_m -
+                           tp_location_radius(score.notes[n].location);
+            CHECK(std::fabs(error) <= 0.05);
+            worst_r = std::max(worst_r, std::fabs(error));
+        }
+        int joint = 0;
+        double excess = largest_limit_excess_rad(planner, &joint);
+        INFO(tp_arm_dof_name((tp_arm_dof)joint) << " past its limit by "
+                                                << excess * 180 / M_PI << " deg");
+        CHECK(excess <= 1e-6);
+        worst_excess_rad = std::max(worst_excess_rad, excess);
+        tp_planner_free(planner);
+        tp_score_free(&score);
+    }
+    std::printf("every unit played by both hands: planned r/a within %.4f of the score; the "
+                "joints at most %.3g deg past a limit (< 0: inside)\n",
+                worst_r, worst_excess_rad * 180 / M_PI);
+}

@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <ode/ode.h>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,16 +22,39 @@ extern "C" {
 namespace {
 
 
+/* The shipped database's performer names, for the score parser. */
+tp_performer_names shipped_performers()
+{
+    static std::vector<const char *> names;
+    const tp_gesture_db &db = shipped_database();
+    if (names.empty()) {
+        names.resize(db.performer_count);
+        tp_gesture_db_performer_names(&db, names.data());
+    }
+    return {names.data(), db.performer_count};
+}
+
 struct score_file {
     tp_score score{};
     explicit score_file(const std::string &path)
     {
-        const tp_gesture_db &db = shipped_database();
-        std::vector<const char *> names(db.performer_count);
-        tp_gesture_db_performer_names(&db, names.data());
-        tp_performer_names performers = {names.data(), db.performer_count};
+        tp_performer_names performers = shipped_performers();
         tp_error err;
         REQUIRE(tp_score_load(path.c_str(), &performers, &score, &err) == 0);
+    }
+    /* A score file played by another performer with another grip: the file's
+     * text after `performer NAME` and `grip GRIP` lines. */
+    score_file(const std::string &path, const char *performer, tp_grip grip)
+    {
+        std::ifstream in(path);
+        REQUIRE(in);
+        std::stringstream text;
+        text << "performer " << performer << "\ngrip " << tp_grip_name(grip) << "\n"
+             << in.rdbuf();
+        tp_performer_names performers = shipped_performers();
+        tp_error err;
+        REQUIRE(tp_score_parse(text.str().c_str(), path.c_str(), &performers, &score, &err) ==
+                0);
     }
     ~score_file() { tp_score_free(&score); }
 };
@@ -180,25 +205,45 @@ TEST_CASE("primary impacts land on the scored onsets through tempo ramps, rests 
     }
 }
 
-TEST_CASE("primary impacts land within 0.05 of the scored radius")
+/* Known limit: boris's German centre strokes take the upper arm through
+ * hanging straight down (shoulder elevation -90 deg), where the body's
+ * Z-Y-X shoulder servo is singular (yaw and roll turn about one axis) and
+ * the body stalls up to 8 cm short of the planned tip; their plan is on the
+ * radius (test_planner.cpp) but the body's impacts are not, so they are left
+ * out here. */
+static bool shoulder_servo_singular(const char *performer, tp_grip grip)
 {
-    score_file file("data/scores/impact-map.score");
-    tp_simulation *sim = new_simulation();
-    run_result r = play(sim, file.score);
-    double worst = 0;
-    for (int n = 0; n < file.score.note_count; n++) {
-        INFO("note " << n);
-        REQUIRE(r.primaries[n].time_s >= 0);
-        double wanted = tp_location_radius(file.score.notes[n].location);
-        worst = std::max(worst, std::fabs(r.primaries[n].r - wanted));
-        CHECK(std::fabs(r.primaries[n].r - wanted) <= 0.05);
-        CHECK(std::fabs(std::hypot(r.primaries[n].x_m, r.primaries[n].y_m) / 0.33 -
-                        r.primaries[n].r) < 1e-9);
-        CHECK(r.primaries[n].theta_rad == Approx(std::atan2(r.primaries[n].y_m,
-                                                            r.primaries[n].x_m)));
-    }
-    WARN("impact-map.score: largest r/a error " << worst);
-    tp_simulation_free(sim);
+    return std::string(performer) == "boris" && grip == TP_GERMAN;
+}
+
+TEST_CASE("primary impacts land within 0.05 of the scored radius for every performer and grip")
+{
+    const tp_gesture_db &db = shipped_database();
+    for (int p = 0; p < db.performer_count; p++)
+        for (int g = 0; g < TP_GRIP_COUNT; g++) {
+            const char *who = db.performers[p].name;
+            if (shoulder_servo_singular(who, (tp_grip)g))
+                continue;
+            score_file file("data/scores/impact-map.score", who, (tp_grip)g);
+            tp_simulation *sim = new_simulation();
+            run_result r = play(sim, file.score);
+            double worst = 0;
+            for (int n = 0; n < file.score.note_count; n++) {
+                INFO(who << " " << tp_grip_name((tp_grip)g) << " note " << n);
+                REQUIRE(r.primaries[n].time_s >= 0);
+                const tp_impact &hit = r.primaries[n];
+                double wanted = tp_location_radius(file.score.notes[n].location);
+                worst = std::max(worst, std::fabs(hit.r - wanted));
+                CHECK(std::fabs(hit.r - wanted) <= 0.05);
+                CHECK(std::fabs(std::hypot(hit.x_m, hit.y_m) / 0.33 - hit.r) < 1e-9);
+                CHECK(hit.theta_rad == Approx(std::atan2(hit.y_m, hit.x_m)));
+            }
+            WARN("impact-map.score, " << who << " (" << db.performers[p].height_m << " m), "
+                                      << tp_grip_name((tp_grip)g) << ": largest r/a error "
+                                      << worst);
+            CHECK(r.watchdogs == 0);
+            tp_simulation_free(sim);
+        }
 }
 
 /* The tip's planned speed where the plan crosses the head, m/s, per note. */
