@@ -43,15 +43,20 @@ struct performer_spec {
     struct tp_stroke_style style;
     double elbow_rest_rad;    /* added to the grip's rest elbow flexion */
     double shoulder_rest_rad; /* added to the grip's rest upper-arm yaw (outwards) */
+    double upper_arm_back_rad; /* the rest upper arm this much further back, the
+                                  elbow as much more bent (the forearm's slope kept) */
 };
 
 /* Three performers of different build and style (heights and masses chosen
  * around de Leva's 1.741 m, 73 kg reference; tempi like the paper's "various
- * tempi"). */
+ * tempi"). The two taller ones, standing closer to the drum (skeleton.c),
+ * hold the upper arm 9 deg further back; it also keeps their German strokes
+ * off the arm hanging exactly straight down, where the body's shoulder
+ * angles (Z-Y-X) are singular and its servos track poorly. */
 static const struct performer_spec performers[] = {
-    {"anna", 1.62, 58.0, 72.0, {0.92, 0.00}, 0.10, 0.00},
-    {"boris", 1.76, 74.0, 90.0, {1.00, 0.08}, 0.00, 0.08},
-    {"carl", 1.88, 90.0, 108.0, {1.08, 0.15}, -0.10, 0.15},
+    {"anna", 1.62, 58.0, 72.0, {0.92, 0.00}, 0.10, 0.00, 0.00},
+    {"boris", 1.76, 74.0, 90.0, {1.00, 0.08}, 0.00, 0.08, 0.16},
+    {"carl", 1.88, 90.0, 108.0, {1.08, 0.15}, -0.10, 0.15, 0.16},
 };
 #define PERFORMER_COUNT (int)(sizeof performers / sizeof performers[0])
 
@@ -110,6 +115,8 @@ static void rest_for(const struct performer_spec *p, enum tp_grip grip,
     memcpy(rest, rest_posture[grip], sizeof rest_posture[grip]);
     rest[TP_ELBOW_FLEX] += p->elbow_rest_rad;
     rest[TP_SHOULDER_Z] -= p->shoulder_rest_rad;
+    rest[TP_SHOULDER_Y] -= p->upper_arm_back_rad;
+    rest[TP_ELBOW_FLEX] += p->upper_arm_back_rad;
 }
 
 /* Every joint takes at least this share of the final, exact correction. */

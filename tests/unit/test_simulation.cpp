@@ -205,25 +205,12 @@ TEST_CASE("primary impacts land on the scored onsets through tempo ramps, rests 
     }
 }
 
-/* Known limit: boris's German centre strokes take the upper arm through
- * hanging straight down (shoulder elevation -90 deg), where the body's
- * Z-Y-X shoulder servo is singular (yaw and roll turn about one axis) and
- * the body stalls up to 8 cm short of the planned tip; their plan is on the
- * radius (test_planner.cpp) but the body's impacts are not, so they are left
- * out here. */
-static bool shoulder_servo_singular(const char *performer, tp_grip grip)
-{
-    return std::string(performer) == "boris" && grip == TP_GERMAN;
-}
-
 TEST_CASE("primary impacts land within 0.05 of the scored radius for every performer and grip")
 {
     const tp_gesture_db &db = shipped_database();
     for (int p = 0; p < db.performer_count; p++)
         for (int g = 0; g < TP_GRIP_COUNT; g++) {
             const char *who = db.performers[p].name;
-            if (shoulder_servo_singular(who, (tp_grip)g))
-                continue;
             score_file file("data/scores/impact-map.score", who, (tp_grip)g);
             tp_simulation *sim = new_simulation();
             run_result r = play(sim, file.score);
