@@ -64,6 +64,10 @@ struct serve {
     struct tp_performer_names performers;
     struct tp_simulation_config config; /* the simulation's, for preparations */
     enum tp_grip asked_grip;            /* the last /grip passed to the loop */
+    enum tp_grip loaded_grip;           /* the last score passed to the loop: its grip */
+    int loaded_performer;               /* and performer */
+    enum tp_grip prepared_grip;         /* the score being passed: its grip */
+    int prepared_performer;             /* and performer */
     lo_server_thread osc_thread;
     lo_server server;
     pthread_t sender;
@@ -323,11 +327,40 @@ static int stop_was_asked(void *user)
 
 static const struct tp_cancel tp_serve_cancel = {.cancelled = stop_was_asked, .user = NULL};
 
+/* Is the simulated body (as the loop last published it) of this grip and
+ * performer, and the one /grip asked for? */
+static int body_is(const struct serve *serve, enum tp_grip grip, int performer)
+{
+    const struct tp_osc_daemon *daemon = &serve->daemon;
+    return grip == serve->asked_grip && performer == serve->config.performer &&
+           (int)grip == atomic_load_explicit(&daemon->body_grip, memory_order_relaxed) &&
+           performer == atomic_load_explicit(&daemon->body_performer, memory_order_relaxed);
+}
+
+/* A /score/play of a score whose grip or performer is not the simulated
+ * body's brings a body of its own (the step loop builds none). */
+static int prepare_play(struct serve *serve, struct tp_prepared_body **body,
+                        const struct tp_osc_reply_to *from)
+{
+    *body = NULL;
+    if (body_is(serve, serve->loaded_grip, serve->loaded_performer))
+        return 0;
+    struct tp_error err;
+    *body = tp_simulation_prepare_body(&serve->config, serve->loaded_grip,
+                                       serve->loaded_performer, &tp_serve_cancel, &err);
+    if (*body)
+        return 0;
+    char text[sizeof err.msg + 16];
+    snprintf(text, sizeof text, "/score/play: %s", err.msg);
+    reply_error(serve, from, text);
+    return -1;
+}
+
 /* The strokes of a loaded score, planned here rather than in the step loop,
  * and a body of the score's grip when it is not the one asked by /grip.
  * NULL after answering /error (and freeing the score). */
 static struct tp_prepared_score *prepare_score(struct serve *serve, const char *address,
-                                               struct tp_score *score,
+                                               struct tp_score *score, int *brings_body,
                                                const struct tp_osc_reply_to *from)
 {
     struct tp_error err;
@@ -338,10 +371,7 @@ static struct tp_prepared_score *prepare_score(struct serve *serve, const char *
     if (prepared && score->note_count > 0)
         tp_prepared_score_grip(prepared, &grip, &performer);
     struct tp_prepared_body *body = NULL;
-    int body_grip = atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed);
-    if (prepared &&
-        (grip != serve->asked_grip || (int)grip != body_grip ||
-         performer != serve->config.performer) &&
+    if (prepared && !body_is(serve, grip, performer) &&
         !(body = tp_simulation_prepare_body(&serve->config, grip, performer, &tp_serve_cancel,
                                             &err))) {
         tp_prepared_score_free(prepared);
@@ -349,6 +379,9 @@ static struct tp_prepared_score *prepare_score(struct serve *serve, const char *
     }
     if (prepared) {
         tp_prepared_score_give_body(prepared, body);
+        *brings_body = body != NULL;
+        serve->prepared_grip = grip;
+        serve->prepared_performer = performer;
         return prepared;
     }
     if (!err.file[0])
@@ -366,8 +399,7 @@ static int prepare_grip(struct serve *serve, const struct tp_osc_command *comman
                         struct tp_prepared_body **body, const struct tp_osc_reply_to *from)
 {
     *body = NULL;
-    if (command->grip == serve->asked_grip &&
-        (int)command->grip == atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed))
+    if (body_is(serve, command->grip, serve->config.performer))
         return 0;
     struct tp_error err;
     *body = tp_simulation_prepare_body(&serve->config, command->grip, serve->config.performer,
@@ -396,8 +428,9 @@ static double timetag_to_monotonic_s(lo_message message)
     return tp_monotonic_s() + (tag_wall_s - wall_s);
 }
 
-static void pass_to_loop(struct serve *serve, const struct tp_osc_loop_command *prepared,
-                         lo_message message, const struct tp_osc_reply_to *from)
+/* Returns 0 when queued, -1 after answering "busy". */
+static int pass_to_loop(struct serve *serve, const struct tp_osc_loop_command *prepared,
+                        lo_message message, const struct tp_osc_reply_to *from)
 {
     struct tp_osc_loop_command record = *prepared;
     record.osc.text = NULL;
@@ -405,13 +438,14 @@ static void pass_to_loop(struct serve *serve, const struct tp_osc_loop_command *
     record.wanted_mono_s = record.osc.kind == TP_OSC_HIT ? timetag_to_monotonic_s(message) : -1.0;
     record.reply = *from;
     if (tp_queue_push(serve->daemon.commands, &record) == 0)
-        return;
+        return 0;
     atomic_fetch_add(&serve->daemon.commands_refused, 1);
     tp_osc_free_retired(record.score, record.prepared, record.body);
     char text[96];
     snprintf(text, sizeof text, "busy: %zu commands already waiting, try again",
              tp_queue_capacity(serve->daemon.commands));
     reply_error(serve, from, text);
+    return -1;
 }
 
 static int on_message(const char *address, const char *types, lo_arg **argv, int argc,
@@ -443,7 +477,12 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
     case TP_OSC_SCORE_LOAD:
     case TP_OSC_SCORE_TEXT:
         if (!(record.score = load_score(serve, &command, &from)) ||
-            !(record.prepared = prepare_score(serve, address, record.score, &from)))
+            !(record.prepared = prepare_score(serve, address, record.score,
+                                              &record.score_brings_body, &from)))
+            return 0;
+        break;
+    case TP_OSC_SCORE_PLAY:
+        if (prepare_play(serve, &record.body, &from) != 0)
             return 0;
         break;
     case TP_OSC_GRIP:
@@ -453,7 +492,10 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
     default: break;
     }
     log_line(serve, 1, "from %s:%s %s", from.host, from.port, address);
-    pass_to_loop(serve, &record, message, &from);
+    if (pass_to_loop(serve, &record, message, &from) == 0 && record.score) {
+        serve->loaded_grip = serve->prepared_grip;
+        serve->loaded_performer = serve->prepared_performer;
+    }
     return 0;
 }
 
@@ -744,6 +786,8 @@ static int load_engine(struct serve *serve)
     config.rate_hz = serve->options.rate_hz;
     serve->config = config;
     serve->asked_grip = config.grip;
+    serve->loaded_grip = config.grip;
+    serve->loaded_performer = config.performer;
     serve->daemon.sim = tp_simulation_new(&config, &err);
     if (!serve->daemon.sim || tp_simulation_prepare_live(serve->daemon.sim, &err) != 0) {
         fprintf(stderr, "%s\n", tp_error_format(&err, formatted, sizeof formatted));
@@ -767,8 +811,9 @@ static int make_channels(struct serve *serve)
     atomic_init(&daemon->busy_command, -1);
     atomic_init(&daemon->loop_done, 0);
     atomic_init(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim));
+    atomic_init(&daemon->body_performer, serve->config.performer);
     daemon->clock.rate_hz = serve->options.rate_hz;
-    tp_osc_live_init(&daemon->live);
+    tp_osc_live_init(&daemon->live, serve->config.performer);
     serve->channels_made = 1;
     return 0;
 }

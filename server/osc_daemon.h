@@ -34,7 +34,10 @@ struct tp_osc_loop_command {
     struct tp_osc_command osc;   /* osc.text is NULL: the text stays on the OSC thread */
     struct tp_score *score;      /* /score/load, /score/text: parsed, owned from now on by the loop */
     struct tp_prepared_score *prepared; /* its strokes, planned on the OSC thread */
-    struct tp_prepared_body *body;      /* /grip: the new body, built on the OSC thread */
+    struct tp_prepared_body *body;      /* /grip: the new body; /score/play: a body of the
+                                           loaded score's grip and performer, when the
+                                           simulated body was another; built on the OSC side */
+    int score_brings_body;       /* /score/load, /score/text: prepared holds a body of its own */
     double received_mono_s;      /* CLOCK_MONOTONIC when the message arrived */
     double wanted_mono_s;        /* a bundle's timetag on CLOCK_MONOTONIC, < 0 for none */
     struct tp_osc_reply_to reply;
@@ -120,6 +123,12 @@ struct tp_osc_live {
     struct tp_score *playing;  /* the score being played, NULL when none */
     struct tp_prepared_score *loaded_prepared, *playing_prepared; /* their strokes */
     struct tp_prepared_body *pending_body; /* a /grip's body, swapped in when idle */
+    int loaded_has_body;       /* loaded_prepared still holds a body of its own */
+    int play_waiting;          /* a /score/play waits for the hands to be idle */
+    struct tp_prepared_body *play_body; /* the body it swaps in then, or NULL */
+    struct tp_osc_reply_to play_reply;  /* who asked for it */
+    int performer;             /* the performer of /grip bodies (the daemon's) */
+    int body_performer;        /* the simulated body's performer */
     double score_offset_s;     /* simulated time of the playing score's time 0 */
     double next_onset_s;       /* when the last round queued ends: the next one's first onset */
     int tempo_sent;            /* a /tempo came: looping rounds follow tempo_bpm */
@@ -144,11 +153,13 @@ struct tp_osc_daemon {
     atomic_int busy_command;      /* the command kind being applied, -1 none */
     atomic_int loop_done;         /* the step loop has returned */
     atomic_int body_grip;         /* the simulated body's grip, kept by the loop */
+    atomic_int body_performer;    /* and its performer */
     struct tp_osc_live live;
 };
 
-/* Sets the live defaults (german grip, legato, one_third, mf, 90 bpm). */
-void tp_osc_live_init(struct tp_osc_live *live);
+/* Sets the live defaults (german grip, legato, one_third, mf, 90 bpm) and
+ * the performer of the body the simulation starts with. */
+void tp_osc_live_init(struct tp_osc_live *live, int performer);
 
 /* The step loop: steps the simulation at the clock's rate until *stop,
  * applying commands between steps and pushing events to outgoing. */

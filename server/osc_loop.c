@@ -5,10 +5,11 @@
  * In: commands from the OSC thread (a lock-free queue), applied between
  * steps. Out: impacts, contact ends, tips, poses and replies as records for
  * the sender thread (a second lock-free queue). Nothing here allocates,
- * locks, blocks or does I/O: a score's strokes and a new grip's body come
- * prepared from the OSC thread and are swapped in (planning the prepared
- * strokes is linear in the notes; a score of another grip or performer than
- * the body's still rebuilds the body here).
+ * locks, blocks or does I/O: a score's strokes and every body come prepared
+ * from the OSC side and are swapped in (planning the prepared strokes is
+ * linear in the notes). The loop never builds a body or measures a body's
+ * live leads itself: a /grip or /score/play whose body did not come with
+ * it is refused with /error rather than stall the steps.
  *
  * Simulated time t falls at CLOCK_MONOTONIC origin + t (osc_clock.h), which
  * is how a bundle's timetag becomes an impact time.
@@ -33,9 +34,11 @@
 /* The /tip stream's rate (DESIGN.md: 100 Hz). */
 #define TP_OSC_TIP_RATE_HZ 100.0
 
-void tp_osc_live_init(struct tp_osc_live *live)
+void tp_osc_live_init(struct tp_osc_live *live, int performer)
 {
     memset(live, 0, sizeof *live);
+    live->performer = performer;
+    live->body_performer = performer;
     live->grip = TP_GERMAN;
     live->variation = TP_LEGATO;
     live->location = TP_ONE_THIRD;
@@ -145,14 +148,25 @@ static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_comm
     tp_osc_push_outgoing(daemon, &record);
 }
 
+/* Forgets a /score/play that waits for idle hands (and its body). */
+static void cancel_waiting_play(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_live *live = &daemon->live;
+    retire(daemon, NULL, NULL, live->play_body);
+    live->play_body = NULL;
+    live->play_waiting = 0;
+}
+
 static void loop_score_loaded(struct tp_osc_daemon *daemon,
                               const struct tp_osc_loop_command *command)
 {
     struct tp_osc_live *live = &daemon->live;
+    cancel_waiting_play(daemon);
     if (live->loaded != live->playing)
         retire(daemon, live->loaded, live->loaded_prepared, NULL);
     live->loaded = command->score;
     live->loaded_prepared = command->prepared;
+    live->loaded_has_body = command->score_brings_body;
     struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_SCORE_LOADED, .to = command->reply};
     record.u.loaded.notes = command->score->note_count;
     record.u.loaded.duration_s = command->score->end_s;
@@ -188,17 +202,64 @@ static int start_score(struct tp_osc_daemon *daemon, struct tp_error *err)
     return 0;
 }
 
+/* The grip and performer the loaded score is played with. */
+static void loaded_grip(const struct tp_osc_daemon *daemon, enum tp_grip *grip, int *performer)
+{
+    const struct tp_osc_live *live = &daemon->live;
+    *grip = tp_simulation_grip(daemon->sim);
+    *performer = live->body_performer;
+    if (live->loaded->note_count > 0)
+        tp_prepared_score_grip(live->loaded_prepared, grip, performer);
+}
+
+/* Starts the waiting /score/play once the body of the score's grip and
+ * performer is in place: the simulated one, the prepared score's own, or
+ * the one that came with the /score/play, swapped in when the hands are
+ * idle (the score playing is stopped first). Called after every step. */
+static void start_waiting_play(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_live *live = &daemon->live;
+    if (!live->play_waiting)
+        return;
+    enum tp_grip grip;
+    int performer;
+    loaded_grip(daemon, &grip, &performer);
+    int body_fits = grip == tp_simulation_grip(daemon->sim) && performer == live->body_performer;
+    if (!body_fits && !live->loaded_has_body && live->play_body) {
+        stop_playing(daemon);
+        if (!tp_simulation_swap_body(daemon->sim, live->play_body))
+            return;
+        body_fits = 1;
+    }
+    struct tp_error err;
+    if (!body_fits && !live->loaded_has_body)
+        push_message(daemon, &live->play_reply, "/score/play",
+                     "the body for the score's grip changed meanwhile: send /score/play again");
+    else if (start_score(daemon, &err) != 0)
+        push_error(daemon, &live->play_reply, "/score/play", &err);
+    else if (!body_fits) {
+        live->loaded_has_body = 0; /* the prepared score now holds the body swapped out */
+        live->body_performer = performer;
+    } else
+        live->body_performer = performer;
+    cancel_waiting_play(daemon);
+}
+
 static void loop_score_play(struct tp_osc_daemon *daemon,
                             const struct tp_osc_loop_command *command)
 {
-    struct tp_error err;
-    if (!daemon->live.loaded) {
+    struct tp_osc_live *live = &daemon->live;
+    cancel_waiting_play(daemon);
+    if (!live->loaded) {
         push_message(daemon, &command->reply, "/score/play",
                      "no score loaded: send /score/load or /score/text first");
+        retire(daemon, NULL, NULL, command->body);
         return;
     }
-    if (start_score(daemon, &err) != 0)
-        push_error(daemon, &command->reply, "/score/play", &err);
+    live->play_waiting = 1;
+    live->play_body = command->body;
+    live->play_reply = command->reply;
+    start_waiting_play(daemon);
 }
 
 /* Plans the looping score's next round to begin where the last one ends,
@@ -304,11 +365,12 @@ static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop
             retire(daemon, NULL, NULL, live->pending_body);
             live->pending_body = command->body;
             live->grip = osc->grip;
-        } else if (tp_simulation_set_grip(daemon->sim, osc->grip, &err) != 0 ||
-                   tp_simulation_prepare_live(daemon->sim, &err) != 0) {
-            push_error(daemon, &command->reply, "/grip", &err);
-        } else {
+        } else if (osc->grip == tp_simulation_grip(daemon->sim) &&
+                   live->body_performer == live->performer) {
             live->grip = osc->grip;
+        } else {
+            push_message(daemon, &command->reply, "/grip",
+                         "the body changed meanwhile: send /grip again");
         }
         break;
     case TP_OSC_VARIATION: live->variation = osc->variation; break;
@@ -336,7 +398,10 @@ static void loop_command(struct tp_osc_daemon *daemon, const struct tp_osc_loop_
     case TP_OSC_SCORE_LOAD:
     case TP_OSC_SCORE_TEXT: loop_score_loaded(daemon, command); break;
     case TP_OSC_SCORE_PLAY: loop_score_play(daemon, command); break;
-    case TP_OSC_SCORE_STOP: stop_playing(daemon); break;
+    case TP_OSC_SCORE_STOP:
+        cancel_waiting_play(daemon);
+        stop_playing(daemon);
+        break;
     case TP_OSC_STATUS: loop_status(daemon, command); break;
     case TP_OSC_POSE: loop_pose(daemon, command); break;
     default: loop_settings(daemon, command); break;
@@ -391,10 +456,12 @@ static void loop_events(struct tp_osc_daemon *daemon)
 static void loop_body_swap(struct tp_osc_daemon *daemon)
 {
     struct tp_osc_live *live = &daemon->live;
-    if (!live->pending_body || !tp_simulation_swap_body(daemon->sim, live->pending_body))
+    if (!live->pending_body || live->play_waiting ||
+        !tp_simulation_swap_body(daemon->sim, live->pending_body))
         return;
     retire(daemon, NULL, NULL, live->pending_body);
     live->pending_body = NULL;
+    live->body_performer = live->performer;
 }
 
 static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)
@@ -437,13 +504,17 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
         tp_loop_clock_wait(&daemon->clock);
         loop_commands(daemon);
         loop_body_swap(daemon);
+        start_waiting_play(daemon);
         atomic_store_explicit(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim),
+                              memory_order_relaxed);
+        atomic_store_explicit(&daemon->body_performer, daemon->live.body_performer,
                               memory_order_relaxed);
         tp_simulation_step(daemon->sim);
         loop_events(daemon);
         loop_tips(daemon, tip_every_steps);
         loop_score_progress(daemon);
     }
+    cancel_waiting_play(daemon);
     stop_playing(daemon);
     atomic_store(&daemon->loop_done, 1);
 }
