@@ -66,6 +66,9 @@ struct serve {
     enum tp_grip asked_grip;            /* the last /grip passed to the loop */
     enum tp_grip loaded_grip;           /* the last score passed to the loop: its grip */
     int loaded_performer;               /* and performer */
+    int loaded_body_unused;             /* and it brought a body no /score/play used yet */
+    enum tp_osc_command_kind loaded_kind; /* and how it came: /score/load or /score/text */
+    char *loaded_source;                /* with this path or text (NULL before any) */
     enum tp_grip prepared_grip;         /* the score being passed: its grip */
     int prepared_performer;             /* and performer */
     lo_server_thread osc_thread;
@@ -337,25 +340,6 @@ static int body_is(const struct serve *serve, enum tp_grip grip, int performer)
            performer == atomic_load_explicit(&daemon->body_performer, memory_order_relaxed);
 }
 
-/* A /score/play of a score whose grip or performer is not the simulated
- * body's brings a body of its own (the step loop builds none). */
-static int prepare_play(struct serve *serve, struct tp_prepared_body **body,
-                        const struct tp_osc_reply_to *from)
-{
-    *body = NULL;
-    if (body_is(serve, serve->loaded_grip, serve->loaded_performer))
-        return 0;
-    struct tp_error err;
-    *body = tp_simulation_prepare_body(&serve->config, serve->loaded_grip,
-                                       serve->loaded_performer, &tp_serve_cancel, &err);
-    if (*body)
-        return 0;
-    char text[sizeof err.msg + 16];
-    snprintf(text, sizeof text, "/score/play: %s", err.msg);
-    reply_error(serve, from, text);
-    return -1;
-}
-
 /* The strokes of a loaded score, planned here rather than in the step loop,
  * and a body of the score's grip when it is not the one asked by /grip.
  * NULL after answering /error (and freeing the score). */
@@ -390,6 +374,46 @@ static struct tp_prepared_score *prepare_score(struct serve *serve, const char *
     tp_score_free(score);
     free(score);
     return NULL;
+}
+
+/* A /score/play of a score whose grip or performer is not the simulated
+ * body's brings a fresh copy of the score, read and planned again, with a
+ * body of its own (the step loop builds none), unless the score brought one
+ * that no /score/play has used yet. Returns 0, or -1 after answering /error. */
+static int prepare_play(struct serve *serve, struct tp_osc_loop_command *record,
+                        const struct tp_osc_reply_to *from)
+{
+    int unused = serve->loaded_body_unused;
+    serve->loaded_body_unused = 0;
+    if (unused || !serve->loaded_source ||
+        body_is(serve, serve->loaded_grip, serve->loaded_performer))
+        return 0;
+    struct tp_osc_command again = {.kind = serve->loaded_kind, .text = serve->loaded_source};
+    const char *address = again.kind == TP_OSC_SCORE_LOAD ? "/score/load" : "/score/text";
+    if (!(record->score = load_score(serve, &again, from)))
+        return -1;
+    record->prepared = prepare_score(serve, address, record->score, &record->score_brings_body,
+                                     from);
+    if (!record->prepared) {
+        record->score = NULL;
+        return -1;
+    }
+    return 0;
+}
+
+/* Keeps how the score just passed to the loop came, for prepare_play. */
+static void remember_loaded(struct serve *serve, const struct tp_osc_command *command,
+                            int brings_body)
+{
+    char *source = strdup(command->text);
+    if (!source)
+        return;
+    free(serve->loaded_source);
+    serve->loaded_source = source;
+    serve->loaded_kind = command->kind;
+    serve->loaded_grip = serve->prepared_grip;
+    serve->loaded_performer = serve->prepared_performer;
+    serve->loaded_body_unused = brings_body;
 }
 
 /* A new grip's body and live leads, built here (a fraction of a second)
@@ -482,7 +506,7 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
             return 0;
         break;
     case TP_OSC_SCORE_PLAY:
-        if (prepare_play(serve, &record.body, &from) != 0)
+        if (prepare_play(serve, &record, &from) != 0)
             return 0;
         break;
     case TP_OSC_GRIP:
@@ -492,10 +516,9 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
     default: break;
     }
     log_line(serve, 1, "from %s:%s %s", from.host, from.port, address);
-    if (pass_to_loop(serve, &record, message, &from) == 0 && record.score) {
-        serve->loaded_grip = serve->prepared_grip;
-        serve->loaded_performer = serve->prepared_performer;
-    }
+    if (pass_to_loop(serve, &record, message, &from) == 0 && record.score &&
+        command.kind != TP_OSC_SCORE_PLAY)
+        remember_loaded(serve, &command, record.score_brings_body);
     return 0;
 }
 
@@ -874,6 +897,7 @@ static void free_all(struct serve *serve)
         tp_simulation_free(daemon->sim);
     tp_gesture_db_free(&serve->db);
     free(serve->performer_names);
+    free(serve->loaded_source);
 }
 
 static int serve_until_stopped(struct serve *serve)

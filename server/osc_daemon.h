@@ -32,12 +32,12 @@ struct tp_osc_reply_to {
 /* OSC thread -> step loop. */
 struct tp_osc_loop_command {
     struct tp_osc_command osc;   /* osc.text is NULL: the text stays on the OSC thread */
-    struct tp_score *score;      /* /score/load, /score/text: parsed, owned from now on by the loop */
+    struct tp_score *score;      /* /score/load, /score/text: parsed, owned from now on by the
+                                    loop; /score/play: a fresh copy of the loaded score, when
+                                    the simulated body is of another grip or performer */
     struct tp_prepared_score *prepared; /* its strokes, planned on the OSC thread */
-    struct tp_prepared_body *body;      /* /grip: the new body; /score/play: a body of the
-                                           loaded score's grip and performer, when the
-                                           simulated body was another; built on the OSC side */
-    int score_brings_body;       /* /score/load, /score/text: prepared holds a body of its own */
+    struct tp_prepared_body *body;      /* /grip: the new body, built on the OSC thread */
+    int score_brings_body;       /* prepared holds a body of its own grip and performer */
     double received_mono_s;      /* CLOCK_MONOTONIC when the message arrived */
     double wanted_mono_s;        /* a bundle's timetag on CLOCK_MONOTONIC, < 0 for none */
     struct tp_osc_reply_to reply;
@@ -124,9 +124,6 @@ struct tp_osc_live {
     struct tp_prepared_score *loaded_prepared, *playing_prepared; /* their strokes */
     struct tp_prepared_body *pending_body; /* a /grip's body, swapped in when idle */
     int loaded_has_body;       /* loaded_prepared still holds a body of its own */
-    int play_waiting;          /* a /score/play waits for the hands to be idle */
-    struct tp_prepared_body *play_body; /* the body it swaps in then, or NULL */
-    struct tp_osc_reply_to play_reply;  /* who asked for it */
     int performer;             /* the performer of /grip bodies (the daemon's) */
     int body_performer;        /* the simulated body's performer */
     double score_offset_s;     /* simulated time of the playing score's time 0 */
@@ -138,6 +135,9 @@ struct tp_osc_live {
     double latency_ms[TP_VARIATION_COUNT];
     long timetag_hits;
     double timetag_error_ms, timetag_worst_ms;
+    int watchdog_logged;       /* a watchdog reset was logged ... */
+    double watchdog_logged_s;  /* at this simulated time */
+    long watchdog_unlogged;    /* resets since, counted but not logged */
 };
 
 struct tp_osc_daemon {

@@ -31,6 +31,10 @@
 /* A looping score's next round is planned this long before its first
  * onset: more than a stroke's preparation (about 0.66 s, /status). */
 #define TP_OSC_LOOP_LOOKAHEAD_S 1.5
+/* While absurd gains (/gains) make the watchdog reset the body at every
+ * step, one log line a second says so, with the count, instead of a line a
+ * millisecond that would fill the outgoing queue. */
+#define TP_OSC_WATCHDOG_LOG_EVERY_S 1.0
 /* The /tip stream's rate (DESIGN.md: 100 Hz). */
 #define TP_OSC_TIP_RATE_HZ 100.0
 
@@ -148,25 +152,22 @@ static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_comm
     tp_osc_push_outgoing(daemon, &record);
 }
 
-/* Forgets a /score/play that waits for idle hands (and its body). */
-static void cancel_waiting_play(struct tp_osc_daemon *daemon)
+/* The command's score becomes the loaded one (the one it replaces is
+ * retired unless it is playing). */
+static void replace_loaded(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
 {
     struct tp_osc_live *live = &daemon->live;
-    retire(daemon, NULL, NULL, live->play_body);
-    live->play_body = NULL;
-    live->play_waiting = 0;
-}
-
-static void loop_score_loaded(struct tp_osc_daemon *daemon,
-                              const struct tp_osc_loop_command *command)
-{
-    struct tp_osc_live *live = &daemon->live;
-    cancel_waiting_play(daemon);
     if (live->loaded != live->playing)
         retire(daemon, live->loaded, live->loaded_prepared, NULL);
     live->loaded = command->score;
     live->loaded_prepared = command->prepared;
     live->loaded_has_body = command->score_brings_body;
+}
+
+static void loop_score_loaded(struct tp_osc_daemon *daemon,
+                              const struct tp_osc_loop_command *command)
+{
+    replace_loaded(daemon, command);
     struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_SCORE_LOADED, .to = command->reply};
     record.u.loaded.notes = command->score->note_count;
     record.u.loaded.duration_s = command->score->end_s;
@@ -202,64 +203,51 @@ static int start_score(struct tp_osc_daemon *daemon, struct tp_error *err)
     return 0;
 }
 
-/* The grip and performer the loaded score is played with. */
-static void loaded_grip(const struct tp_osc_daemon *daemon, enum tp_grip *grip, int *performer)
+/* Does the simulated body fit the loaded score's grip and performer? */
+static int body_fits_loaded(const struct tp_osc_daemon *daemon)
 {
     const struct tp_osc_live *live = &daemon->live;
-    *grip = tp_simulation_grip(daemon->sim);
-    *performer = live->body_performer;
-    if (live->loaded->note_count > 0)
-        tp_prepared_score_grip(live->loaded_prepared, grip, performer);
-}
-
-/* Starts the waiting /score/play once the body of the score's grip and
- * performer is in place: the simulated one, the prepared score's own, or
- * the one that came with the /score/play, swapped in when the hands are
- * idle (the score playing is stopped first). Called after every step. */
-static void start_waiting_play(struct tp_osc_daemon *daemon)
-{
-    struct tp_osc_live *live = &daemon->live;
-    if (!live->play_waiting)
-        return;
+    if (live->loaded->note_count <= 0)
+        return 1;
     enum tp_grip grip;
     int performer;
-    loaded_grip(daemon, &grip, &performer);
-    int body_fits = grip == tp_simulation_grip(daemon->sim) && performer == live->body_performer;
-    if (!body_fits && !live->loaded_has_body && live->play_body) {
-        stop_playing(daemon);
-        if (!tp_simulation_swap_body(daemon->sim, live->play_body))
-            return;
-        body_fits = 1;
-    }
-    struct tp_error err;
-    if (!body_fits && !live->loaded_has_body)
-        push_message(daemon, &live->play_reply, "/score/play",
-                     "the body for the score's grip changed meanwhile: send /score/play again");
-    else if (start_score(daemon, &err) != 0)
-        push_error(daemon, &live->play_reply, "/score/play", &err);
-    else if (!body_fits) {
-        live->loaded_has_body = 0; /* the prepared score now holds the body swapped out */
-        live->body_performer = performer;
-    } else
-        live->body_performer = performer;
-    cancel_waiting_play(daemon);
+    tp_prepared_score_grip(live->loaded_prepared, &grip, &performer);
+    return grip == tp_simulation_grip(daemon->sim) && performer == live->body_performer;
 }
 
+/* Plays the loaded score, or the fresh copy of it that came with the
+ * /score/play (with a body of its own) when the simulated body is of
+ * another grip or performer. Refused rather than built here when no body
+ * fits. */
 static void loop_score_play(struct tp_osc_daemon *daemon,
                             const struct tp_osc_loop_command *command)
 {
     struct tp_osc_live *live = &daemon->live;
-    cancel_waiting_play(daemon);
+    if (command->score)
+        replace_loaded(daemon, command);
     if (!live->loaded) {
         push_message(daemon, &command->reply, "/score/play",
                      "no score loaded: send /score/load or /score/text first");
-        retire(daemon, NULL, NULL, command->body);
         return;
     }
-    live->play_waiting = 1;
-    live->play_body = command->body;
-    live->play_reply = command->reply;
-    start_waiting_play(daemon);
+    int fits = body_fits_loaded(daemon);
+    if (!fits && !live->loaded_has_body) {
+        push_message(daemon, &command->reply, "/score/play",
+                     "the body changed meanwhile: send /score/play again");
+        return;
+    }
+    enum tp_grip grip = tp_simulation_grip(daemon->sim);
+    int performer = live->body_performer;
+    if (live->loaded->note_count > 0)
+        tp_prepared_score_grip(live->loaded_prepared, &grip, &performer);
+    struct tp_error err;
+    if (start_score(daemon, &err) != 0) {
+        push_error(daemon, &command->reply, "/score/play", &err);
+        return;
+    }
+    live->body_performer = performer;
+    if (!fits)
+        live->loaded_has_body = 0; /* it now holds the body swapped out */
 }
 
 /* Plans the looping score's next round to begin where the last one ends,
@@ -398,10 +386,7 @@ static void loop_command(struct tp_osc_daemon *daemon, const struct tp_osc_loop_
     case TP_OSC_SCORE_LOAD:
     case TP_OSC_SCORE_TEXT: loop_score_loaded(daemon, command); break;
     case TP_OSC_SCORE_PLAY: loop_score_play(daemon, command); break;
-    case TP_OSC_SCORE_STOP:
-        cancel_waiting_play(daemon);
-        stop_playing(daemon);
-        break;
+    case TP_OSC_SCORE_STOP: stop_playing(daemon); break;
     case TP_OSC_STATUS: loop_status(daemon, command); break;
     case TP_OSC_POSE: loop_pose(daemon, command); break;
     default: loop_settings(daemon, command); break;
@@ -426,6 +411,26 @@ static void note_live_impact(struct tp_osc_live *live, const struct tp_impact *i
         live->timetag_worst_ms = error_ms;
 }
 
+/* A log record for a watchdog reset, at most one a TP_OSC_WATCHDOG_LOG_EVERY_S;
+ * returns 0 when this one is only counted. */
+static int watchdog_log(struct tp_osc_live *live, const struct tp_event *event, double t_s,
+                        struct tp_osc_outgoing *record)
+{
+    live->watchdog_unlogged++;
+    if (live->watchdog_logged && t_s - live->watchdog_logged_s < TP_OSC_WATCHDOG_LOG_EVERY_S)
+        return 0;
+    record->kind = TP_OSC_OUT_LOG;
+    if (live->watchdog_unlogged > 1)
+        snprintf(record->u.text, sizeof record->u.text, "watchdog: %s (%ld resets since %.3f s)",
+                 event->message, live->watchdog_unlogged, live->watchdog_logged_s);
+    else
+        snprintf(record->u.text, sizeof record->u.text, "watchdog: %s", event->message);
+    live->watchdog_logged = 1;
+    live->watchdog_logged_s = t_s;
+    live->watchdog_unlogged = 0;
+    return 1;
+}
+
 static void loop_events(struct tp_osc_daemon *daemon)
 {
     struct tp_event event;
@@ -443,20 +448,21 @@ static void loop_events(struct tp_osc_daemon *daemon)
             record.u.impact = event.impact;
             break;
         default:
-            record.kind = TP_OSC_OUT_LOG;
-            snprintf(record.u.text, sizeof record.u.text, "watchdog: %s", event.message);
+            if (!watchdog_log(&daemon->live, &event, now_s(daemon), &record))
+                continue;
             break;
         }
         tp_osc_push_outgoing(daemon, &record);
     }
 }
 
-/* Swaps a /grip's body in once the hands are idle; the old one goes to the
- * sender thread to be freed. */
+/* Swaps a /grip's body in once the hands are idle and no score plays (a
+ * score keeps the body it started with to its end); the old one goes to
+ * the sender thread to be freed. */
 static void loop_body_swap(struct tp_osc_daemon *daemon)
 {
     struct tp_osc_live *live = &daemon->live;
-    if (!live->pending_body || live->play_waiting ||
+    if (!live->pending_body || live->playing ||
         !tp_simulation_swap_body(daemon->sim, live->pending_body))
         return;
     retire(daemon, NULL, NULL, live->pending_body);
@@ -504,7 +510,6 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
         tp_loop_clock_wait(&daemon->clock);
         loop_commands(daemon);
         loop_body_swap(daemon);
-        start_waiting_play(daemon);
         atomic_store_explicit(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim),
                               memory_order_relaxed);
         atomic_store_explicit(&daemon->body_performer, daemon->live.body_performer,
@@ -514,7 +519,6 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
         loop_tips(daemon, tip_every_steps);
         loop_score_progress(daemon);
     }
-    cancel_waiting_play(daemon);
     stop_playing(daemon);
     atomic_store(&daemon->loop_done, 1);
 }

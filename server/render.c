@@ -5,7 +5,9 @@
  * In: a score file, the gesture database of the data directory, options.
  * Out: the events CSV (one row per stick-head contact), the stick-tip
  * trajectory CSV, the motion as BVH, the audio; each written under a
- * temporary name and renamed when complete, byte-identical for the same
+ * temporary name, and all of them renamed together once every one is
+ * complete (a stop signal before then removes the temporary files and
+ * leaves existing outputs as they were), byte-identical for the same
  * inputs. With --kinematic the plan alone is rendered (section 3.2: the
  * planner's targets through forward kinematics, no physics). With the
  * physics, the two arms (separate ODE islands) are simulated apart, each in
@@ -16,9 +18,11 @@
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "bvh.h"
 #include "gesture_db.h"
@@ -249,28 +253,99 @@ static void score_player(const struct tp_score *score, int *performer, enum tp_g
     *grip = score->note_count > 0 ? score->notes[0].grip : TP_GERMAN;
 }
 
-/* ---- output files ------------------------------------------------------- */
+/* ---- output files -------------------------------------------------------
+ * Each output is written under a temporary name, recorded here before the
+ * file is made. A SIGINT or SIGTERM handler (which can reach nothing but
+ * static data) unlinks them all and ends the process by the signal as it
+ * would have ended; once all are written they are renamed onto their paths
+ * together with those signals blocked, so that a stop leaves every output
+ * renamed or none. */
+
+#define TP_RENDER_OUTPUTS_MAX 4 /* events, trajectory, motion, audio */
+
+static struct {
+    char partial[4200];
+    char path[4200];
+} tp_render_outputs[TP_RENDER_OUTPUTS_MAX];
+static volatile sig_atomic_t tp_render_output_count;
+
+static void on_render_stop(int signal_number)
+{
+    for (int i = 0; i < tp_render_output_count; i++)
+        unlink(tp_render_outputs[i].partial);
+    signal(signal_number, SIG_DFL);
+    raise(signal_number);
+}
+
+static void stop_signals(sigset_t *set)
+{
+    sigemptyset(set);
+    sigaddset(set, SIGINT);
+    sigaddset(set, SIGTERM);
+}
+
+static void catch_stop_signals(void)
+{
+    struct sigaction action = {.sa_handler = on_render_stop};
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, NULL);
+    sigaction(SIGTERM, &action, NULL);
+}
+
+/* Records partial, the temporary name of path, before it is made. */
+static void track_output(const char *partial, const char *path)
+{
+    int index = tp_render_output_count;
+    if (index >= TP_RENDER_OUTPUTS_MAX)
+        return;
+    snprintf(tp_render_outputs[index].partial, sizeof tp_render_outputs[index].partial, "%s",
+             partial);
+    snprintf(tp_render_outputs[index].path, sizeof tp_render_outputs[index].path, "%s", path);
+    tp_render_output_count = index + 1;
+}
+
+/* With status 0, renames every temporary file onto its path (stop signals
+ * blocked meanwhile); otherwise, or when a rename fails, removes those not
+ * renamed. Returns the status, 1 after a failed rename. */
+static int commit_outputs(int status)
+{
+    sigset_t blocked, previous;
+    stop_signals(&blocked);
+    pthread_sigmask(SIG_BLOCK, &blocked, &previous);
+    for (int i = 0; i < tp_render_output_count; i++) {
+        if (status == 0 && rename(tp_render_outputs[i].partial, tp_render_outputs[i].path) == 0)
+            continue;
+        if (status == 0)
+            fprintf(stderr, "timpanistd render: cannot write %s: %s\n",
+                    tp_render_outputs[i].path, strerror(errno));
+        status = status ? status : 1;
+        remove(tp_render_outputs[i].partial);
+    }
+    tp_render_output_count = 0;
+    pthread_sigmask(SIG_SETMASK, &previous, NULL);
+    return status;
+}
 
 /* Opens path's temporary sibling for writing. */
 static FILE *open_partial(const char *path, char *partial, size_t size)
 {
     snprintf(partial, size, "%s.partial", path);
+    track_output(partial, path);
     FILE *file = fopen(partial, "w");
     if (!file)
         fprintf(stderr, "timpanistd render: cannot write %s: %s\n", partial, strerror(errno));
     return file;
 }
 
-/* Closes the temporary file and renames it onto path; on any failure
- * removes it. Returns 0 or 1. */
-static int finish_partial(FILE *file, const char *partial, const char *path)
+/* Closes the temporary file (commit_outputs renames it onto path). Returns
+ * 0 or 1. */
+static int finish_partial(FILE *file, const char *path)
 {
     int failed = ferror(file);
     failed |= fclose(file) != 0;
-    if (!failed && rename(partial, path) == 0)
+    if (!failed)
         return 0;
     fprintf(stderr, "timpanistd render: cannot write %s: %s\n", path, strerror(errno));
-    remove(partial);
     return 1;
 }
 
@@ -351,7 +426,7 @@ static int write_plan_trajectory(const struct tp_planner *planner, double end_s,
         tp_arm_fk(sk, TP_RIGHT, q[TP_RIGHT], &right);
         write_tips_row(file, t_s, left.tip_m, right.tip_m);
     }
-    return finish_partial(file, partial, path);
+    return finish_partial(file, path);
 }
 
 /* ---- motion (BVH) ------------------------------------------------------- */
@@ -595,7 +670,7 @@ static int write_bvh_take(struct tp_bvh *bvh, const double *root_row,
 }
 
 /* Writes a take as BVH with the database's hierarchy, under a temporary
- * name renamed onto opt->motion when complete. Returns 0 or 1. */
+ * name (commit_outputs renames it onto opt->motion). Returns 0 or 1. */
 static int write_motion(const struct render_options *opt, const struct tp_gesture_db *db,
                         int performer, enum tp_grip grip, const struct motion_take *take)
 {
@@ -611,16 +686,10 @@ static int write_motion(const struct render_options *opt, const struct tp_gestur
     int column[TP_HAND_COUNT][TP_ARM_DOF];
     char partial[4200];
     snprintf(partial, sizeof partial, "%s.partial", opt->motion);
+    track_output(partial, opt->motion);
     int status = 1;
     if (map_channels(&bvh, opt->motion, column) == 0)
         status = write_bvh_take(&bvh, root_row, column, take, partial);
-    if (status == 0 && rename(partial, opt->motion) != 0) {
-        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", opt->motion,
-                strerror(errno));
-        status = 1;
-    }
-    if (status != 0)
-        remove(partial);
     free(root_row);
     tp_bvh_free(&bvh);
     return status;
@@ -708,7 +777,7 @@ static int write_events(const struct contact_log *log, const char *path)
                 tp_hand_name(c->hand), c->note, c->primary, c->x_m, c->y_m, c->r,
                 c->theta_rad, c->velocity_mps, c->force_n, c->contact_ms, c->impulse_ns);
     }
-    return finish_partial(file, partial, path);
+    return finish_partial(file, path);
 }
 
 /* One hand's run: a simulation of that hand alone (each arm is its own ODE
@@ -899,19 +968,13 @@ static int write_audio(const struct render_options *opt, const struct contact_lo
     }
     char partial[4200];
     partial_audio_name(opt->audio, partial, sizeof partial);
+    track_output(partial, opt->audio);
     struct tps_error err;
     int status = tps_render_file(partial, events, log->count, &options, &err);
     free(events);
     if (status != 0) {
         char text[512];
         fprintf(stderr, "timpanistd render: %s\n", tps_error_format(&err, text, sizeof text));
-        remove(partial);
-        return 1;
-    }
-    if (rename(partial, opt->audio) != 0) {
-        fprintf(stderr, "timpanistd render: cannot write %s: %s\n", opt->audio,
-                strerror(errno));
-        remove(partial);
         return 1;
     }
     return 0;
@@ -929,7 +992,7 @@ static int write_trajectory(const struct hand_run runs[TP_HAND_COUNT], const cha
     long rows = left->tip_count < right->tip_count ? left->tip_count : right->tip_count;
     for (long i = 0; i < rows; i++)
         write_tips_row(file, right->tips[i][0], left->tips[i] + 1, right->tips[i] + 1);
-    return finish_partial(file, partial, path);
+    return finish_partial(file, path);
 }
 
 /* The motion: both hands' angles, frame by frame. */
@@ -1097,11 +1160,13 @@ int tp_render_command(int argc, char **argv, struct tp_cli *cli)
     status = load_inputs(&opt, &db, &score);
     if (status != 0)
         return status;
+    catch_stop_signals();
     if (opt.kinematic) {
         status = render_kinematic(&opt, &db, &score);
     } else {
         status = render_physics(&opt, &db, &score);
     }
+    status = commit_outputs(status);
     tp_score_free(&score);
     tp_gesture_db_free(&db);
     return status;
