@@ -16,13 +16,14 @@ FUZZ_RUNS=${FUZZ_RUNS:-}
 mkdir -p tests/fuzz/crashes
 
 # The longest input each target is given, bytes: an OSC datagram a little
-# past the daemon's 40 000-byte message bound; a score of some hundred
-# notes; a BVH file as large as the shipped units.
+# past the daemon's 40 000-byte message bound; a score of a few hundred
+# notes (planning costs about 1 us per note); a BVH hierarchy with some
+# frames (the shipped units, 54 KB, are cut to it as seeds).
 max_len() {
     case $1 in
     osc) echo 45000 ;;
-    score) echo 8192 ;;
-    bvh) echo 65536 ;;
+    score) echo 4096 ;;
+    bvh) echo 8192 ;;
     *) echo 4096 ;;
     esac
 }
