@@ -17,7 +17,7 @@ mkdir -p tests/fuzz/crashes
 
 # The longest input each target is given, bytes: an OSC datagram a little
 # past the daemon's 40 000-byte message bound; a score of a few hundred
-# notes (planning costs about 1 us per note); a BVH hierarchy with some
+# notes (their planning is most of the target's time); a BVH hierarchy with some
 # frames (the shipped units, 54 KB, are cut to it as seeds).
 max_len() {
     case $1 in
