@@ -9,10 +9,12 @@
  * parsing and /score/load's path confinement, and the queue to the step
  * loop, which is emptied after each datagram.
  *
- * Stage 2 (planning a score's strokes, building a body) runs only where it
- * builds no simulation (a score without notes, a /grip of the current
- * grip): the rest costs an ODE world and a calibration, a fraction of a
- * second each, and goes to the queue unprepared (the loop is not fuzzed).
+ * Stage 2 runs as in the daemon (a score's strokes planned, well under a
+ * millisecond for a short score) except where it would build a body (a
+ * score or a /grip of another grip or performer than the current one):
+ * that costs 0.25-0.7 s of ODE set-up and lead measurement, so those
+ * records go to the queue unprepared (the loop that would use them is not
+ * fuzzed).
  *
  * Out: nothing; a crash, a sanitizer report or a broken property (an abort)
  * is a finding. The properties: every message gets at most one reply, and
@@ -78,12 +80,17 @@ static void check_confined(const struct harness *h, const struct tp_osc_loop_com
                     "/score/load reads only below the scores directory");
 }
 
-/* Stage 2 runs where it builds no simulation (see the header comment). */
-static int preparation_is_cheap(const struct harness *h, const struct tp_osc_loop_command *record)
+/* Stage 2 would build a body (see the header comment): the conditions of
+ * osc_dispatch.c's prepare_score and prepare_grip, the body's grip being
+ * the asked one here. */
+static int preparation_builds_body(const struct harness *h,
+                                   const struct tp_osc_loop_command *record)
 {
     if (record->score)
-        return record->score->note_count == 0;
-    return record->osc.kind != TP_OSC_GRIP || record->osc.grip == h->dispatch.asked_grip;
+        return record->score->note_count > 0 &&
+               (record->score->notes[0].grip != h->dispatch.asked_grip ||
+                record->score->notes[0].performer != h->config.performer);
+    return record->osc.kind == TP_OSC_GRIP && record->osc.grip != h->dispatch.asked_grip;
 }
 
 /* What osc.c's on_message does, from a fixed sender. */
@@ -103,7 +110,7 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
         return 0;
     tp_fuzz_require(h->replies == replies_before, "a command for the loop gets no reply here");
     check_confined(h, &record);
-    if (preparation_is_cheap(h, &record) &&
+    if (!preparation_builds_body(h, &record) &&
         tp_osc_dispatch_prepare(&h->dispatch, address, &record, &h->from) != 0)
         return 0;
     tp_osc_dispatch_queue(&h->dispatch, &record, lo_message_get_timestamp(message), &h->from);
