@@ -199,6 +199,7 @@ static void drain(struct harness *h)
     while (tp_queue_pop(h->daemon.commands, &record))
         tp_osc_free_retired(record.score, record.prepared, record.body);
     tp_subscribers_destroy(&h->daemon.subscribers);
+    tp_osc_dispatch_free(&h->dispatch);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
