@@ -134,9 +134,30 @@ int tp_osc_dispatch_accept(struct tp_osc_dispatch *dispatch, const char *address
 
 /* ---- stage 2: planning and bodies ------------------------------------------ */
 
-static int body_grip(const struct tp_osc_dispatch *dispatch)
+/* Is the simulated body (as the loop last published it) of this grip and
+ * performer, and the one /grip asked for? */
+static int body_is(const struct tp_osc_dispatch *dispatch, enum tp_grip grip, int performer)
 {
-    return atomic_load_explicit(&dispatch->daemon->body_grip, memory_order_relaxed);
+    const struct tp_osc_daemon *daemon = dispatch->daemon;
+    return grip == dispatch->asked_grip && performer == dispatch->config->performer &&
+           (int)grip == atomic_load_explicit(&daemon->body_grip, memory_order_relaxed) &&
+           performer == atomic_load_explicit(&daemon->body_performer, memory_order_relaxed);
+}
+
+/* A copy of score's notes into *copy (empty on failure). */
+static int copy_score(const struct tp_score *score, struct tp_score *copy)
+{
+    *copy = *score;
+    copy->notes = NULL;
+    if (score->note_count <= 0)
+        return 0;
+    size_t bytes = (size_t)score->note_count * sizeof *score->notes;
+    if (!(copy->notes = malloc(bytes))) {
+        memset(copy, 0, sizeof *copy);
+        return -1;
+    }
+    memcpy(copy->notes, score->notes, bytes);
+    return 0;
 }
 
 /* The strokes of a loaded score, planned here rather than in the step loop,
@@ -144,6 +165,7 @@ static int body_grip(const struct tp_osc_dispatch *dispatch)
  * NULL after answering /error (and freeing the score). */
 static struct tp_prepared_score *prepare_score(struct tp_osc_dispatch *dispatch,
                                                const char *address, struct tp_score *score,
+                                               int *brings_body,
                                                const struct tp_osc_reply_to *from)
 {
     const struct tp_simulation_config *config = dispatch->config;
@@ -155,15 +177,16 @@ static struct tp_prepared_score *prepare_score(struct tp_osc_dispatch *dispatch,
     if (prepared && score->note_count > 0)
         tp_prepared_score_grip(prepared, &grip, &performer);
     struct tp_prepared_body *body = NULL;
-    if (prepared &&
-        (grip != dispatch->asked_grip || (int)grip != body_grip(dispatch) ||
-         performer != config->performer) &&
+    if (prepared && !body_is(dispatch, grip, performer) &&
         !(body = tp_simulation_prepare_body(config, grip, performer, dispatch->cancel, &err))) {
         tp_prepared_score_free(prepared);
         prepared = NULL;
     }
     if (prepared) {
         tp_prepared_score_give_body(prepared, body);
+        *brings_body = body != NULL;
+        dispatch->pending_grip = grip;
+        dispatch->pending_performer = performer;
         return prepared;
     }
     if (!err.file[0])
@@ -181,7 +204,7 @@ static int prepare_grip(struct tp_osc_dispatch *dispatch, const struct tp_osc_co
                         struct tp_prepared_body **body, const struct tp_osc_reply_to *from)
 {
     *body = NULL;
-    if (command->grip == dispatch->asked_grip && (int)command->grip == body_grip(dispatch))
+    if (body_is(dispatch, command->grip, dispatch->config->performer))
         return 0;
     struct tp_error err;
     *body = tp_simulation_prepare_body(dispatch->config, command->grip,
@@ -196,16 +219,63 @@ static int prepare_grip(struct tp_osc_dispatch *dispatch, const struct tp_osc_co
     return -1;
 }
 
+/* A /score/play of a score whose grip or performer is not the simulated
+ * body's brings a fresh copy of the score with a body of its own (the step
+ * loop builds none), unless the score brought one that no /score/play has
+ * used yet. Returns 0, or -1 after answering /error. */
+static int prepare_play(struct tp_osc_dispatch *dispatch, struct tp_osc_loop_command *record,
+                        const struct tp_osc_reply_to *from)
+{
+    int unused = dispatch->loaded_body_unused;
+    dispatch->loaded_body_unused = 0;
+    if (unused || dispatch->loaded_copy.note_count <= 0 ||
+        body_is(dispatch, dispatch->loaded_grip, dispatch->loaded_performer))
+        return 0;
+    struct tp_score *score = calloc(1, sizeof *score);
+    if (!score || copy_score(&dispatch->loaded_copy, score) != 0) {
+        free(score);
+        reply_error(dispatch, from, "/score/play: out of memory");
+        return -1;
+    }
+    record->score = score;
+    record->prepared =
+        prepare_score(dispatch, "/score/play", score, &record->score_brings_body, from);
+    if (!record->prepared) {
+        record->score = NULL;
+        return -1;
+    }
+    return 0;
+}
+
+/* Keeps a copy of a loaded score until stage 3 has queued it. */
+static int keep_pending_copy(struct tp_osc_dispatch *dispatch, const char *address,
+                             const struct tp_osc_loop_command *record,
+                             const struct tp_osc_reply_to *from)
+{
+    tp_score_free(&dispatch->pending_copy);
+    if (copy_score(record->score, &dispatch->pending_copy) == 0)
+        return 0;
+    char text[64];
+    snprintf(text, sizeof text, "%s: out of memory", address);
+    reply_error(dispatch, from, text);
+    tp_osc_free_retired(record->score, record->prepared, NULL);
+    return -1;
+}
+
 int tp_osc_dispatch_prepare(struct tp_osc_dispatch *dispatch, const char *address,
                             struct tp_osc_loop_command *record,
                             const struct tp_osc_reply_to *from)
 {
+    if (record->osc.kind == TP_OSC_SCORE_PLAY)
+        return prepare_play(dispatch, record, from);
     if (record->score) {
-        record->prepared = prepare_score(dispatch, address, record->score, from);
+        record->prepared =
+            prepare_score(dispatch, address, record->score, &record->score_brings_body, from);
         if (!record->prepared) {
             record->score = NULL;
             return -1;
         }
+        return keep_pending_copy(dispatch, address, record, from);
     } else if (record->osc.kind == TP_OSC_GRIP) {
         return prepare_grip(dispatch, &record->osc, &record->body, from);
     }
@@ -226,6 +296,23 @@ double tp_osc_timetag_to_monotonic_s(lo_timetag timetag)
     return tp_monotonic_s() + (tag_wall_s - wall_s);
 }
 
+/* The score stage 3 just queued is the loaded one from now on. */
+static void remember_loaded(struct tp_osc_dispatch *dispatch, int brings_body)
+{
+    tp_score_free(&dispatch->loaded_copy);
+    dispatch->loaded_copy = dispatch->pending_copy;
+    memset(&dispatch->pending_copy, 0, sizeof dispatch->pending_copy);
+    dispatch->loaded_grip = dispatch->pending_grip;
+    dispatch->loaded_performer = dispatch->pending_performer;
+    dispatch->loaded_body_unused = brings_body;
+}
+
+void tp_osc_dispatch_free(struct tp_osc_dispatch *dispatch)
+{
+    tp_score_free(&dispatch->loaded_copy);
+    tp_score_free(&dispatch->pending_copy);
+}
+
 void tp_osc_dispatch_queue(struct tp_osc_dispatch *dispatch,
                            const struct tp_osc_loop_command *prepared, lo_timetag timetag,
                            const struct tp_osc_reply_to *from)
@@ -237,8 +324,11 @@ void tp_osc_dispatch_queue(struct tp_osc_dispatch *dispatch,
     record.wanted_mono_s =
         record.osc.kind == TP_OSC_HIT ? tp_osc_timetag_to_monotonic_s(timetag) : -1.0;
     record.reply = *from;
-    if (tp_queue_push(daemon->commands, &record) == 0)
+    if (tp_queue_push(daemon->commands, &record) == 0) {
+        if (record.prepared && record.osc.kind != TP_OSC_SCORE_PLAY)
+            remember_loaded(dispatch, record.score_brings_body);
         return;
+    }
     atomic_fetch_add(&daemon->commands_refused, 1);
     tp_osc_free_retired(record.score, record.prepared, record.body);
     char text[96];

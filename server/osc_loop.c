@@ -5,10 +5,11 @@
  * In: commands from the OSC thread (a lock-free queue), applied between
  * steps. Out: impacts, contact ends, tips, poses and replies as records for
  * the sender thread (a second lock-free queue). Nothing here allocates,
- * locks, blocks or does I/O: a score's strokes and a new grip's body come
- * prepared from the OSC thread and are swapped in (planning the prepared
- * strokes is linear in the notes; a score of another grip or performer than
- * the body's still rebuilds the body here).
+ * locks, blocks or does I/O: a score's strokes and every body come prepared
+ * from the OSC side and are swapped in (planning the prepared strokes is
+ * linear in the notes). The loop never builds a body or measures a body's
+ * live leads itself: a /grip or /score/play whose body did not come with
+ * it is refused with /error rather than stall the steps.
  *
  * Simulated time t falls at CLOCK_MONOTONIC origin + t (osc_clock.h), which
  * is how a bundle's timetag becomes an impact time.
@@ -30,12 +31,18 @@
 /* A looping score's next round is planned this long before its first
  * onset: more than a stroke's preparation (about 0.66 s, /status). */
 #define TP_OSC_LOOP_LOOKAHEAD_S 1.5
+/* While absurd gains (/gains) make the watchdog reset the body at every
+ * step, one log line a second says so, with the count, instead of a line a
+ * millisecond that would fill the outgoing queue. */
+#define TP_OSC_WATCHDOG_LOG_EVERY_S 1.0
 /* The /tip stream's rate (DESIGN.md: 100 Hz). */
 #define TP_OSC_TIP_RATE_HZ 100.0
 
-void tp_osc_live_init(struct tp_osc_live *live)
+void tp_osc_live_init(struct tp_osc_live *live, int performer)
 {
     memset(live, 0, sizeof *live);
+    live->performer = performer;
+    live->body_performer = performer;
     live->grip = TP_GERMAN;
     live->variation = TP_LEGATO;
     live->location = TP_ONE_THIRD;
@@ -145,14 +152,22 @@ static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_comm
     tp_osc_push_outgoing(daemon, &record);
 }
 
-static void loop_score_loaded(struct tp_osc_daemon *daemon,
-                              const struct tp_osc_loop_command *command)
+/* The command's score becomes the loaded one (the one it replaces is
+ * retired unless it is playing). */
+static void replace_loaded(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
 {
     struct tp_osc_live *live = &daemon->live;
     if (live->loaded != live->playing)
         retire(daemon, live->loaded, live->loaded_prepared, NULL);
     live->loaded = command->score;
     live->loaded_prepared = command->prepared;
+    live->loaded_has_body = command->score_brings_body;
+}
+
+static void loop_score_loaded(struct tp_osc_daemon *daemon,
+                              const struct tp_osc_loop_command *command)
+{
+    replace_loaded(daemon, command);
     struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_SCORE_LOADED, .to = command->reply};
     record.u.loaded.notes = command->score->note_count;
     record.u.loaded.duration_s = command->score->end_s;
@@ -188,17 +203,51 @@ static int start_score(struct tp_osc_daemon *daemon, struct tp_error *err)
     return 0;
 }
 
+/* Does the simulated body fit the loaded score's grip and performer? */
+static int body_fits_loaded(const struct tp_osc_daemon *daemon)
+{
+    const struct tp_osc_live *live = &daemon->live;
+    if (live->loaded->note_count <= 0)
+        return 1;
+    enum tp_grip grip;
+    int performer;
+    tp_prepared_score_grip(live->loaded_prepared, &grip, &performer);
+    return grip == tp_simulation_grip(daemon->sim) && performer == live->body_performer;
+}
+
+/* Plays the loaded score, or the fresh copy of it that came with the
+ * /score/play (with a body of its own) when the simulated body is of
+ * another grip or performer. Refused rather than built here when no body
+ * fits. */
 static void loop_score_play(struct tp_osc_daemon *daemon,
                             const struct tp_osc_loop_command *command)
 {
-    struct tp_error err;
-    if (!daemon->live.loaded) {
+    struct tp_osc_live *live = &daemon->live;
+    if (command->score)
+        replace_loaded(daemon, command);
+    if (!live->loaded) {
         push_message(daemon, &command->reply, "/score/play",
                      "no score loaded: send /score/load or /score/text first");
         return;
     }
-    if (start_score(daemon, &err) != 0)
+    int fits = body_fits_loaded(daemon);
+    if (!fits && !live->loaded_has_body) {
+        push_message(daemon, &command->reply, "/score/play",
+                     "the body changed meanwhile: send /score/play again");
+        return;
+    }
+    enum tp_grip grip = tp_simulation_grip(daemon->sim);
+    int performer = live->body_performer;
+    if (live->loaded->note_count > 0)
+        tp_prepared_score_grip(live->loaded_prepared, &grip, &performer);
+    struct tp_error err;
+    if (start_score(daemon, &err) != 0) {
         push_error(daemon, &command->reply, "/score/play", &err);
+        return;
+    }
+    live->body_performer = performer;
+    if (!fits)
+        live->loaded_has_body = 0; /* it now holds the body swapped out */
 }
 
 /* Plans the looping score's next round to begin where the last one ends,
@@ -304,11 +353,12 @@ static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop
             retire(daemon, NULL, NULL, live->pending_body);
             live->pending_body = command->body;
             live->grip = osc->grip;
-        } else if (tp_simulation_set_grip(daemon->sim, osc->grip, &err) != 0 ||
-                   tp_simulation_prepare_live(daemon->sim, &err) != 0) {
-            push_error(daemon, &command->reply, "/grip", &err);
-        } else {
+        } else if (osc->grip == tp_simulation_grip(daemon->sim) &&
+                   live->body_performer == live->performer) {
             live->grip = osc->grip;
+        } else {
+            push_message(daemon, &command->reply, "/grip",
+                         "the body changed meanwhile: send /grip again");
         }
         break;
     case TP_OSC_VARIATION: live->variation = osc->variation; break;
@@ -361,6 +411,26 @@ static void note_live_impact(struct tp_osc_live *live, const struct tp_impact *i
         live->timetag_worst_ms = error_ms;
 }
 
+/* A log record for a watchdog reset, at most one a TP_OSC_WATCHDOG_LOG_EVERY_S;
+ * returns 0 when this one is only counted. */
+static int watchdog_log(struct tp_osc_live *live, const struct tp_event *event, double t_s,
+                        struct tp_osc_outgoing *record)
+{
+    live->watchdog_unlogged++;
+    if (live->watchdog_logged && t_s - live->watchdog_logged_s < TP_OSC_WATCHDOG_LOG_EVERY_S)
+        return 0;
+    record->kind = TP_OSC_OUT_LOG;
+    if (live->watchdog_unlogged > 1)
+        snprintf(record->u.text, sizeof record->u.text, "watchdog: %s (%ld resets since %.3f s)",
+                 event->message, live->watchdog_unlogged, live->watchdog_logged_s);
+    else
+        snprintf(record->u.text, sizeof record->u.text, "watchdog: %s", event->message);
+    live->watchdog_logged = 1;
+    live->watchdog_logged_s = t_s;
+    live->watchdog_unlogged = 0;
+    return 1;
+}
+
 static void loop_events(struct tp_osc_daemon *daemon)
 {
     struct tp_event event;
@@ -378,23 +448,26 @@ static void loop_events(struct tp_osc_daemon *daemon)
             record.u.impact = event.impact;
             break;
         default:
-            record.kind = TP_OSC_OUT_LOG;
-            snprintf(record.u.text, sizeof record.u.text, "watchdog: %s", event.message);
+            if (!watchdog_log(&daemon->live, &event, now_s(daemon), &record))
+                continue;
             break;
         }
         tp_osc_push_outgoing(daemon, &record);
     }
 }
 
-/* Swaps a /grip's body in once the hands are idle; the old one goes to the
- * sender thread to be freed. */
+/* Swaps a /grip's body in once the hands are idle and no score plays (a
+ * score keeps the body it started with to its end); the old one goes to
+ * the sender thread to be freed. */
 static void loop_body_swap(struct tp_osc_daemon *daemon)
 {
     struct tp_osc_live *live = &daemon->live;
-    if (!live->pending_body || !tp_simulation_swap_body(daemon->sim, live->pending_body))
+    if (!live->pending_body || live->playing ||
+        !tp_simulation_swap_body(daemon->sim, live->pending_body))
         return;
     retire(daemon, NULL, NULL, live->pending_body);
     live->pending_body = NULL;
+    live->body_performer = live->performer;
 }
 
 static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)
@@ -438,6 +511,8 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
         loop_commands(daemon);
         loop_body_swap(daemon);
         atomic_store_explicit(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim),
+                              memory_order_relaxed);
+        atomic_store_explicit(&daemon->body_performer, daemon->live.body_performer,
                               memory_order_relaxed);
         tp_simulation_step(daemon->sim);
         loop_events(daemon);
