@@ -147,6 +147,57 @@ TEST_CASE("every unit's tip is at its lowest at the impact frame, aimed 1-3 cm b
     }
 }
 
+TEST_CASE("every performer's units strike their location's exact radius inside the joint limits")
+{
+    shipped_db s;
+    double worst_r = 0, closest_limit_rad = INFINITY;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &unit = s.db.units[u];
+        INFO(unit.file);
+        tp_skeleton sk = s.skeleton(unit);
+        double tip[3];
+        unit_tip(sk, unit, unit.impact_frame, tip);
+        double r = std::hypot(tip[0], tip[1]) / TP_STROKE_HEAD_RADIUS_M;
+        /* the lowest point, 2 cm under the head, lies up to 5 mm from the
+         * spot; the planner aims each stroke onto it (test_planner.cpp) */
+        CHECK(r == Approx(tp_location_radius(unit.location)).margin(0.02));
+        worst_r = std::max(worst_r, std::fabs(r - tp_location_radius(unit.location)));
+        double room_rad = INFINITY;
+        for (int f = 0; f < unit.frame_count; f++)
+            for (int j = 0; j < TP_ARM_DOF; j++) {
+                double q = unit.angles_rad[(size_t)f * TP_ARM_DOF + j];
+                room_rad = std::min(room_rad, std::min(q - sk.dof_min[j], sk.dof_max[j] - q));
+            }
+        CHECK(room_rad >= 0.0);
+        closest_limit_rad = std::min(closest_limit_rad, room_rad);
+    }
+    std::printf("shipped units: impact r/a within %.4f of the location; joints at least "
+                "%.2f deg inside their limits\n",
+                worst_r, closest_limit_rad * 180 / M_PI);
+}
+
+TEST_CASE("no unit's joint turns faster than 45 rad/s")
+{
+    shipped_db s;
+    double fastest_rps = 0, hardest_rps2 = 0;
+    for (int u = 0; u < s.db.unit_count; u++) {
+        const tp_gesture_unit &unit = s.db.units[u];
+        const double *a = unit.angles_rad;
+        const double h = 1.0 / unit.frame_rate_hz;
+        for (int f = 1; f + 1 < unit.frame_count; f++)
+            for (int j = 0; j < TP_ARM_DOF; j++) {
+                double before = a[(size_t)(f - 1) * TP_ARM_DOF + j];
+                double at = a[(size_t)f * TP_ARM_DOF + j];
+                double after = a[(size_t)(f + 1) * TP_ARM_DOF + j];
+                fastest_rps = std::max(fastest_rps, std::fabs(after - before) / (2 * h));
+                hardest_rps2 = std::max(hardest_rps2, std::fabs(after - 2 * at + before) / (h * h));
+            }
+    }
+    std::printf("shipped units: fastest joint %.0f rad/s, largest joint acceleration "
+                "%.0f rad/s^2\n", fastest_rps, hardest_rps2);
+    CHECK(fastest_rps <= 45.0);
+}
+
 TEST_CASE("every unit starts about one beat before its impact and ends half a beat after")
 {
     shipped_db s;

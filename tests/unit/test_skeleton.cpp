@@ -1,6 +1,7 @@
 /* The kinematic model shared by the generator, the planner and the body. */
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 extern "C" {
@@ -67,4 +68,39 @@ TEST_CASE("inverse kinematics puts the tip on a reachable beating spot")
         CHECK(q[i] >= sk.dof_min[i] - 1e-9);
         CHECK(q[i] <= sk.dof_max[i] + 1e-9);
     }
+}
+
+TEST_CASE("a taller performer stands closer and reaches the head's centre and rim")
+{
+    const double all[TP_ARM_DOF] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
+    double previous_x_m = INFINITY;
+    for (double height_m : {1.55, 1.62, 1.76, 1.88, 1.95})
+        for (tp_grip grip : {TP_GERMAN, TP_FRENCH}) {
+            INFO(height_m << " m, " << tp_grip_name(grip));
+            tp_skeleton sk;
+            tp_skeleton_build(&sk, height_m, 75.0, grip);
+            const double *shoulder = sk.shoulder_m[TP_RIGHT];
+            CHECK(sk.shoulder_m[TP_LEFT][0] == shoulder[0]);
+            if (grip == TP_GERMAN) {
+                CHECK(shoulder[0] < previous_x_m);
+                previous_x_m = shoulder[0];
+            }
+            /* the centre, 3 cm below the head, at 97 % of the straight reach */
+            double reach_m = 0;
+            for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+                reach_m += sk.segment[s].length_m;
+            const double centre[3] = {0, 0, -0.03};
+            CHECK(distance(shoulder, centre) == Approx(0.97 * reach_m));
+            /* the felt ball touches the head at the centre and at the rim, one
+             * third of the way and the rim on the player's side */
+            for (double r : {0.0, 0.667, 0.9}) {
+                double q[TP_ARM_DOF] = {0, -1.6, 0, 1.5, grip == TP_FRENCH ? -1.45 : 0, 0, 0, 0, 0};
+                double target[3] = {r * 0.33 * std::cos(0.2), r * 0.33 * std::sin(0.2),
+                                    TP_MALLET_RADIUS_M - 0.02};
+                double rest[TP_ARM_DOF];
+                std::copy(q, q + TP_ARM_DOF, rest);
+                INFO("r/a " << r);
+                CHECK(tp_arm_ik_tip(&sk, TP_RIGHT, target, all, rest, 0.0, q, 200) < 1e-4);
+            }
+        }
 }
