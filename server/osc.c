@@ -3,11 +3,16 @@
  * engine of simulation.h: live hits and scores in, the impact features of
  * the paper's Figure 1 out, over OSC (liblo).
  *
- * Three threads:
+ * Four threads:
  *  - the OSC thread (liblo's server thread) checks every message against the
  *    address table of osc_protocol.c, answers /ping and every /error itself,
  *    keeps the subscribers, reads and parses scores, and passes the rest
- *    through a lock-free queue to
+ *    through a lock-free queue to the step loop, or, for what needs
+ *    preparing (a score's planning, a body for another grip) and whatever
+ *    follows it meanwhile, to
+ *  - the preparation thread (osc_worker.c), which prepares and passes them
+ *    on to the step loop in the order they came, so that the OSC thread
+ *    keeps answering;
  *  - the step loop (this thread, osc_loop.c), which steps the simulation at
  *    --rate against CLOCK_MONOTONIC and pushes what it has to say into a
  *    second lock-free queue for
@@ -32,10 +37,12 @@
 #include "gesture_db.h"
 #include "osc_daemon.h"
 #include "osc_dispatch.h"
+#include "osc_worker.h"
 #include "score.h"
 #include "shells.h"
 
 #define TP_OSC_OUTGOING_QUEUE 2048   /* records waiting for the sender */
+#define TP_OSC_WORKER_QUEUE 256      /* commands waiting for the preparation thread */
 #define TP_OSC_RATE_MIN_HZ 100.0
 #define TP_OSC_RATE_MAX_HZ 10000.0
 /* How long after SIGINT / SIGTERM the step loop may stay inside one long
@@ -61,6 +68,7 @@ struct serve {
     struct tp_performer_names performers;
     struct tp_simulation_config config; /* the simulation's, for preparations */
     struct tp_osc_dispatch dispatch;    /* the OSC thread's handling of a message */
+    struct tp_osc_worker *worker;       /* its stages 2 and 3 for what needs preparing */
     lo_server_thread osc_thread;
     lo_server server;
     pthread_t sender;
@@ -292,6 +300,27 @@ static void dispatch_init(struct serve *serve)
     };
 }
 
+/* Passes a command to the preparation thread (osc_worker.h), stamped with
+ * its arrival; "busy" when its queue is full. */
+static void hand_to_worker(struct serve *serve, const struct tp_osc_loop_command *record,
+                           const char *address, lo_message message,
+                           const struct tp_osc_reply_to *from)
+{
+    struct tp_osc_job job = {.record = *record, .timetag = lo_message_get_timestamp(message),
+                             .from = *from};
+    job.record.osc.text = NULL;
+    job.record.received_mono_s = tp_monotonic_s();
+    snprintf(job.address, sizeof job.address, "%s", address);
+    if (tp_osc_worker_submit(serve->worker, &job) == 0)
+        return;
+    atomic_fetch_add(&serve->daemon.commands_refused, 1);
+    tp_osc_free_retired(record->score, NULL, NULL);
+    char text[96];
+    snprintf(text, sizeof text, "busy: %d commands already being prepared, try again",
+             TP_OSC_WORKER_QUEUE);
+    reply_error(serve, from, text);
+}
+
 static int on_message(const char *address, const char *types, lo_arg **argv, int argc,
                       lo_message message, void *user)
 {
@@ -301,18 +330,45 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
     log_line(serve, 2, "from %s:%s %s %s", from.host, from.port, address, types);
     struct tp_osc_loop_command record;
     if (!tp_osc_dispatch_accept(&serve->dispatch, address, types, argv, argc,
-                                lo_message_length(message, address), &from, &record) ||
-        tp_osc_dispatch_prepare(&serve->dispatch, address, &record, &from) != 0)
+                                lo_message_length(message, address), &from, &record))
         return 0;
     log_line(serve, 1, "from %s:%s %s", from.host, from.port, address);
-    tp_osc_dispatch_queue(&serve->dispatch, &record, lo_message_get_timestamp(message), &from);
+    if (tp_osc_worker_needed(&record) || tp_osc_worker_busy(serve->worker))
+        hand_to_worker(serve, &record, address, message, &from);
+    else
+        tp_osc_dispatch_queue(&serve->dispatch, &record, lo_message_get_timestamp(message),
+                              &from);
     return 0;
+}
+
+/* liblo reports each datagram it cannot read here, with no user pointer:
+ * counted in statics (like the stop signal) and logged once a second at
+ * most, so that a flood of garbage does not flood the log. */
+static atomic_long tp_serve_unreadable;
+static atomic_llong tp_serve_unreadable_logged_ns;
+#define TP_UNREADABLE_LOG_EVERY_NS 1000000000LL
+
+/* text's first bytes, those that are not printable ASCII as '?'. */
+static void printable(char *out, size_t size, const char *text)
+{
+    size_t n = 0;
+    for (; text && text[n] && n + 1 < size; n++)
+        out[n] = text[n] >= 0x20 && text[n] < 0x7f ? text[n] : '?';
+    out[n] = '\0';
 }
 
 static void on_liblo_error(int number, const char *message, const char *where)
 {
-    fprintf(stderr, "timpanistd: OSC error %d: %s%s%s\n", number, message ? message : "",
-            where ? " in " : "", where ? where : "");
+    long count = atomic_fetch_add(&tp_serve_unreadable, 1) + 1;
+    long long now_ns = tp_monotonic_ns();
+    long long last_ns = atomic_load(&tp_serve_unreadable_logged_ns);
+    if ((last_ns != 0 && now_ns - last_ns < TP_UNREADABLE_LOG_EVERY_NS) ||
+        !atomic_compare_exchange_strong(&tp_serve_unreadable_logged_ns, &last_ns, now_ns))
+        return;
+    char place[48];
+    printable(place, sizeof place, where);
+    fprintf(stderr, "timpanistd: OSC error %d: %s%s%s (%ld unreadable datagrams so far)\n",
+            number, message ? message : "", where ? " in " : "", place, count);
 }
 
 /* ---- the sender thread ----------------------------------------------------- */
@@ -626,8 +682,8 @@ static int make_channels(struct serve *serve)
     return 0;
 }
 
-/* Starts the sender and OSC threads with SIGINT and SIGTERM blocked, so
- * that the signals reach the step loop's thread. */
+/* Starts the sender, preparation and OSC threads with SIGINT and SIGTERM
+ * blocked, so that the signals reach the step loop's thread. */
 static int start_threads(struct serve *serve)
 {
     sigset_t stop_signals, previous;
@@ -637,7 +693,11 @@ static int start_threads(struct serve *serve)
     pthread_sigmask(SIG_BLOCK, &stop_signals, &previous);
     atomic_store(&serve->sender_running, 1);
     int status = pthread_create(&serve->sender, NULL, sender_main, serve);
-    if (status == 0 && lo_server_thread_start(serve->osc_thread) != 0) {
+    if (status == 0 &&
+        (!(serve->worker = tp_osc_worker_start(&serve->dispatch, TP_OSC_WORKER_QUEUE)) ||
+         lo_server_thread_start(serve->osc_thread) != 0)) {
+        tp_osc_worker_stop(serve->worker);
+        serve->worker = NULL;
         atomic_store(&serve->sender_running, 0);
         pthread_join(serve->sender, NULL);
         status = -1;
@@ -656,6 +716,8 @@ static int start_threads(struct serve *serve)
 static void stop_threads(struct serve *serve)
 {
     lo_server_thread_stop(serve->osc_thread);
+    tp_osc_worker_stop(serve->worker);
+    serve->worker = NULL;
     atomic_store(&serve->sender_running, 0);
     sem_post(&serve->daemon.outgoing_ready);
     pthread_join(serve->sender, NULL);
@@ -707,6 +769,8 @@ int tp_serve_command(int argc, char **argv, struct tp_cli *cli)
     if (parsed != 0)
         return parsed > 0 ? 0 : 2;
     atomic_store(&tp_serve_stop_requested, 0);
+    atomic_store(&tp_serve_unreadable, 0);
+    atomic_store(&tp_serve_unreadable_logged_ns, 0);
     int status = load_engine(&serve);
     if (status == 0 && make_channels(&serve) != 0) {
         log_line(&serve, 0, "error: out of memory");

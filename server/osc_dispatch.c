@@ -320,7 +320,8 @@ void tp_osc_dispatch_queue(struct tp_osc_dispatch *dispatch,
     struct tp_osc_daemon *daemon = dispatch->daemon;
     struct tp_osc_loop_command record = *prepared;
     record.osc.text = NULL;
-    record.received_mono_s = tp_monotonic_s();
+    if (!(record.received_mono_s > 0))
+        record.received_mono_s = tp_monotonic_s();
     record.wanted_mono_s =
         record.osc.kind == TP_OSC_HIT ? tp_osc_timetag_to_monotonic_s(timetag) : -1.0;
     record.reply = *from;

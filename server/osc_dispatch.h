@@ -77,8 +77,9 @@ int tp_osc_dispatch_prepare(struct tp_osc_dispatch *dispatch, const char *addres
                             struct tp_osc_loop_command *record,
                             const struct tp_osc_reply_to *from);
 
-/* Stage 3. The timetag is used by /hit only (0 seconds: immediately). On a
- * full queue the record's score and body are freed and "busy" is answered. */
+/* Stage 3. The timetag is used by /hit only (0 seconds: immediately); the
+ * record's received_mono_s is set to now unless it was (> 0). On a full
+ * queue the record's score and body are freed and "busy" is answered. */
 void tp_osc_dispatch_queue(struct tp_osc_dispatch *dispatch,
                            const struct tp_osc_loop_command *record, lo_timetag timetag,
                            const struct tp_osc_reply_to *from);

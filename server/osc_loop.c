@@ -342,6 +342,20 @@ static void loop_pose(struct tp_osc_daemon *daemon, const struct tp_osc_loop_com
     tp_osc_push_outgoing(daemon, &record);
 }
 
+/* Swaps a /grip's body in once the hands are idle and no score plays (a
+ * score keeps the body it started with to its end); the old one goes to
+ * the sender thread to be freed. */
+static void loop_body_swap(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_live *live = &daemon->live;
+    if (!live->pending_body || live->playing ||
+        !tp_simulation_swap_body(daemon->sim, live->pending_body))
+        return;
+    retire(daemon, NULL, NULL, live->pending_body);
+    live->pending_body = NULL;
+    live->body_performer = live->performer;
+}
+
 static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
 {
     struct tp_osc_live *live = &daemon->live;
@@ -353,6 +367,7 @@ static void loop_settings(struct tp_osc_daemon *daemon, const struct tp_osc_loop
             retire(daemon, NULL, NULL, live->pending_body);
             live->pending_body = command->body;
             live->grip = osc->grip;
+            loop_body_swap(daemon); /* at once when idle: a /hit after it plays with it */
         } else if (osc->grip == tp_simulation_grip(daemon->sim) &&
                    live->body_performer == live->performer) {
             live->grip = osc->grip;
@@ -454,20 +469,6 @@ static void loop_events(struct tp_osc_daemon *daemon)
         }
         tp_osc_push_outgoing(daemon, &record);
     }
-}
-
-/* Swaps a /grip's body in once the hands are idle and no score plays (a
- * score keeps the body it started with to its end); the old one goes to
- * the sender thread to be freed. */
-static void loop_body_swap(struct tp_osc_daemon *daemon)
-{
-    struct tp_osc_live *live = &daemon->live;
-    if (!live->pending_body || live->playing ||
-        !tp_simulation_swap_body(daemon->sim, live->pending_body))
-        return;
-    retire(daemon, NULL, NULL, live->pending_body);
-    live->pending_body = NULL;
-    live->body_performer = live->performer;
 }
 
 static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)

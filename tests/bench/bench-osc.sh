@@ -4,14 +4,19 @@
 # timetagged hits: impact onset and /impact arrival against the timetag;
 # the step loop's lateness at 1 kHz, idle and while 10 000 OSC messages a
 # second arrive; CPU of an idle daemon; resident memory; the loop's
-# lateness while scores are loaded and played and the grip changes.
+# lateness while scores are loaded and played and the grip changes; /ping
+# while /grip builds bodies; 20 000 random and malformed datagrams
+# (tests/integration/client/tp-osc-flood.c): /ping after them against the
+# issue's 50 ms bound, memory and the loop's lateness.
 set -u
 cd "$(dirname "$0")/../.."
 DAEMON=${TIMPANISTD:-server/timpanistd}
 OUT=tests/out/bench-osc
 BENCH=$OUT/bench-osc
+FLOOD=$OUT/tp-osc-flood
 mkdir -p "$OUT"
 cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$BENCH" tests/bench/osc/bench-osc.c -llo -lm || exit 1
+cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$FLOOD" tests/integration/client/tp-osc-flood.c || exit 1
 pid=""
 trap '[ -n "$pid" ] && kill -TERM "$pid" 2>/dev/null' EXIT
 
@@ -69,4 +74,29 @@ start
 sleep 1
 "$BENCH" "$PORT" scores 4 256
 "$BENCH" "$PORT" status steps steps_late steps_skipped late_p99_ms late_worst_ms | sed 's/^/loop while scores and grips change: /'
+stop
+
+# /ping while /grip changes build bodies (on the preparation thread, so the
+# OSC thread keeps answering; before it, pings waited up to 0.4 s).
+start
+sleep 1
+"$BENCH" "$PORT" grip-ping 8
+"$BENCH" "$PORT" status steps_skipped late_worst_ms | sed 's/^/loop while grips change: /'
+stop
+
+# 20 000 random and malformed datagrams at 10 000 a second, then 200 pings.
+start
+sleep 1
+rss_before=$(awk '/VmRSS/ {print $2}' /proc/$pid/status)
+"$FLOOD" "$PORT" 20000 7 10000 200 >"$OUT/flood.txt"
+rss_after=$(awk '/VmRSS/ {print $2}' /proc/$pid/status)
+awk '$1 == "sent" || $1 == "errors_received" { printf "%s %s, ", $1, $2 }
+     $1 ~ /^ping_/ { printf "%s %s, ", $1, $2 } END { print "" }' "$OUT/flood.txt" |
+    sed 's/, $//; s/^/after 20 000 malformed datagrams: /'
+max_ms=$(awk '$1 == "ping_max_ms" {print $2}' "$OUT/flood.txt")
+echo "slowest /pong after the flood: $max_ms ms, the issue's bound 50 ms:" \
+    "$(awk -v v="$max_ms" 'BEGIN { print (v != "" && v < 50) ? "within" : "BEYOND" }')"
+awk '$1 ~ /^(steps|steps_late|steps_skipped|late_worst_ms|late_p99_ms|commands_refused|events_dropped)$/ { printf "%s %s ", $1, $2 } END { print "" }' \
+    "$OUT/flood.txt" | sed 's/^/loop during the flood: /'
+echo "resident memory: $rss_before -> $rss_after kB ($((rss_after - rss_before)) kB)"
 stop

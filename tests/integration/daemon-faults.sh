@@ -3,8 +3,9 @@
 # unreachable) and clients gone before their reply; (b) scores replaced
 # while they play, of either grip, looping or not, by /score/text and
 # /score/load; (c) absurd servo gains through /gains (refused, or reset by
-# the watchdog until /gains/auto); (d) SIGTERM during a render. Prints
-# "ok NAME" / "not ok NAME".
+# the watchdog until /gains/auto); (d) SIGTERM during a render; (e) /ping
+# while bodies are built, and a /hit after a /grip. Prints "ok NAME" /
+# "not ok NAME".
 set -u
 cd "$(dirname "$0")/../.."
 
@@ -199,6 +200,52 @@ check "the watchdog's resets are logged at most once a second ($logged lines)" t
 check "/status counts them, and after /gains/auto they stop" test "${after_auto:-x}" = "${last:-y}"
 check "after /gains/auto a /hit plays with a sane force (${force:-none} N)" \
     awk -v f="$force" 'BEGIN { exit !(f != "" && f > 10 && f < 300) }'
+
+# ---- (e) the OSC thread while bodies are built ------------------------------
+# Three /grip changes build three bodies on the preparation thread; a /ping
+# sent after them is answered at once, the /status sent after it only once
+# they are done (it keeps its place behind them). Timings are not pass/fail
+# here: the ratio of the two, measured in one run, is.
+out=$(client <<'EOF'
+send /grip s french
+send /grip s german
+send /grip s french
+at 0 /ping
+send /status
+expect /status 5000
+send /subscribe i $PORT
+send /tips i 1
+wait 1000
+echo french
+send /hit s R
+expect /impact 3000
+wait 1000
+send /grip s german
+send /hit s R
+echo german
+expect /impact 3000
+wait 300
+send /tips i 0
+send /unsubscribe i $PORT
+EOF
+)
+pong_ms=$(sed -n 's/^recv \/pong dt_ms=\([0-9.]*\)$/\1/p' <<<"$out")
+status_ms=$(sed -n 's/^recv \/status .* dt_ms=\([0-9.]*\)$/\1/p' <<<"$out")
+# The right tip's highest point in each stroke, m.
+top() { sed -n "/^$1\$/,/^recv \/impact/p" <<<"$out" | awk '$2 == "/tip" && $3 == "right" && $6 > z { z = $6 } END { print z + 0 }'; }
+french_m=$(top french)
+german_m=$(top german)
+echo "# while three bodies are built: /pong after ${pong_ms:-none} ms, /status after" \
+    "${status_ms:-none} ms; the right tip's top in a /hit after /grip french $french_m m," \
+    "right after /grip german $german_m m"
+check "a /ping is answered while bodies are built, in under a tenth of the time they take" \
+    awk -v p="$pong_ms" -v s="$status_ms" 'BEGIN { exit !(p != "" && s != "" && p < s / 10) }'
+check "a command after a /grip keeps its place behind it (/status comes after the bodies)" \
+    awk -v p="$pong_ms" -v s="$status_ms" 'BEGIN { exit !(s != "" && s > p) }'
+# The French grip lifts the stick about 2.6 times as high as the German
+# (README: 396 / 153 mm of vertical range).
+check "a /hit sent right after a /grip plays with the new grip's body (tip top French > 1.5 German)" \
+    awk -v f="$french_m" -v g="$german_m" 'BEGIN { exit !(g > 0 && f > 1.5 * g) }'
 
 kill -TERM "$DPID"
 wait "$DPID"

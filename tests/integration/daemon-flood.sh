@@ -79,15 +79,26 @@ check "no event was dropped" test "$(value events_dropped "$F")" = 0
 # take well under 1 MB; a leak of 200 bytes a datagram would show as 4 MB.
 check "resident memory grew by less than 4 MB ($growth kB)" test "$growth" -lt 4096
 
-out=$(timeout -s KILL 20 "$CLIENT" "$PORT" <<'EOF' | tee $OUT/hit.txt
+unreadable_lines=$(grep -ac 'OSC error' "$OUT/serve.log")
+check "unreadable datagrams take a log line a second, not one each ($unreadable_lines lines)" \
+    test "$unreadable_lines" -le 10
+# A right-hand /hit, with the live defaults back; the flood's last hits may
+# still land first.
+out=$(timeout -s KILL 20 "$CLIENT" "$PORT" <<'EOF' | tee "$OUT/hit.txt"
 send /subscribe i $PORT
 send /grip s german
+send /variation s legato
+send /dynamic s mf
+send /tempo f 90
+wait 1500
 send /hit s R
-expect /impact 5000
+expect /hit/planned 3000
+wait 1500
 send /unsubscribe i $PORT
 EOF
 )
-check "after the flood a /hit still brings its /impact" grep -q '^recv /impact right ' <<<"$out"
+check "after the flood a /hit still brings its /impact" \
+    grep -q '^recv /impact right .* -1$' <<<"$(sed -n '/^recv \/hit\/planned right/,$p' <<<"$out")"
 
 kill -TERM "$DPID"
 wait "$DPID"

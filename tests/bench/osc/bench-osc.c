@@ -8,6 +8,9 @@
  *        bench-osc PORT flood RATE S    RATE messages/s for S seconds
  *        bench-osc PORT scores N NOTES  N rounds of /score/text (NOTES notes), /score/play,
  *                                       /score/stop and a /grip change
+ *        bench-osc PORT grip-ping N     N /grip changes (french, german, ...), each
+ *                                       followed by 400 ms of /ping every 5 ms: the
+ *                                       round trips while a body is being built
  *        bench-osc PORT status KEY...   prints those /status values (KEY* a prefix)
  */
 #include <lo/lo.h>
@@ -230,6 +233,37 @@ static void bench_scores(struct receiver *r, lo_address daemon, int rounds, int 
            "in %.2f s\n", rounds, notes, now_s() - start_s);
 }
 
+/* /ping round trips while /grip changes make the daemon build bodies. */
+static void bench_grip_ping(struct receiver *r, lo_address daemon, int changes)
+{
+    int capacity = changes * 80 + 1, got = 0, lost = 0;
+    double *rtt_ms = malloc(sizeof(double) * (size_t)capacity);
+    for (int k = 0; k < changes; k++) {
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/grip", "s",
+                     k % 2 ? "german" : "french");
+        double end_s = now_s() + 0.4;
+        while (now_s() < end_s && got < capacity) {
+            double start_s = now_s();
+            lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/ping", "");
+            double arrival_s = wait_for(r, "/pong", 1.0);
+            if (arrival_s > 0)
+                rtt_ms[got++] = (arrival_s - start_s) * 1e3;
+            else
+                lost++;
+            struct timespec pause = {0, 5000000};
+            nanosleep(&pause, NULL);
+        }
+    }
+    qsort(rtt_ms, (size_t)got, sizeof(double), compare);
+    if (got)
+        printf("ping while /grip builds bodies: %d answered, %d lost, p50 %.3f ms, p99 %.3f ms, "
+               "max %.3f ms (%d grip changes)\n", got, lost, quantile(rtt_ms, got, 0.5),
+               quantile(rtt_ms, got, 0.99), rtt_ms[got - 1], changes);
+    else
+        printf("ping while /grip builds bodies: no answer\n");
+    free(rtt_ms);
+}
+
 static void print_status(struct receiver *r, lo_address daemon, int argc, char **argv)
 {
     lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/status", "");
@@ -254,7 +288,7 @@ int main(int argc, char **argv)
 {
     if (argc < 3) {
         fprintf(stderr, "usage: bench-osc PORT ping N | hits N | timetag N | flood RATE S | "
-                        "status KEY...\n");
+                        "scores N NOTES | grip-ping N | status KEY...\n");
         return 2;
     }
     struct receiver r = {0};
@@ -273,6 +307,8 @@ int main(int argc, char **argv)
         bench_scores(&r, daemon, atoi(argv[3]), atoi(argv[4]));
     else if (strcmp(argv[2], "flood") == 0 && argc > 4)
         bench_flood(&r, daemon, atof(argv[3]), atof(argv[4]));
+    else if (strcmp(argv[2], "grip-ping") == 0 && argc > 3)
+        bench_grip_ping(&r, daemon, atoi(argv[3]));
     else if (strcmp(argv[2], "status") == 0)
         print_status(&r, daemon, argc - 3, argv + 3);
     lo_address_free(daemon);
