@@ -73,11 +73,12 @@ static void set_limits(struct tp_skeleton *sk)
      * The Clinical Measurement of Joint Motion): shoulder extension 60 deg
      * (elevation -90 is the arm hanging, -150 is 60 deg behind it), humeral
      * rotation 90 deg outwards (X < 0) and 70 deg inwards, elbow flexion
-     * 0-150 deg, forearm supination 80 deg beyond thumbs up (roll -90: -170),
-     * wrist flexion 80 deg (Y < 0) and extension 70 deg. The others are
-     * generous estimates: shoulder yaw and flexion (a playing arm stays
-     * below shoulder height), pronation beyond palm down (the shoulder's
-     * rotation helps it), wrist deviation and the stick in the hand. */
+     * 0-150 deg, forearm supination 80 deg beyond thumbs up (roll -90, so
+     * -170), wrist flexion 80 deg (Y < 0) and extension 70 deg. The others
+     * are generous estimates: shoulder yaw, flexion up to 40 deg above the
+     * horizontal (a playing arm rises no higher), pronation beyond palm down
+     * (the shoulder's rotation helps it), wrist deviation (wider than the
+     * AAOS 20 deg radial, 30 deg ulnar) and the stick in the hand. */
     static const double lo[TP_ARM_DOF] = {-70, -150, -90, 0, -170, -80, -45, -45, -45};
     static const double hi[TP_ARM_DOF] = {70, 40, 70, 150, 35, 70, 45, 45, 45};
     for (int i = 0; i < TP_ARM_DOF; i++) {
