@@ -697,14 +697,30 @@ double largest_limit_excess_rad(const tp_planner *planner, int *joint)
     return worst;
 }
 
-/* A score of one stroke by each hand, mf, at the tempo its unit was
- * captured at: performer, grip and the stroke. */
-std::string one_stroke_each_hand(const tp_gesture_unit &unit, const char *performer)
+/* A score of one stroke by each hand: the unit's performer, grip, variation
+ * and location, at a dynamic and a tempo (by default mf at the tempo the unit
+ * was captured at). */
+std::string one_stroke_each_hand(const tp_gesture_unit &unit, const char *performer,
+                                 const char *dynamic = "mf", double tempo_bpm = 0)
 {
     std::string stroke = std::string(tp_variation_name(unit.variation)) + " " +
-                         tp_location_name(unit.location) + " mf\n";
+                         tp_location_name(unit.location) + " " + dynamic + "\n";
+    double tempo = tempo_bpm > 0 ? tempo_bpm : unit.tempo_bpm;
     return std::string("performer ") + performer + "\ngrip " + tp_grip_name(unit.grip) +
-           "\ntempo " + std::to_string(unit.tempo_bpm) + "\nR " + stroke + "L " + stroke;
+           "\ntempo " + std::to_string(tempo) + "\nR " + stroke + "L " + stroke;
+}
+
+/* The largest r/a error of a planned score's impacts against its notes. */
+double largest_radius_error(const tp_planner *planner, const tp_score &score)
+{
+    double worst = 0;
+    for (int n = 0; n < score.note_count; n++) {
+        double tip[3];
+        tip_at(planner, score.notes[n].hand, score.notes[n].onset_s, tip);
+        worst = std::max(worst, std::fabs(std::hypot(tip[0], tip[1]) / head_radius_m -
+                                          tp_location_radius(score.notes[n].location)));
+    }
+    return worst;
 }
 
 } // namespace
@@ -722,14 +738,9 @@ TEST_CASE("every performer's planned impacts reach the scored radius inside the 
         tp_planner *planner = data.plan(score);
         REQUIRE(planner);
         INFO(text);
-        for (int n = 0; n < score.note_count; n++) {
-            double tip[3];
-            tip_at(planner, score.notes[n].hand, score.notes[n].onset_s, tip);
-            double error = std::hypot(tip[0], tip[1]) / head_radius_m -
-                           tp_location_radius(score.notes[n].location);
-            CHECK(std::fabs(error) <= 0.05);
-            worst_r = std::max(worst_r, std::fabs(error));
-        }
+        double error = largest_radius_error(planner, score);
+        CHECK(error <= 0.05);
+        worst_r = std::max(worst_r, error);
         int joint = 0;
         double excess = largest_limit_excess_rad(planner, &joint);
         INFO(tp_arm_dof_name((tp_arm_dof)joint) << " past its limit by "
@@ -742,4 +753,30 @@ TEST_CASE("every performer's planned impacts reach the scored radius inside the 
     std::printf("every unit played by both hands: planned r/a within %.4f of the score; the "
                 "joints at most %.3g deg past a limit (< 0: inside)\n",
                 worst_r, worst_excess_rad * 180 / M_PI);
+}
+
+TEST_CASE("every performer's soft and loud strokes, slow and fast, are planned onto the radius")
+{
+    shipped data;
+    REQUIRE(data.loaded);
+    double worst_r = 0;
+    for (int u = 0; u < data.db.unit_count; u++)
+        for (const char *dynamic : {"pp", "ff"})
+            for (double tempo_bpm : {60.0, 150.0}) {
+                const tp_gesture_unit &unit = data.db.units[u];
+                std::string text = one_stroke_each_hand(
+                    unit, data.db.performers[unit.performer].name, dynamic, tempo_bpm);
+                tp_score score;
+                REQUIRE(data.parse(text.c_str(), &score));
+                tp_planner *planner = data.plan(score);
+                REQUIRE(planner);
+                INFO(text);
+                double error = largest_radius_error(planner, score);
+                CHECK(error <= 0.05);
+                worst_r = std::max(worst_r, error);
+                tp_planner_free(planner);
+                tp_score_free(&score);
+            }
+    std::printf("every unit at pp and ff, 60 and 150 bpm: planned r/a within %.4f of the "
+                "score\n", worst_r);
 }
