@@ -787,7 +787,8 @@ static int engine_adopt(struct engine *e, const struct stroke_record *records, i
     if (engine_reserve(e, count, err) != 0)
         return -1;
     memcpy(e->strokes, records, count * sizeof *records);
-    e->stroke_count = e->live_first = e->live_next = count;
+    e->stroke_count = e->live_first = count;
+    e->live_next = 0;
     for (int h = 0; h < TP_HAND_COUNT; h++)
         e->contact_stroke[h] = -1;
     return engine_replan(e, err);
@@ -829,7 +830,8 @@ void tp_simulation_stop_score(struct tp_simulation *sim)
     for (int i = 0; i < e->stroke_count; i++)
         if (e->strokes[i].onset_s <= e->time_s)
             e->strokes[kept++] = e->strokes[i];
-    e->stroke_count = e->live_first = e->live_next = kept;
+    e->stroke_count = e->live_first = kept;
+    e->live_next = 0;
     engine_replan(e, NULL);
     sim->score_end_s = -1;
 }
@@ -1245,7 +1247,8 @@ int tp_simulation_play_prepared(struct tp_simulation *sim,
         e->strokes[i].stroke.impact_s += offset_s;
         e->strokes[i].onset_s += offset_s;
     }
-    e->stroke_count = e->live_first = e->live_next = prepared->count;
+    e->stroke_count = e->live_first = prepared->count;
+    e->live_next = 0;
     for (int h = 0; h < TP_HAND_COUNT; h++)
         e->contact_stroke[h] = -1;
     int status = engine_replan(e, err);

@@ -581,6 +581,44 @@ TEST_CASE("stopping a score plays no stroke whose impact had not come")
     tp_simulation_free(sim);
 }
 
+TEST_CASE("a live hit after a stopped score plays as itself, not as a dropped note")
+{
+    std::string text = "start 1.0\ntempo 60\n";
+    for (int i = 0; i < 8; i++)
+        text += "R legato one_third\n";
+    tp_performer_names performers = shipped_performers();
+    tp_score score{};
+    tp_error err;
+    REQUIRE(tp_score_parse(text.c_str(), "eight.score", &performers, &score, &err) == 0);
+    tp_simulation *sim = new_simulation();
+    REQUIRE(tp_simulation_play_score(sim, &score, 0.0, &err) == 0);
+    const double stop_s = score.notes[1].onset_s + 0.01;
+    run_result r;
+    while (tp_simulation_time_s(sim) < stop_s) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    tp_simulation_stop_score(sim);
+    /* the hit lands when the dropped note 3 would have */
+    tp_hit hit = {TP_RIGHT, TP_LEGATO, TP_ONE_THIRD, TP_MF, 90.0, score.notes[3].onset_s};
+    double planned_s = 0;
+    REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+    REQUIRE(planned_s == hit.impact_s);
+    while (tp_simulation_time_s(sim) < planned_s + 1.0) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    std::vector<tp_impact> after;
+    for (const tp_impact &c : r.contacts)
+        if (c.primary && c.time_s > stop_s)
+            after.push_back(c);
+    REQUIRE(after.size() == 1);
+    CHECK(after[0].note == -1);
+    CHECK(std::fabs(after[0].time_s - planned_s) < 0.003);
+    tp_simulation_free(sim);
+    tp_score_free(&score);
+}
+
 /* A simulation of one hand with the score loaded (made on this thread:
  * making simulations is not thread-safe, stepping them is). */
 static tp_simulation *one_hand(const tp_score &score, tp_hand hand)
