@@ -401,6 +401,7 @@ static lo_message status_message(struct serve *serve, const struct tp_osc_status
     add_pair_i(message, "steps", status->steps);
     add_pair_i(message, "steps_late", status->steps_late);
     add_pair_i(message, "steps_skipped", status->steps_skipped);
+    add_pair_i(message, "steps_skipped_busy", status->steps_skipped_busy);
     add_pair_f(message, "late_worst_ms", status->worst_late_ms);
     add_pair_f(message, "late_p99_ms", status->p99_late_ms);
     add_pair_i(message, "subscribers", tp_subscribers_count(&serve->daemon.subscribers));

@@ -49,6 +49,7 @@ struct tp_osc_status {
     int looping, tips_on;
     double time_s, rate_hz;
     long steps, steps_late, steps_skipped;
+    long steps_skipped_busy;     /* of those, skipped after the loop itself ran long */
     double worst_late_ms, p99_late_ms;
     long commands_refused, outgoing_dropped, impacts, watchdog_resets;
     int loaded_notes;
@@ -135,6 +136,7 @@ struct tp_osc_live {
     double latency_ms[TP_VARIATION_COUNT];
     long timetag_hits;
     double timetag_error_ms, timetag_worst_ms;
+    long steps_skipped_busy;   /* steps skipped after a step that used the CPU for long */
     int watchdog_logged;       /* a watchdog reset was logged ... */
     double watchdog_logged_s;  /* at this simulated time */
     long watchdog_unlogged;    /* resets since, counted but not logged */

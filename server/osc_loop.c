@@ -18,6 +18,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -35,6 +36,10 @@
  * step, one log line a second says so, with the count, instead of a line a
  * millisecond that would fill the outgoing queue. */
 #define TP_OSC_WATCHDOG_LOG_EVERY_S 1.0
+/* A stall that made the clock skip steps counts as the loop's own when the
+ * step before it used this much CPU time (half the stall that skips): the
+ * rest are the scheduler's, which kept the thread waiting to run. */
+#define TP_OSC_BUSY_STEP_NS ((int64_t)(TP_LOOP_STALL_S * 0.5e9))
 /* The /tip stream's rate (DESIGN.md: 100 Hz). */
 #define TP_OSC_TIP_RATE_HZ 100.0
 
@@ -306,6 +311,7 @@ static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *stat
     status->steps = clock->step;
     status->steps_late = clock->steps_late;
     status->steps_skipped = clock->steps_skipped;
+    status->steps_skipped_busy = live->steps_skipped_busy;
     status->worst_late_ms = clock->worst_late_s * 1e3;
     status->p99_late_ms = tp_loop_clock_quantile_s(clock, 0.99) * 1e3;
     status->commands_refused = atomic_load(&daemon->commands_refused);
@@ -501,14 +507,34 @@ static void loop_commands(struct tp_osc_daemon *daemon)
     }
 }
 
+/* The CPU time this thread has used, ns. */
+static int64_t thread_cpu_ns(void)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return (int64_t)now.tv_sec * 1000000000 + now.tv_nsec;
+}
+
+/* Waits for the next step; steps skipped after a step that used the CPU
+ * for TP_OSC_BUSY_STEP_NS or more are counted as the loop's own. */
+static void wait_for_step(struct tp_osc_daemon *daemon, int64_t last_step_cpu_ns)
+{
+    long skipped_before = daemon->clock.steps_skipped;
+    tp_loop_clock_wait(&daemon->clock);
+    if (last_step_cpu_ns >= TP_OSC_BUSY_STEP_NS)
+        daemon->live.steps_skipped_busy += daemon->clock.steps_skipped - skipped_before;
+}
+
 void tp_osc_loop_run(struct tp_osc_daemon *daemon)
 {
     long tip_every_steps = lround(daemon->clock.rate_hz / TP_OSC_TIP_RATE_HZ);
     if (tip_every_steps < 1)
         tip_every_steps = 1;
     tp_loop_clock_start(&daemon->clock, daemon->clock.rate_hz);
+    int64_t last_step_cpu_ns = 0;
     while (!atomic_load(daemon->stop)) {
-        tp_loop_clock_wait(&daemon->clock);
+        wait_for_step(daemon, last_step_cpu_ns);
+        int64_t step_start_cpu_ns = thread_cpu_ns();
         loop_commands(daemon);
         loop_body_swap(daemon);
         atomic_store_explicit(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim),
@@ -519,6 +545,7 @@ void tp_osc_loop_run(struct tp_osc_daemon *daemon)
         loop_events(daemon);
         loop_tips(daemon, tip_every_steps);
         loop_score_progress(daemon);
+        last_step_cpu_ns = thread_cpu_ns() - step_start_cpu_ns;
     }
     stop_playing(daemon);
     atomic_store(&daemon->loop_done, 1);

@@ -64,7 +64,7 @@ before=$(cpu_ticks "$pid")
 "$BENCH" "$PORT" flood 10000 5
 after=$(cpu_ticks "$pid")
 echo "daemon CPU during the flood: $(awk -v t=$((after - before)) -v hz="$(getconf CLK_TCK)" 'BEGIN { printf "%.1f", 100 * t / hz / 5 }') % of one core"
-"$BENCH" "$PORT" status steps steps_late steps_skipped late_p99_ms late_worst_ms commands_refused events_dropped | sed 's/^/loop under flood: /'
+"$BENCH" "$PORT" status steps steps_late steps_skipped steps_skipped_busy late_p99_ms late_worst_ms commands_refused events_dropped | sed 's/^/loop under flood: /'
 echo "resident memory after the flood: $(awk '/VmRSS/ {print $2, $3}' /proc/$pid/status)"
 stop
 
@@ -73,7 +73,7 @@ stop
 start
 sleep 1
 "$BENCH" "$PORT" scores 4 256
-"$BENCH" "$PORT" status steps steps_late steps_skipped late_p99_ms late_worst_ms | sed 's/^/loop while scores and grips change: /'
+"$BENCH" "$PORT" status steps steps_late steps_skipped steps_skipped_busy late_p99_ms late_worst_ms | sed 's/^/loop while scores and grips change: /'
 stop
 
 # /ping while /grip changes build bodies (on the preparation thread, so the
@@ -81,7 +81,7 @@ stop
 start
 sleep 1
 "$BENCH" "$PORT" grip-ping 8
-"$BENCH" "$PORT" status steps_skipped late_worst_ms | sed 's/^/loop while grips change: /'
+"$BENCH" "$PORT" status steps_skipped steps_skipped_busy late_worst_ms | sed 's/^/loop while grips change: /'
 stop
 
 # 20 000 random and malformed datagrams at 10 000 a second, then 200 pings.
@@ -96,7 +96,7 @@ awk '$1 == "sent" || $1 == "errors_received" { printf "%s %s, ", $1, $2 }
 max_ms=$(awk '$1 == "ping_max_ms" {print $2}' "$OUT/flood.txt")
 echo "slowest /pong after the flood: $max_ms ms, the issue's bound 50 ms:" \
     "$(awk -v v="$max_ms" 'BEGIN { print (v != "" && v < 50) ? "within" : "BEYOND" }')"
-awk '$1 ~ /^(steps|steps_late|steps_skipped|late_worst_ms|late_p99_ms|commands_refused|events_dropped)$/ { printf "%s %s ", $1, $2 } END { print "" }' \
+awk '$1 ~ /^(steps|steps_late|steps_skipped|steps_skipped_busy|late_worst_ms|late_p99_ms|commands_refused|events_dropped)$/ { printf "%s %s ", $1, $2 } END { print "" }' \
     "$OUT/flood.txt" | sed 's/^/loop during the flood: /'
 echo "resident memory: $rss_before -> $rss_after kB ($((rss_after - rss_before)) kB)"
 stop

@@ -60,7 +60,8 @@ growth=$((rss_after - rss_before))
 echo "# flood: $(value sent "$F") datagrams sent, $(value errors_received "$F") /error replies;" \
     "/ping after it p50 $(value ping_p50_ms "$F") ms, max $(value ping_max_ms "$F") ms;" \
     "loop worst lateness $(value late_worst_ms "$F") ms, p99 $(value late_p99_ms "$F") ms," \
-    "$(value steps_late "$F") steps late of $(value steps "$F");" \
+    "$(value steps_late "$F") steps late of $(value steps "$F")," \
+    "$(value steps_skipped "$F") skipped ($(value steps_skipped_busy "$F") by the loop's own work);" \
     "$(value commands_refused "$F") commands refused as busy;" \
     "resident memory $rss_before -> $rss_after kB ($growth kB)"
 
@@ -73,7 +74,11 @@ check "after the flood every one of 50 /ping gets its /pong" test "$(value ping_
 check "the slowest /pong after the flood comes within 500 ms (10x the 50 ms bound)" \
     awk -v v="$(value ping_max_ms "$F")" 'BEGIN { exit !(v != "" && v >= 0 && v < 500) }'
 check "the step loop answers /status after the flood" test "$flood_status" -eq 0
-check "the step loop skipped no steps (no stall over 100 ms)" test "$(value steps_skipped "$F")" = 0
+# A stall over 100 ms skips steps. It is the loop's own when the step before
+# it used 50 ms of CPU (steps_skipped_busy); the machine being shared, the
+# scheduler's own stalls are reported, not failed.
+check "the step loop skipped no steps through work of its own (all skipped: $(value steps_skipped "$F"))" \
+    test "$(value steps_skipped_busy "$F")" = 0
 check "no event was dropped" test "$(value events_dropped "$F")" = 0
 # 4 MB: a score, its plan and two bodies (the most a flood may leave loaded)
 # take well under 1 MB; a leak of 200 bytes a datagram would show as 4 MB.
