@@ -105,16 +105,17 @@ bench: all $(UNIT_BIN)
 # Fuzzing (tests/fuzz/): libFuzzer targets for the OSC dispatch, the score
 # parser and the BVH reader, built with clang and the address and
 # undefined-behaviour sanitizers into build/fuzz/, apart from the normal
-# build. `make fuzz` runs each for FUZZ_SECONDS (or FUZZ_RUNS executions),
-# keeps what it finds in tests/fuzz/crashes/ and fails if a target crashed.
-# The replay binaries are the same harnesses with a main of their own and no
-# libFuzzer, built with $(CC) (replay-TARGET) and with the fuzzers' sanitized
-# objects (replay-san-TARGET): tests/integration/fuzz-replay.sh runs every
-# seed and regression input through both in make test.
+# build. `make fuzz` runs each for FUZZ_SECONDS or FUZZ_RUNS executions,
+# whichever ends first (60 s when neither is given), keeps what it finds in
+# tests/fuzz/crashes/ and fails if a target crashed. The replay binaries are
+# the same harnesses with a main of their own and no libFuzzer, built with
+# $(CC) (replay-TARGET) and with the fuzzers' sanitized objects
+# (replay-san-TARGET): tests/integration/fuzz-replay.sh runs every seed and
+# regression input through both in make test.
 FUZZ_TARGETS := osc score bvh
 FUZZ_DIR := build/fuzz
 FUZZ_CC ?= clang-14
-FUZZ_SECONDS ?= 60
+FUZZ_SECONDS ?=
 FUZZ_RUNS ?=
 FUZZ_SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=all
 FUZZ_CFLAGS := -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -g -O1 \

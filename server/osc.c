@@ -4,10 +4,10 @@
  * the paper's Figure 1 out, over OSC (liblo).
  *
  * Three threads:
- *  - the OSC thread (liblo's server thread) checks every message against the
- *    address table of osc_protocol.c, answers /ping and every /error itself,
- *    keeps the subscribers, reads and parses scores, and passes the rest
- *    through a lock-free queue to
+ *  - the OSC thread (liblo's server thread, osc_dispatch.c) checks every
+ *    message against the address table of osc_protocol.c, answers /ping and
+ *    every /error itself, keeps the subscribers, reads, parses and plans
+ *    scores, and passes the rest through a lock-free queue to
  *  - the step loop (this thread, osc_loop.c), which steps the simulation at
  *    --rate against CLOCK_MONOTONIC and pushes what it has to say into a
  *    second lock-free queue for

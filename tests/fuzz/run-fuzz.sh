@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # run-fuzz.sh TARGET... — `make fuzz`: runs each libFuzzer target of
-# build/fuzz/ in turn for FUZZ_SECONDS seconds (or FUZZ_RUNS executions when
-# set), from its seeds (tests/fuzz/corpus/TARGET), its regression inputs
+# build/fuzz/ in turn for FUZZ_SECONDS seconds or FUZZ_RUNS executions,
+# whichever ends first (60 seconds when neither is set), from its seeds (tests/fuzz/corpus/TARGET), its regression inputs
 # (tests/fuzz/regressions/TARGET) and what earlier runs found
 # (build/fuzz/corpus/TARGET, where new inputs go), with its dictionary
 # (tests/fuzz/TARGET.dict); the score and BVH targets also read the shipped
@@ -11,8 +11,9 @@
 set -u
 cd "$(dirname "$0")/../.."
 
-FUZZ_SECONDS=${FUZZ_SECONDS:-60}
+FUZZ_SECONDS=${FUZZ_SECONDS:-}
 FUZZ_RUNS=${FUZZ_RUNS:-}
+[ -n "$FUZZ_SECONDS$FUZZ_RUNS" ] || FUZZ_SECONDS=60
 mkdir -p tests/fuzz/crashes
 
 # The longest input each target is given, bytes: an OSC datagram a little
@@ -40,7 +41,9 @@ failed=()
 for target in "$@"; do
     work=build/fuzz/corpus/$target
     mkdir -p "$work" "tests/fuzz/regressions/$target"
-    if [ -n "$FUZZ_RUNS" ]; then budget=(-runs="$FUZZ_RUNS"); else budget=(-max_total_time="$FUZZ_SECONDS"); fi
+    budget=()
+    [ -z "$FUZZ_RUNS" ] || budget+=(-runs="$FUZZ_RUNS")
+    [ -z "$FUZZ_SECONDS" ] || budget+=(-max_total_time="$FUZZ_SECONDS")
     echo "fuzz $target: ${budget[*]} -max_len=$(max_len "$target")"
     log=build/fuzz/$target.log
     nice -n 10 "build/fuzz/fuzz-$target" "${budget[@]}" -max_len="$(max_len "$target")" \
