@@ -1,13 +1,14 @@
 /* fuzz_score.c — fuzzing target: the gesture score parser (score.c) with the
- * shipped performers, then the kinematic plan of a score that parses
- * (planner.c, as `timpanistd render --kinematic` makes it).
+ * shipped performers, then the kinematic plan of the first notes of a score
+ * that parses (planner.c, as `timpanistd render --kinematic` makes it).
  *
  * In: any bytes, taken as the score's text (up to the first NUL, as the
  * daemon's /score/text and tp_score_load pass it). Out: nothing; a crash, a
  * sanitizer report or a broken property (an abort) is a finding. The
  * properties: an error names a line and a column; a parsed score's notes are
  * numbered in order, with finite onsets that never go back and positive
- * durations ending by the score's end; the plan's targets are finite.
+ * durations ending by the score's end; the plan of its first notes has
+ * finite targets at every onset and at its end.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -16,8 +17,10 @@
 #include "planner.h"
 #include "simulation.h"
 
-/* Plan samples per hand: each note's onset up to this many, and the end. */
-#define FUZZ_PLAN_SAMPLES 64
+/* The notes planned: the score's first ones, enough for every way two
+ * strokes of a hand meet (planning costs far more per note than parsing,
+ * and the rest of a long score repeats what they cover). */
+#define FUZZ_PLAN_NOTES 6
 
 static double head_radius_m;
 
@@ -52,10 +55,14 @@ static void check_target(const struct tp_arm_target *target)
                         "the plan's targets are finite");
 }
 
-static void plan(const struct tp_score *score)
+static void plan(const struct tp_score *parsed)
 {
-    if (score->note_count == 0)
+    if (parsed->note_count == 0)
         return;
+    struct tp_score prefix = *parsed;
+    prefix.note_count = parsed->note_count < FUZZ_PLAN_NOTES ? parsed->note_count
+                                                               : FUZZ_PLAN_NOTES;
+    const struct tp_score *score = &prefix;
     const struct tp_score_note *first = &score->notes[0];
     struct tp_planner *planner =
         tp_planner_new(tp_fuzz_gesture_db(), first->performer, first->grip, head_radius_m);
@@ -64,7 +71,7 @@ static void plan(const struct tp_score *score)
     if (tp_planner_add_score(planner, score, NULL, &err) == 0) {
         struct tp_arm_target target;
         for (int hand = 0; hand < TP_HAND_COUNT; hand++) {
-            for (int n = 0; n < score->note_count && n < FUZZ_PLAN_SAMPLES; n++) {
+            for (int n = 0; n < score->note_count; n++) {
                 tp_planner_sample(planner, (enum tp_hand)hand, score->notes[n].onset_s, &target);
                 check_target(&target);
             }

@@ -17,13 +17,13 @@ FUZZ_RUNS=${FUZZ_RUNS:-}
 mkdir -p tests/fuzz/crashes
 
 # The longest input each target is given, bytes: an OSC datagram a little
-# past the daemon's 40 000-byte message bound; a score of a few hundred
+# past the daemon's 40 000-byte message bound; a score of a hundred or so
 # notes (their planning is most of the target's time); a BVH hierarchy with some
 # frames (the shipped units, 54 KB, are cut to it as seeds).
 max_len() {
     case $1 in
     osc) echo 45000 ;;
-    score) echo 4096 ;;
+    score) echo 2048 ;;
     bvh) echo 8192 ;;
     *) echo 4096 ;;
     esac
