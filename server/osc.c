@@ -284,6 +284,8 @@ static void dispatch_init(struct serve *serve)
         .config = &serve->config,
         .cancel = &tp_serve_cancel,
         .asked_grip = serve->config.grip,
+        .loaded_grip = serve->config.grip,
+        .loaded_performer = serve->config.performer,
         .verbose = serve->options.verbose,
         .replies = {.error = dispatch_error, .pong = dispatch_pong, .log = dispatch_log,
                     .user = serve},
@@ -617,8 +619,9 @@ static int make_channels(struct serve *serve)
     atomic_init(&daemon->busy_command, -1);
     atomic_init(&daemon->loop_done, 0);
     atomic_init(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim));
+    atomic_init(&daemon->body_performer, serve->config.performer);
     daemon->clock.rate_hz = serve->options.rate_hz;
-    tp_osc_live_init(&daemon->live);
+    tp_osc_live_init(&daemon->live, serve->config.performer);
     serve->channels_made = 1;
     return 0;
 }
@@ -677,6 +680,7 @@ static void free_all(struct serve *serve)
     tp_queue_free(daemon->outgoing);
     if (daemon->sim)
         tp_simulation_free(daemon->sim);
+    tp_osc_dispatch_free(&serve->dispatch);
     tp_gesture_db_free(&serve->db);
     free(serve->performer_names);
 }
