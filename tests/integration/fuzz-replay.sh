@@ -26,11 +26,13 @@ if ! make -s --no-print-directory fuzz-replay >"$OUT/build.log" 2>&1; then
     exit 1
 fi
 
-# replay BINARY DIR...: every input of the directories through the binary.
+# replay BINARY DIR...: every input of the directories through the binary
+# (a target's regressions/ directory exists once fuzzing found something).
 replay() {
-    local binary=$1 log=$OUT/$1.log
+    local binary=$1 log=$OUT/$1.log dirs=() dir
     shift
-    ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} build/fuzz/"$binary" "$@" >"$log" 2>&1 ||
+    for dir in "$@"; do [ -d "$dir" ] && dirs+=("$dir"); done
+    ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} build/fuzz/"$binary" "${dirs[@]}" >"$log" 2>&1 ||
         { tail -n 8 "$log" >&2; return 1; }
     ! grep -qE 'runtime error:|ERROR: (Address|Leak)Sanitizer' "$log" &&
         grep -q '^replayed [1-9]' "$log"
