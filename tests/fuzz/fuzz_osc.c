@@ -4,17 +4,19 @@
  * through liblo's own deserialisation and dispatch (lo_server_dispatch_data
  * on a server whose thread never runs: messages and bundles, nested, with
  * timetags; the server set up as the daemon sets up its own) into the
- * daemon's OSC-thread code of osc_dispatch.h, as osc.c's handler calls it:
- * the size bound, the address table, /ping, the subscriber set, score
- * parsing and /score/load's path confinement, and the queue to the step
- * loop, which is emptied after each datagram.
+ * daemon's code of osc_dispatch.h, its three stages in line (osc.c runs
+ * stages 2 and 3 on its preparation thread for what needs preparing, and
+ * the OSC thread runs the rest): the size bound, the address table, /ping,
+ * the subscriber set, score parsing and /score/load's path confinement,
+ * planning, and the queue to the step loop, emptied after each datagram.
  *
  * Stage 2 runs as in the daemon (a score's strokes planned, well under a
  * millisecond for a short score) except where it would build a body (a
  * score or a /grip of another grip or performer than the current one):
  * that costs 0.25-0.7 s of ODE set-up and lead measurement, so those
  * records go to the queue unprepared (the loop that would use them is not
- * fuzzed).
+ * fuzzed). A /score/play then never needs a body either: only a prepared
+ * score becomes the loaded one, and those are of the current body's grip.
  *
  * Out: nothing; a crash, a sanitizer report or a broken property (an abort)
  * is a finding. The properties: every message gets at most one reply, and
@@ -181,6 +183,7 @@ static void reset(struct harness *h)
     tp_subscribers_init(&h->daemon.subscribers);
     atomic_init(&h->daemon.commands_refused, 0);
     atomic_init(&h->daemon.body_grip, (int)h->config.grip);
+    atomic_init(&h->daemon.body_performer, h->config.performer);
     h->dispatch = (struct tp_osc_dispatch){
         .daemon = &h->daemon,
         .scores_dir = h->scores_dir,
