@@ -4,12 +4,12 @@
  * the paper's Figure 1 out, over OSC (liblo).
  *
  * Four threads:
- *  - the OSC thread (liblo's server thread) checks every message against the
- *    address table of osc_protocol.c, answers /ping and every /error itself,
- *    keeps the subscribers, reads and parses scores, and passes the rest
- *    through a lock-free queue to the step loop, or, for what needs
- *    preparing (a score's planning, a body for another grip) and whatever
- *    follows it meanwhile, to
+ *  - the OSC thread (liblo's server thread, osc_dispatch.c) checks every
+ *    message against the address table of osc_protocol.c, answers /ping and
+ *    every /error itself, keeps the subscribers, reads and parses scores, and
+ *    passes the rest through a lock-free queue to the step loop, or, for what
+ *    needs preparing (a score's planning, a body for another grip) and
+ *    whatever follows it meanwhile, to
  *  - the preparation thread (osc_worker.c), which prepares and passes them
  *    on to the step loop in the order they came, so that the OSC thread
  *    keeps answering;
