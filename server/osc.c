@@ -4,12 +4,12 @@
  * the paper's Figure 1 out, over OSC (liblo).
  *
  * Four threads:
- *  - the OSC thread (liblo's server thread) checks every message against the
- *    address table of osc_protocol.c, answers /ping and every /error itself,
- *    keeps the subscribers, reads and parses scores, and passes the rest
- *    through a lock-free queue to the step loop, or, for what needs
- *    preparing (a score's planning, a body for another grip) and whatever
- *    follows it meanwhile, to
+ *  - the OSC thread (liblo's server thread, osc_dispatch.c) checks every
+ *    message against the address table of osc_protocol.c, answers /ping and
+ *    every /error itself, keeps the subscribers, reads and parses scores, and
+ *    passes the rest through a lock-free queue to the step loop, or, for what
+ *    needs preparing (a score's planning, a body for another grip) and
+ *    whatever follows it meanwhile, to
  *  - the preparation thread (osc_worker.c), which prepares and passes them
  *    on to the step loop in the order they came, so that the OSC thread
  *    keeps answering;
@@ -401,6 +401,7 @@ static lo_message status_message(struct serve *serve, const struct tp_osc_status
     add_pair_i(message, "steps", status->steps);
     add_pair_i(message, "steps_late", status->steps_late);
     add_pair_i(message, "steps_skipped", status->steps_skipped);
+    add_pair_i(message, "steps_skipped_busy", status->steps_skipped_busy);
     add_pair_f(message, "late_worst_ms", status->worst_late_ms);
     add_pair_f(message, "late_p99_ms", status->p99_late_ms);
     add_pair_i(message, "subscribers", tp_subscribers_count(&serve->daemon.subscribers));
