@@ -157,7 +157,7 @@ check-asan: all $(ASAN_DAEMON) $(ASAN_UNIT_BIN)
 	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:halt_on_error=1:log_path=$(CURDIR)/$(ASAN_REPORTS)/asan \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(CURDIR)/$(ASAN_REPORTS)/ubsan \
 	  UNIT_TESTS=$(ASAN_UNIT_BIN) TIMPANISTD=$(ASAN_DAEMON) TEST_SUITES="unit integration" \
-	  SANITIZER_REPORTS=$(ASAN_REPORTS) tests/run-all
+	  SANITIZER_REPORTS=$(ASAN_REPORTS) TP_SANITIZER=address,undefined tests/run-all
 
 data: $(DAEMON)
 	@$(MAKE) -C data/tools

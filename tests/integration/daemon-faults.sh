@@ -139,7 +139,8 @@ check "swapping scores and grips never stalls the step loop (no step skipped by 
     test "$(status_value steps_skipped_busy "$out")" = 0
 check "nor holds it inside a body or score preparation" \
     test "$(grep -ac 'held the step loop' "$OUT/serve.log")" -eq 0
-check "the swaps leave resident memory within 2 MB ($((rss_after - rss_before)) kB)" \
+# Not under a sanitizer (TP_SANITIZER): ASan's quarantine keeps freed memory resident.
+[ -n "${TP_SANITIZER:-}" ] || check "the swaps leave resident memory within 2 MB ($((rss_after - rss_before)) kB)" \
     test $((rss_after - rss_before)) -lt 2048
 
 # ---- (c) absurd gains --------------------------------------------------------

@@ -82,7 +82,8 @@ check "the step loop skipped no steps through work of its own (all skipped: $(va
 check "no event was dropped" test "$(value events_dropped "$F")" = 0
 # 4 MB: a score, its plan and two bodies (the most a flood may leave loaded)
 # take well under 1 MB; a leak of 200 bytes a datagram would show as 4 MB.
-check "resident memory grew by less than 4 MB ($growth kB)" test "$growth" -lt 4096
+# Not under a sanitizer (TP_SANITIZER): ASan's quarantine keeps freed memory resident.
+[ -n "${TP_SANITIZER:-}" ] || check "resident memory grew by less than 4 MB ($growth kB)" test "$growth" -lt 4096
 
 unreadable_lines=$(grep -ac 'OSC error' "$OUT/serve.log")
 check "unreadable datagrams take a log line a second, not one each ($unreadable_lines lines)" \
