@@ -15,8 +15,11 @@
  * score or a /grip of another grip or performer than the current one):
  * that costs 0.25-0.7 s of ODE set-up and lead measurement, so those
  * records go to the queue unprepared (the loop that would use them is not
- * fuzzed). A /score/play then never needs a body either: only a prepared
- * score becomes the loaded one, and those are of the current body's grip.
+ * fuzzed). Planning costs about as much per note as the score target's
+ * planner (the kinematic leads of each stroke), so stage 2 plans scores of
+ * at most FUZZ_OSC_PLANNED_NOTES_MAX notes: a datagram holds up to 4096.
+ * A /score/play then never needs a body either: only a prepared score
+ * becomes the loaded one, and those are of the current body's grip.
  *
  * Out: nothing; a crash, a sanitizer report or a broken property (an abort)
  * is a finding. The properties: every message gets at most one reply, and
@@ -36,6 +39,8 @@
 
 /* The largest datagram the daemon's server takes (osc.c, open_osc). */
 #define FUZZ_OSC_MAX_MESSAGE 65536
+/* The longest score stage 2 plans here (see the header comment). */
+#define FUZZ_OSC_PLANNED_NOTES_MAX 8
 
 struct harness {
     lo_server server;
@@ -82,17 +87,18 @@ static void check_confined(const struct harness *h, const struct tp_osc_loop_com
                     "/score/load reads only below the scores directory");
 }
 
-/* Stage 2 would build a body (see the header comment): the conditions of
+/* Stage 2 runs here unless it would build a body (the conditions of
  * osc_dispatch.c's prepare_score and prepare_grip, the body's grip being
- * the asked one here. */
-static int preparation_builds_body(const struct harness *h,
-                                   const struct tp_osc_loop_command *record)
+ * the asked one here) or plan a long score (see the header comment). */
+static int prepared_here(const struct harness *h, const struct tp_osc_loop_command *record)
 {
-    if (record->score)
-        return record->score->note_count > 0 &&
-               (record->score->notes[0].grip != h->dispatch.asked_grip ||
-                record->score->notes[0].performer != h->config.performer);
-    return record->osc.kind == TP_OSC_GRIP && record->osc.grip != h->dispatch.asked_grip;
+    const struct tp_score *score = record->score;
+    if (score)
+        return score->note_count == 0 ||
+               (score->note_count <= FUZZ_OSC_PLANNED_NOTES_MAX &&
+                score->notes[0].grip == h->dispatch.asked_grip &&
+                score->notes[0].performer == h->config.performer);
+    return record->osc.kind != TP_OSC_GRIP || record->osc.grip == h->dispatch.asked_grip;
 }
 
 /* What osc.c's on_message does, from a fixed sender. */
@@ -112,7 +118,7 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
         return 0;
     tp_fuzz_require(h->replies == replies_before, "a command for the loop gets no reply here");
     check_confined(h, &record);
-    if (!preparation_builds_body(h, &record) &&
+    if (prepared_here(h, &record) &&
         tp_osc_dispatch_prepare(&h->dispatch, address, &record, &h->from) != 0)
         return 0;
     tp_osc_dispatch_queue(&h->dispatch, &record, lo_message_get_timestamp(message), &h->from);
