@@ -114,6 +114,8 @@ wait 2500
 send /score/stop
 send /score/loop i 0
 wait 600
+send /hit s L
+wait 800
 send /status
 expect /status 2000
 send /unsubscribe i \$PORT"$'\n'
@@ -128,7 +130,7 @@ read -r swaps heard stray < <(awk '
     /^recv \/impact / && $NF >= 0 && side != "" { if ($3 == side) got = 1; else stray++ }
     END { close_swap(); print swaps + 0, heard + 0, stray + 0 }' <<<"$out")
 echo "# $swaps score swaps (the same grip, to French and back, looping or not, by" \
-    "/score/text, /score/load and a replay after a /grip): the new score heard after $heard, $stray strokes of the old" \
+    "/score/text, /score/load and a replay after a /grip, then a /hit): the new score heard after $heard, $stray strokes of the old" \
     "score after a swap; loop worst lateness $(status_value late_worst_ms "$out") ms," \
     "$(status_value steps_skipped "$out") steps skipped;" \
     "resident memory $rss_before -> $rss_after kB"
