@@ -25,7 +25,6 @@ typedef struct {
     t_canvas *canvas;   /* relative paths are relative to the patch */
     char path[4096];    /* the loaded set, for reloading at another rate */
     double contact_ms;
-    double pitch;       /* MIDI note; negative: the set's middle pitch */
 } t_sampler;
 
 /* The default set, relative to the directory the external was loaded from:
@@ -54,9 +53,16 @@ static void sampler_load(t_sampler *x, const char *path)
     }
     tps_sampler_use_set(x->sampler, set);
     snprintf(x->path, sizeof x->path, "%s", path);
+    struct tps_error first;
+    int skipped = tps_sample_set_skipped(set, &first);
+    if (skipped > 0) {
+        char message[600];
+        pd_error(x, "sampler~: %d file(s) of %s skipped, the first: %s", skipped, path,
+                 tps_error_format(&first, message, sizeof message));
+    }
 }
 
-static void sampler_open(t_sampler *x, t_symbol *path)
+static void sampler_open_path(t_sampler *x, t_symbol *path)
 {
     char full[4096];
     if (path->s_name[0] == '/' || !x->canvas)
@@ -64,6 +70,16 @@ static void sampler_open(t_sampler *x, t_symbol *path)
     else
         snprintf(full, sizeof full, "%s/%s", canvas_getdir(x->canvas)->s_name, path->s_name);
     sampler_load(x, full);
+}
+
+static void sampler_open(t_sampler *x, t_symbol *s, int argc, t_atom *argv)
+{
+    (void)s;
+    t_symbol *path;
+    if (tp_pd_one_symbol(x, "sampler~", "open",
+                         "one symbol, the PATH of a directory of samples or a sound file",
+                         argc, argv, &path) == 0)
+        sampler_open_path(x, path);
 }
 
 static void sampler_strike(t_sampler *x, t_symbol *s, int argc, t_atom *argv)
@@ -74,11 +90,16 @@ static void sampler_strike(t_sampler *x, t_symbol *s, int argc, t_atom *argv)
         tps_sampler_strike(x->sampler, &hit);
 }
 
-static void sampler_pitch(t_sampler *x, t_floatarg midi_note)
+static void sampler_pitch(t_sampler *x, t_symbol *s, int argc, t_atom *argv)
 {
+    (void)s;
     struct tps_error err;
-    x->pitch = midi_note;
-    tp_pd_report(x, "sampler~ pitch", tps_sampler_set_pitch(x->sampler, midi_note, &err), &err);
+    t_float midi_note = 0;
+    if (tp_pd_one_float(x, "sampler~", "pitch",
+                        "a float, a MIDI note (0..127; negative: the set's middle one)", argc,
+                        argv, &midi_note) == 0)
+        tp_pd_report(x, "sampler~ pitch", tps_sampler_set_pitch(x->sampler, midi_note, &err),
+                     &err);
 }
 
 static t_int *sampler_perform(t_int *w)
@@ -91,15 +112,17 @@ static t_int *sampler_perform(t_int *w)
 /* At another rate the set is loaded again, resampled to it. */
 static void sampler_dsp(t_sampler *x, t_signal **sp)
 {
-    if (tps_sampler_rate(x->sampler) != sp[0]->s_sr) {
-        tps_sampler *resampled = tps_sampler_create(sp[0]->s_sr);
+    double rate_hz = tp_pd_rate(x, "sampler~", sp[0]->s_sr);
+    if (tps_sampler_rate(x->sampler) != rate_hz) {
+        tps_sampler *resampled = tps_sampler_create(rate_hz);
         if (resampled) {
+            tps_sampler_set_pitch(resampled, tps_sampler_pitch(x->sampler), NULL);
             tps_sampler_destroy(x->sampler);
             x->sampler = resampled;
-            tps_sampler_set_pitch(x->sampler, x->pitch, NULL);
             if (x->path[0])
                 sampler_load(x, x->path);
-        }
+        } else
+            pd_error(x, "sampler~: out of memory at %g Hz", rate_hz);
     }
     dsp_add(sampler_perform, 3, x, sp[0]->s_vec, (t_int)sp[0]->s_n);
 }
@@ -108,16 +131,15 @@ static void sampler_dsp(t_sampler *x, t_signal **sp)
 static void *sampler_new(t_symbol *path)
 {
     t_sampler *x = (t_sampler *)pd_new(sampler_class);
-    x->sampler = tps_sampler_create(sys_getsr() > 0 ? sys_getsr() : 48000);
+    x->sampler = tps_sampler_create(sys_getsr() > 0 ? sys_getsr() : TPS_DEFAULT_RATE_HZ);
     if (!x->sampler) {
         pd_free(&x->object.ob_pd);
         return NULL;
     }
     x->canvas = canvas_getcurrent();
-    x->pitch = -1.0;
     char default_path[4096];
     if (path && path->s_name[0])
-        sampler_open(x, path);
+        sampler_open_path(x, path);
     else if (default_set_path(default_path, sizeof default_path) == 0)
         sampler_load(x, default_path);
     else
@@ -133,9 +155,12 @@ static void sampler_free(t_sampler *x)
     tps_sampler_destroy(x->sampler);
 }
 
-static void sampler_contact(t_sampler *x, t_floatarg ms)
+static void sampler_contact(t_sampler *x, t_symbol *s, int argc, t_atom *argv)
 {
-    x->contact_ms = tp_pd_contact(x, "sampler~", ms);
+    (void)s;
+    t_float ms = 0;
+    if (tp_pd_one_float(x, "sampler~", "contact", TP_PD_CONTACT_EXPECTED, argc, argv, &ms) == 0)
+        x->contact_ms = tp_pd_contact(x, "sampler~", ms);
 }
 
 void sampler_tilde_setup(void)
@@ -144,7 +169,7 @@ void sampler_tilde_setup(void)
                               (t_method)sampler_free, sizeof(t_sampler), 0, A_DEFSYM, 0);
     class_addmethod(sampler_class, (t_method)sampler_dsp, gensym("dsp"), A_CANT, 0);
     class_addmethod(sampler_class, (t_method)sampler_strike, gensym("strike"), A_GIMME, 0);
-    class_addmethod(sampler_class, (t_method)sampler_open, gensym("open"), A_SYMBOL, 0);
-    class_addmethod(sampler_class, (t_method)sampler_pitch, gensym("pitch"), A_FLOAT, 0);
-    class_addmethod(sampler_class, (t_method)sampler_contact, gensym("contact"), A_FLOAT, 0);
+    class_addmethod(sampler_class, (t_method)sampler_open, gensym("open"), A_GIMME, 0);
+    class_addmethod(sampler_class, (t_method)sampler_pitch, gensym("pitch"), A_GIMME, 0);
+    class_addmethod(sampler_class, (t_method)sampler_contact, gensym("contact"), A_GIMME, 0);
 }

@@ -77,6 +77,11 @@ double tps_clamp(double value, double lo, double hi, double fallback, int *clamp
     return result;
 }
 
+double tps_rate_clamp(double rate_hz, int *clamped)
+{
+    return tps_clamp(rate_hz, TPS_MIN_RATE_HZ, TPS_MAX_RATE_HZ, TPS_DEFAULT_RATE_HZ, clamped);
+}
+
 int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out)
 {
     int changed[5] = {0};

@@ -72,6 +72,17 @@ double tps_contact_spectrum(double freq_hz, double contact_ms);
  * Sets *clamped to 1 when value was not taken as given (clamped may be NULL). */
 double tps_clamp(double value, double lo, double hi, double fallback, int *clamped);
 
+/* The sample rates every unit runs at, Hz; a host's rate outside them (a
+ * Pd subpatch up- or downsampled with [block~]) is clamped, and a
+ * non-finite one becomes TPS_DEFAULT_RATE_HZ. */
+#define TPS_MIN_RATE_HZ 1000.0
+#define TPS_MAX_RATE_HZ 768000.0
+#define TPS_DEFAULT_RATE_HZ 48000.0
+
+/* The rate a unit created at rate_hz runs at; *clamped (may be NULL) set to
+ * 1 when that is not rate_hz. */
+double tps_rate_clamp(double rate_hz, int *clamped);
+
 #ifdef __cplusplus
 }
 #endif

@@ -36,6 +36,9 @@ struct tps_membrane {
     int zero_count;
     float *re, *im; /* each mode's phasor state; the output is sum(im) */
     float *c, *s;   /* r cos w, r sin w */
+    int strikes_since_process;   /* applied since the last process call */
+    int overflow_pending;        /* 1: `overflow` waits for the next process */
+    struct tps_strike overflow;  /* the strikes beyond the budget, merged */
 };
 
 static float *lane_array(int lanes)
@@ -210,7 +213,7 @@ tps_membrane *tps_membrane_create(double sample_rate_hz)
     tps_membrane *mb = calloc(1, sizeof *mb);
     if (!mb)
         return NULL;
-    mb->rate_hz = tps_clamp(sample_rate_hz, 1000.0, 768000.0, 48000.0, NULL);
+    mb->rate_hz = tps_rate_clamp(sample_rate_hz, NULL);
     mb->radius_m = TPS_MEMBRANE_DEFAULT_RADIUS_M;
     mb->tension_npm = TPS_MEMBRANE_DEFAULT_TENSION_NPM;
     mb->density_kgpm2 = TPS_MEMBRANE_DEFAULT_DENSITY_KGPM2;
@@ -335,21 +338,51 @@ int tps_membrane_model_from_name(const char *name, enum tps_membrane_model *mode
     return 0;
 }
 
-void tps_membrane_strike(tps_membrane *mb, const struct tps_strike *strike)
+/* Adds a sanitised strike's response to every mode below Nyquist; a mode
+ * pushed past TPS_MEMBRANE_MODE_CEILING is scaled back onto it. */
+static void apply_strike(tps_membrane *mb, const struct tps_strike *hit)
 {
-    struct tps_strike hit;
-    tps_strike_sanitise(strike, &hit);
-    double scale = OUTPUT_PER_NEWTON * hit.force_n;
+    double scale = OUTPUT_PER_NEWTON * hit->force_n;
+    const float ceiling = (float)TPS_MEMBRANE_MODE_CEILING;
     for (int k = 0; k < mb->mode_count; k++) {
         const struct tps_membrane_mode *mode = &mb->modes[k];
         if (mb->c[k] == 0.0f && mb->s[k] == 0.0f)
             continue; /* above Nyquist */
-        double shape = tps_bessel_j(mode->m, mode->bessel_zero * hit.r) *
-                       cos(mode->m * hit.theta_rad);
-        double amplitude = scale * shape * tps_contact_spectrum(mode->freq_hz, hit.contact_ms);
+        double shape = tps_bessel_j(mode->m, mode->bessel_zero * hit->r) *
+                       cos(mode->m * hit->theta_rad);
+        double amplitude = scale * shape * tps_contact_spectrum(mode->freq_hz, hit->contact_ms);
         /* z = A starts the mode as A r^n sin(w n) in im: zero at the onset */
         mb->re[k] += (float)amplitude;
+        float level = hypotf(mb->re[k], mb->im[k]);
+        if (level > ceiling) {
+            mb->re[k] *= ceiling / level;
+            mb->im[k] *= ceiling / level;
+        }
     }
+}
+
+/* A strike beyond the budget: its force joins the overflow strike, which
+ * takes the position and contact of the strongest strike merged into it. */
+static void merge_overflow(tps_membrane *mb, const struct tps_strike *hit)
+{
+    if (!mb->overflow_pending || hit->force_n > mb->overflow.force_n) {
+        double force_n = mb->overflow_pending ? mb->overflow.force_n : 0.0;
+        mb->overflow = *hit;
+        mb->overflow.force_n = force_n;
+    }
+    mb->overflow.force_n += hit->force_n;
+    mb->overflow_pending = 1;
+}
+
+void tps_membrane_strike(tps_membrane *mb, const struct tps_strike *strike)
+{
+    struct tps_strike hit;
+    tps_strike_sanitise(strike, &hit);
+    if (mb->strikes_since_process < TPS_MEMBRANE_STRIKES_PER_BLOCK) {
+        apply_strike(mb, &hit);
+        mb->strikes_since_process++;
+    } else
+        merge_overflow(mb, &hit);
 }
 
 /* Runtime choice of the widest SIMD the CPU has (GCC function clones). */
@@ -410,6 +443,13 @@ static void flush_tiny(int lanes, float *restrict re, float *restrict im)
 
 void tps_membrane_process(tps_membrane *mb, float *out, int frames)
 {
+    if (mb->overflow_pending) {
+        struct tps_strike merged;
+        tps_strike_sanitise(&mb->overflow, &merged);
+        apply_strike(mb, &merged);
+        mb->overflow_pending = 0;
+    }
+    mb->strikes_since_process = 0;
     int done = 0;
     while (done < frames) {
         int chunk = frames - done < FLUSH_FRAMES ? frames - done : FLUSH_FRAMES;
@@ -425,6 +465,7 @@ void tps_membrane_process(tps_membrane *mb, float *out, int frames)
 
 void tps_membrane_clear(tps_membrane *mb)
 {
+    mb->overflow_pending = 0;
     memset(mb->re, 0, sizeof(float) * (size_t)mb->lanes);
     memset(mb->im, 0, sizeof(float) * (size_t)mb->lanes);
 }

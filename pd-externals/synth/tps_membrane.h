@@ -35,6 +35,15 @@ enum tps_membrane_model {
 
 #define TPS_MEMBRANE_MAX_MODES 4096
 
+/* Strikes applied at once between two process calls (a host's block): two
+ * sticks and their bounces on one head; more within one block are merged. */
+#define TPS_MEMBRANE_STRIKES_PER_BLOCK 4
+
+/* A mode's largest amplitude, output units: the loudest single strike
+ * (10 kN) gives at most 152 (0.0152 per N), so only a flood of strikes
+ * reaches it. */
+#define TPS_MEMBRANE_MODE_CEILING 1000.0
+
 /* Defaults: a 26-29 inch drum (a = 0.33 m) with a Mylar head (S = 0.26
  * kg/m^2) at T = 1.7 kN/m, whose ideal (1,1) mode is near 150 Hz (FACTS.md). */
 #define TPS_MEMBRANE_DEFAULT_RADIUS_M 0.33
@@ -86,10 +95,22 @@ int tps_membrane_model_from_name(const char *name, enum tps_membrane_model *mode
 
 /* Adds the response to one strike to the modes already ringing. Mode (m,n)
  * gets the amplitude force * J_m(j_mn r) cos(m theta) * contact spectrum at
- * f_mn. Out-of-range fields are clamped (tps_strike_sanitise). */
+ * f_mn. Out-of-range fields are clamped (tps_strike_sanitise).
+ *
+ * Bounded cost: each strike costs one pass over the modes, so only the first
+ * TPS_MEMBRANE_STRIKES_PER_BLOCK strikes between two process calls are
+ * applied at once; the further ones merge into one strike (their forces
+ * added, at the position and contact of the strongest of them) applied at
+ * the start of the next process call. A flood of strikes thus costs at most
+ * TPS_MEMBRANE_STRIKES_PER_BLOCK + 1 passes per block.
+ *
+ * Bounded output: no mode's amplitude exceeds TPS_MEMBRANE_MODE_CEILING
+ * (a strike that would push it further scales it back), so the output never
+ * exceeds TPS_MEMBRANE_MODE_CEILING times the mode count. */
 void tps_membrane_strike(tps_membrane *membrane, const struct tps_strike *strike);
 
-/* Writes `frames` samples of output into out. */
+/* Applies the merged overflow strike, if any (see tps_membrane_strike),
+ * then writes `frames` samples of output into out (frames may be 0). */
 void tps_membrane_process(tps_membrane *membrane, float *out, int frames);
 
 /* Silences every mode. */

@@ -23,6 +23,8 @@ struct tps_sample_set {
     double rate_hz;
     struct sample *samples;
     int middle_pitch; /* of the distinct pitches named, -1 when none */
+    int skipped;      /* sound-named files of a directory that did not load */
+    struct tps_error first_skip; /* why the first of them did not */
 };
 
 struct voice {
@@ -37,12 +39,22 @@ struct voice {
 /* A stolen voice fades out over this long instead of stopping with a click. */
 #define STEAL_FADE_S 0.003
 
+/* A strike waiting for the next process call, with the pitch of its time. */
+struct pending_strike {
+    struct tps_strike hit;
+    double pitch;
+};
+
 struct tps_sampler {
     double rate_hz, pitch;
     tps_sample_set *set;
     struct voice voices[TPS_SAMPLER_VOICES];
     struct voice fading[TPS_SAMPLER_VOICES]; /* stolen voices, fading out */
     unsigned long strikes;
+    /* the last TPS_SAMPLER_VOICES strikes since the last process call, a
+     * ring: pending_next is where the next one goes */
+    struct pending_strike pending[TPS_SAMPLER_VOICES];
+    int pending_count, pending_next;
 };
 
 /* ---- layers from file names ------------------------------------------- */
@@ -130,6 +142,19 @@ static float *resample(float *in, long frames, double source_hz, double rate_hz,
     return out;
 }
 
+/* -1 with err set when a sample is not finite or beyond
+ * TPS_SAMPLER_MAX_LEVEL (float files can hold anything). */
+static int check_levels(const float *mono, long frames, const char *path,
+                        struct tps_error *err)
+{
+    for (long t = 0; t < frames; t++)
+        if (!isfinite(mono[t]) || fabsf(mono[t]) > TPS_SAMPLER_MAX_LEVEL)
+            return tps_error_set(err, path, 0, 0,
+                                 "sample %ld is %g: expected finite samples within +-%g", t,
+                                 mono[t], TPS_SAMPLER_MAX_LEVEL);
+    return 0;
+}
+
 static float *read_mono(SNDFILE *file, const SF_INFO *info)
 {
     float *frames = malloc(sizeof(float) * (size_t)info->frames * (size_t)info->channels);
@@ -152,6 +177,9 @@ static float *read_mono(SNDFILE *file, const SF_INFO *info)
 static int load_sample(const char *path, const char *name, double rate_hz, struct sample *out,
                        struct tps_error *err)
 {
+    struct stat status;
+    if (stat(path, &status) != 0 || !S_ISREG(status.st_mode))
+        return tps_error_set(err, path, 0, 0, "expected a regular sound file");
     SF_INFO info;
     memset(&info, 0, sizeof info);
     SNDFILE *file = sf_open(path, SFM_READ, &info);
@@ -166,6 +194,10 @@ static int load_sample(const char *path, const char *name, double rate_hz, struc
     }
     float *mono = read_mono(file, &info);
     sf_close(file);
+    if (mono && check_levels(mono, info.frames, path, err) != 0) {
+        free(mono);
+        return -1;
+    }
     long frames = 0;
     out->data = mono ? resample(mono, info.frames, info.samplerate, rate_hz, &frames) : NULL;
     if (!out->data)
@@ -223,21 +255,28 @@ static tps_sample_set *load_directory(const char *path, double rate_hz, struct t
     int count = names ? list_sound_files(path, names, TPS_SAMPLER_MAX_FILES) : 0;
     tps_sample_set *set = count > 0 ? new_set(count, rate_hz) : NULL;
     struct tps_error first;
-    int have_reason = 0;
-    tps_error_set(&first, path, 0, 0, "no sound files (.wav .flac .ogg .aif) in the directory");
+    int failures = 0;
+    if (count > 0 && !set)
+        tps_error_set(&first, path, 0, 0, "out of memory for %d samples", count);
+    else
+        tps_error_set(&first, path, 0, 0,
+                      "no sound files (.wav .flac .ogg .aif) in the directory");
     for (int i = 0; i < count; i++) {
         char file[4096];
         snprintf(file, sizeof file, "%s/%s", path, names[i]);
         struct tps_error why;
         if (set && load_sample(file, names[i], rate_hz, &set->samples[set->count], &why) == 0)
             set->count++;
-        else if (!have_reason++)
+        else if (set && failures++ == 0)
             first = why;
         free(names[i]);
     }
     free(names);
-    if (set && set->count > 0)
+    if (set && set->count > 0) {
+        set->skipped = failures;
+        set->first_skip = first;
         return set;
+    }
     tps_sample_set_destroy(set);
     if (err)
         *err = first;
@@ -247,13 +286,17 @@ static tps_sample_set *load_directory(const char *path, double rate_hz, struct t
 static tps_sample_set *load_path(const char *path, double rate_hz, struct tps_error *err)
 {
     struct stat info;
-    rate_hz = tps_clamp(rate_hz, 1000.0, 768000.0, 48000.0, NULL);
+    rate_hz = tps_rate_clamp(rate_hz, NULL);
     if (!path || stat(path, &info) != 0) {
         tps_error_set(err, path ? path : "", 0, 0, "no such file or directory");
         return NULL;
     }
     if (S_ISDIR(info.st_mode))
         return load_directory(path, rate_hz, err);
+    if (!S_ISREG(info.st_mode)) {
+        tps_error_set(err, path, 0, 0, "expected a directory of samples or a sound file");
+        return NULL;
+    }
     tps_sample_set *set = new_set(1, rate_hz);
     const char *slash = strrchr(path, '/');
     if (!set || load_sample(path, slash ? slash + 1 : path, rate_hz, &set->samples[0], err)) {
@@ -277,6 +320,15 @@ void tps_sample_set_destroy(tps_sample_set *set)
 int tps_sample_set_count(const tps_sample_set *set)
 {
     return set ? set->count : 0;
+}
+
+int tps_sample_set_skipped(const tps_sample_set *set, struct tps_error *first)
+{
+    if (!set)
+        return 0;
+    if (first && set->skipped > 0)
+        *first = set->first_skip;
+    return set->skipped;
 }
 
 int tps_sample_set_info(const tps_sample_set *set, int index, struct tps_sample_info *out)
@@ -361,7 +413,7 @@ tps_sampler *tps_sampler_create(double sample_rate_hz)
     tps_sampler *sampler = calloc(1, sizeof *sampler);
     if (!sampler)
         return NULL;
-    sampler->rate_hz = tps_clamp(sample_rate_hz, 1000.0, 768000.0, 48000.0, NULL);
+    sampler->rate_hz = tps_rate_clamp(sample_rate_hz, NULL);
     sampler->pitch = -1.0;
     return sampler;
 }
@@ -378,6 +430,7 @@ void tps_sampler_use_set(tps_sampler *sampler, tps_sample_set *set)
 {
     memset(sampler->voices, 0, sizeof sampler->voices);
     memset(sampler->fading, 0, sizeof sampler->fading);
+    sampler->pending_count = 0;
     tps_sample_set_destroy(sampler->set);
     sampler->set = set;
 }
@@ -431,11 +484,23 @@ static struct voice *free_or_oldest_voice(tps_sampler *sampler)
 
 void tps_sampler_strike(tps_sampler *sampler, const struct tps_strike *strike)
 {
-    int index = tps_sample_set_choose(sampler->set, strike, sampler->pitch);
+    if (!sampler->set)
+        return;
+    struct pending_strike *slot = &sampler->pending[sampler->pending_next];
+    tps_strike_sanitise(strike, &slot->hit);
+    slot->pitch = sampler->pitch;
+    sampler->pending_next = (sampler->pending_next + 1) % TPS_SAMPLER_VOICES;
+    if (sampler->pending_count < TPS_SAMPLER_VOICES)
+        sampler->pending_count++;
+}
+
+/* Starts the stroke of a (sanitised) pending strike on a voice. */
+static void start_voice(tps_sampler *sampler, const struct pending_strike *pending)
+{
+    int index = tps_sample_set_choose(sampler->set, &pending->hit, pending->pitch);
     if (index < 0)
         return;
-    struct tps_strike hit;
-    tps_strike_sanitise(strike, &hit);
+    const struct tps_strike hit = pending->hit;
     struct voice *v = free_or_oldest_voice(sampler);
     v->data = sampler->set->samples[index].data;
     v->length = sampler->set->samples[index].info.frames;
@@ -470,6 +535,10 @@ static void mix_voice(struct voice *v, float *out, int frames)
 
 void tps_sampler_process(tps_sampler *sampler, float *out, int frames)
 {
+    int first = sampler->pending_next - sampler->pending_count + TPS_SAMPLER_VOICES;
+    for (int i = 0; i < sampler->pending_count; i++)
+        start_voice(sampler, &sampler->pending[(first + i) % TPS_SAMPLER_VOICES]);
+    sampler->pending_count = 0;
     memset(out, 0, sizeof(float) * (size_t)(frames > 0 ? frames : 0));
     for (int i = 0; i < TPS_SAMPLER_VOICES; i++) {
         if (sampler->voices[i].data)
@@ -477,6 +546,11 @@ void tps_sampler_process(tps_sampler *sampler, float *out, int frames)
         if (sampler->fading[i].data)
             mix_voice(&sampler->fading[i], out, frames);
     }
+}
+
+double tps_sampler_pitch(const tps_sampler *sampler)
+{
+    return sampler->pitch;
 }
 
 double tps_sampler_rate(const tps_sampler *sampler)

@@ -35,6 +35,9 @@ extern "C" {
 #define TPS_SAMPLER_VOICES 16
 #define TPS_SAMPLER_MAX_FILES 512
 #define TPS_SAMPLER_MAX_SECONDS 30.0
+/* The largest sample magnitude a file may hold (+24 dB over full scale;
+ * float files can hold anything, NaN included): files beyond are refused. */
+#define TPS_SAMPLER_MAX_LEVEL 16.0
 /* The force at which a stroke plays at the level it was recorded, N. */
 #define TPS_SAMPLER_REFERENCE_FORCE_N TPS_REFERENCE_FORCE_N
 
@@ -56,11 +59,16 @@ struct tps_sample_info {
 typedef struct tps_sample_set tps_sample_set;
 
 /* Loads every readable sound file in the directory `path` (sorted by name;
- * unreadable or non-sound files are skipped), or the single file `path`,
- * mixed to mono and resampled (cubic Hermite) to rate_hz. Returns NULL with
- * err set when nothing could be loaded. */
+ * files without a sound extension are not looked at, unreadable ones,
+ * non-regular ones and ones with samples not finite or beyond
+ * TPS_SAMPLER_MAX_LEVEL are skipped: see tps_sample_set_skipped), or the
+ * single regular file `path`, mixed to mono and resampled (cubic Hermite)
+ * to rate_hz. Returns NULL with err set when nothing could be loaded. */
 tps_sample_set *tps_sample_set_load(const char *path, double rate_hz, struct tps_error *err);
 void tps_sample_set_destroy(tps_sample_set *set);
+/* How many sound-named files of the directory were skipped; *first (may be
+ * NULL) gets why the first of them was, when there is one. */
+int tps_sample_set_skipped(const tps_sample_set *set, struct tps_error *first);
 int tps_sample_set_count(const tps_sample_set *set);
 int tps_sample_set_info(const tps_sample_set *set, int index, struct tps_sample_info *out);
 /* The sample a strike plays at the given pitch (MIDI note; < 0: the middle
@@ -83,9 +91,14 @@ void tps_sampler_use_set(tps_sampler *sampler, tps_sample_set *set);
 const tps_sample_set *tps_sampler_set(const tps_sampler *sampler);
 /* The pitch to play, MIDI note 0..127; negative: the set's middle pitch. */
 int tps_sampler_set_pitch(tps_sampler *sampler, double pitch, struct tps_error *err);
-/* Starts a stroke on a free voice (or the oldest one). Without a set it does
- * nothing. */
+double tps_sampler_pitch(const tps_sampler *sampler);
+/* Queues a stroke (with the current pitch) for the next process call, which
+ * starts it on a free voice (or the oldest one's). Constant cost: of the
+ * strikes between two process calls only the last TPS_SAMPLER_VOICES are
+ * kept (the earlier ones would lose their voices before their first
+ * sample). Without a set it does nothing. */
 void tps_sampler_strike(tps_sampler *sampler, const struct tps_strike *strike);
+/* Starts the queued strokes, then writes `frames` samples into out. */
 void tps_sampler_process(tps_sampler *sampler, float *out, int frames);
 double tps_sampler_rate(const tps_sampler *sampler);
 

@@ -57,7 +57,7 @@ tps_signal *tps_signal_create(double sample_rate_hz)
     tps_signal *drum = calloc(1, sizeof *drum);
     if (!drum)
         return NULL;
-    drum->rate_hz = tps_clamp(sample_rate_hz, 1000.0, 768000.0, 48000.0, NULL);
+    drum->rate_hz = tps_rate_clamp(sample_rate_hz, NULL);
     drum->pitch_hz = TPS_SIGNAL_DEFAULT_PITCH_HZ;
     drum->decay_s = TPS_SIGNAL_DEFAULT_DECAY_S;
     drum->brightness = TPS_SIGNAL_DEFAULT_BRIGHTNESS;
@@ -69,6 +69,18 @@ tps_signal *tps_signal_create(double sample_rate_hz)
 void tps_signal_destroy(tps_signal *drum)
 {
     free(drum);
+}
+
+tps_signal *tps_signal_create_like(const tps_signal *like, double sample_rate_hz)
+{
+    tps_signal *drum = tps_signal_create(sample_rate_hz);
+    if (!drum)
+        return NULL;
+    drum->pitch_hz = like->pitch_hz;
+    drum->decay_s = like->decay_s;
+    drum->brightness = like->brightness;
+    update_filters(drum);
+    return drum;
 }
 
 static int set_clamped(tps_signal *drum, double value, double lo, double hi, double *target,

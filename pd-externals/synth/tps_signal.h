@@ -32,6 +32,9 @@ typedef struct tps_signal tps_signal;
  * NULL when out of memory. */
 tps_signal *tps_signal_create(double sample_rate_hz);
 void tps_signal_destroy(tps_signal *drum);
+/* A new, silent drum with the pitch, decay and brightness of `like` at
+ * another sample rate (a host changing its rate). NULL when out of memory. */
+tps_signal *tps_signal_create_like(const tps_signal *like, double sample_rate_hz);
 
 /* Setters: the value is clamped to its range; -1 and err set if it was out
  * of range or not finite, else 0. */
@@ -45,7 +48,8 @@ int tps_signal_set_brightness(tps_signal *drum, double brightness, struct tps_er
 
 /* Starts a stroke: the excitation of the strike's contact time and force
  * (the pulse of a previous stroke still running is replaced; the filters
- * keep ringing). The position is not used. */
+ * keep ringing). The position is not used. Constant cost: a flood of
+ * strikes leaves one pulse, the last. */
 void tps_signal_strike(tps_signal *drum, const struct tps_strike *strike);
 
 /* Writes `frames` samples into out. */
