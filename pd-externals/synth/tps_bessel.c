@@ -144,3 +144,54 @@ int tps_bessel_zeros_sorted(int count, struct tps_bessel_zero *out)
         x_max *= 1.25;
     }
 }
+
+/* J_0..J_{max_order + 1} at x > 0 into j[]: jn() for the two highest
+ * orders, then the recurrence J_{m-1} = (2m / x) J_m - J_{m+1} downwards,
+ * stable in that direction (J is the minimal solution as m grows). */
+static void orders_at(int max_order, double x, double *j)
+{
+    int top = max_order + 1;
+    j[top] = jn(top, x);
+    j[top - 1] = jn(top - 1, x);
+    for (int m = top - 1; m >= 1; m--)
+        j[m - 1] = 2.0 * m / x * j[m] - j[m + 1];
+}
+
+int tps_bessel_table_build(struct tps_bessel_table *table, int max_order, double max_x)
+{
+    *table = (struct tps_bessel_table){0, 0, NULL, NULL};
+    if (max_order < 0 || max_order > 100000 || !(max_x >= 0.0) || !isfinite(max_x))
+        return -1;
+    int points = (int)ceil(max_x / TPS_BESSEL_TABLE_STEP) + 2;
+    size_t cells = (size_t)(max_order + 1) * (size_t)points;
+    float *values = malloc(sizeof(float) * cells), *slopes = malloc(sizeof(float) * cells);
+    double *j = malloc(sizeof(double) * (size_t)(max_order + 2));
+    if (!values || !slopes || !j) {
+        free(values);
+        free(slopes);
+        free(j);
+        return -1;
+    }
+    for (int i = 0; i < points; i++) {
+        for (int m = 0; m <= max_order + 1; m++)
+            j[m] = m == 0 ? 1.0 : 0.0; /* J_m(0) */
+        if (i > 0)
+            orders_at(max_order, i * TPS_BESSEL_TABLE_STEP, j);
+        for (int m = 0; m <= max_order; m++) {
+            /* J_0' = -J_1; J_m' = (J_{m-1} - J_{m+1}) / 2 */
+            double slope = m == 0 ? -j[1] : 0.5 * (j[m - 1] - j[m + 1]);
+            values[(size_t)m * points + i] = (float)j[m];
+            slopes[(size_t)m * points + i] = (float)slope;
+        }
+    }
+    free(j);
+    *table = (struct tps_bessel_table){max_order, points, values, slopes};
+    return 0;
+}
+
+void tps_bessel_table_free(struct tps_bessel_table *table)
+{
+    free(table->values);
+    free(table->slopes);
+    *table = (struct tps_bessel_table){0, 0, NULL, NULL};
+}

@@ -90,7 +90,7 @@ int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out)
     changed[1] = !isfinite(in->theta_rad);
     out->velocity_mps = tps_clamp(in->velocity_mps, 0.05, 50.0, TPS_DEFAULT_VELOCITY_MPS,
                                   &changed[2]);
-    out->force_n = tps_clamp(in->force_n, 0.0, 1e4, 0.0, &changed[3]);
+    out->force_n = tps_clamp(in->force_n, 0.0, TPS_MAX_FORCE_N, 0.0, &changed[3]);
     if (in->contact_ms > 0.0 || isnan(in->contact_ms))
         out->contact_ms = tps_clamp(in->contact_ms, 0.1, 50.0,
                                     tps_contact_ms_from_velocity(out->velocity_mps),

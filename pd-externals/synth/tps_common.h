@@ -48,6 +48,9 @@ struct tps_strike {
  * from the velocity when not given). Returns 1 when anything was clamped. */
 int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out);
 
+/* The largest force a strike is taken at, N (tps_strike_sanitise). */
+#define TPS_MAX_FORCE_N 1e4
+
 /* A mezzo-forte strike's peak force, N (estimate): each sound feedback
  * peaks near 0.5 full scale for a strike of this force at 4 m/s. */
 #define TPS_REFERENCE_FORCE_N 50.0

@@ -34,11 +34,14 @@ struct tps_membrane {
     struct tps_membrane_mode *modes;
     struct tps_bessel_zero *zeros; /* the lowest zero_count zeros, kept for reuse */
     int zero_count;
+    struct tps_bessel_table shapes; /* J_m on 0..the largest zero, every order */
+    double *cos_m;                  /* cos(m theta) of a strike, m = 0..its orders */
     float *re, *im; /* each mode's phasor state; the output is sum(im) */
     float *c, *s;   /* r cos w, r sin w */
     int strikes_since_process;   /* applied since the last process call */
     int overflow_pending;        /* 1: `overflow` waits for the next process */
     struct tps_strike overflow;  /* the strikes beyond the budget, merged */
+    double strongest_overflow_n; /* the force of the strongest of them */
 };
 
 static float *lane_array(int lanes)
@@ -125,9 +128,23 @@ static int ensure_zeros(tps_membrane *mb, int count)
         free(zeros);
         return -1;
     }
+    int max_order = 0;
+    for (int i = 0; i < count; i++)
+        max_order = zeros[i].m > max_order ? zeros[i].m : max_order;
+    struct tps_bessel_table shapes;
+    double *cos_m = malloc(sizeof *cos_m * (size_t)(max_order + 1));
+    if (!cos_m || tps_bessel_table_build(&shapes, max_order, zeros[count - 1].j) != 0) {
+        free(zeros);
+        free(cos_m);
+        return -1;
+    }
     free(mb->zeros);
+    free(mb->cos_m);
+    tps_bessel_table_free(&mb->shapes);
     mb->zeros = zeros;
     mb->zero_count = count;
+    mb->shapes = shapes;
+    mb->cos_m = cos_m;
     return 0;
 }
 
@@ -247,6 +264,8 @@ void tps_membrane_destroy(tps_membrane *membrane)
         return;
     free_modes(membrane);
     free(membrane->zeros);
+    free(membrane->cos_m);
+    tps_bessel_table_free(&membrane->shapes);
     free(membrane);
 }
 
@@ -344,12 +363,17 @@ static void apply_strike(tps_membrane *mb, const struct tps_strike *hit)
 {
     double scale = OUTPUT_PER_NEWTON * hit->force_n;
     const float ceiling = (float)TPS_MEMBRANE_MODE_CEILING;
+    /* cos(m theta) by the recurrence cos((m+1) t) = 2 cos t cos(m t) - cos((m-1) t) */
+    double cos_theta = cos(hit->theta_rad);
+    mb->cos_m[0] = 1.0;
+    for (int m = 1; m <= mb->shapes.max_order; m++)
+        mb->cos_m[m] = m == 1 ? cos_theta : 2.0 * cos_theta * mb->cos_m[m - 1] - mb->cos_m[m - 2];
     for (int k = 0; k < mb->mode_count; k++) {
         const struct tps_membrane_mode *mode = &mb->modes[k];
         if (mb->c[k] == 0.0f && mb->s[k] == 0.0f)
             continue; /* above Nyquist */
-        double shape = tps_bessel_j(mode->m, mode->bessel_zero * hit->r) *
-                       cos(mode->m * hit->theta_rad);
+        double shape = tps_bessel_table_j(&mb->shapes, mode->m, mode->bessel_zero * hit->r) *
+                       mb->cos_m[mode->m];
         double amplitude = scale * shape * tps_contact_spectrum(mode->freq_hz, hit->contact_ms);
         /* z = A starts the mode as A r^n sin(w n) in im: zero at the onset */
         mb->re[k] += (float)amplitude;
@@ -362,27 +386,29 @@ static void apply_strike(tps_membrane *mb, const struct tps_strike *hit)
 }
 
 /* A strike beyond the budget: its force joins the overflow strike, which
- * takes the position and contact of the strongest strike merged into it. */
-static void merge_overflow(tps_membrane *mb, const struct tps_strike *hit)
+ * takes the position and contact of the strongest strike merged into it
+ * (the rest is sanitised when it is applied). Constant cost. */
+static void merge_overflow(tps_membrane *mb, const struct tps_strike *strike)
 {
-    if (!mb->overflow_pending || hit->force_n > mb->overflow.force_n) {
-        double force_n = mb->overflow_pending ? mb->overflow.force_n : 0.0;
-        mb->overflow = *hit;
-        mb->overflow.force_n = force_n;
+    double force_n = tps_clamp(strike->force_n, 0.0, TPS_MAX_FORCE_N, 0.0, NULL);
+    double merged_n = mb->overflow_pending ? mb->overflow.force_n : 0.0;
+    if (!mb->overflow_pending || force_n > mb->strongest_overflow_n) {
+        mb->overflow = *strike;
+        mb->strongest_overflow_n = force_n;
     }
-    mb->overflow.force_n += hit->force_n;
+    mb->overflow.force_n = merged_n + force_n;
     mb->overflow_pending = 1;
 }
 
 void tps_membrane_strike(tps_membrane *mb, const struct tps_strike *strike)
 {
-    struct tps_strike hit;
-    tps_strike_sanitise(strike, &hit);
     if (mb->strikes_since_process < TPS_MEMBRANE_STRIKES_PER_BLOCK) {
+        struct tps_strike hit;
+        tps_strike_sanitise(strike, &hit);
         apply_strike(mb, &hit);
         mb->strikes_since_process++;
     } else
-        merge_overflow(mb, &hit);
+        merge_overflow(mb, strike);
 }
 
 /* Runtime choice of the widest SIMD the CPU has (GCC function clones). */
