@@ -487,20 +487,21 @@ void tps_sampler_strike(tps_sampler *sampler, const struct tps_strike *strike)
     if (!sampler->set)
         return;
     struct pending_strike *slot = &sampler->pending[sampler->pending_next];
-    tps_strike_sanitise(strike, &slot->hit);
+    slot->hit = *strike; /* sanitised when it starts: most of a flood never does */
     slot->pitch = sampler->pitch;
     sampler->pending_next = (sampler->pending_next + 1) % TPS_SAMPLER_VOICES;
     if (sampler->pending_count < TPS_SAMPLER_VOICES)
         sampler->pending_count++;
 }
 
-/* Starts the stroke of a (sanitised) pending strike on a voice. */
+/* Starts the stroke of a pending strike on a voice. */
 static void start_voice(tps_sampler *sampler, const struct pending_strike *pending)
 {
     int index = tps_sample_set_choose(sampler->set, &pending->hit, pending->pitch);
     if (index < 0)
         return;
-    const struct tps_strike hit = pending->hit;
+    struct tps_strike hit;
+    tps_strike_sanitise(&pending->hit, &hit);
     struct voice *v = free_or_oldest_voice(sampler);
     v->data = sampler->set->samples[index].data;
     v->length = sampler->set->samples[index].info.frames;

@@ -32,6 +32,8 @@ struct tps_signal {
     long pulse_left, pulse_length;
     double pulse_amplitude, noise_amplitude;
     uint32_t noise_state;      /* deterministic noise: same input, same output */
+    int strike_pending;        /* 1: `pending` starts at the next process call */
+    struct tps_strike pending; /* the last strike since the last process call */
 };
 
 static void update_filters(tps_signal *drum)
@@ -112,8 +114,16 @@ int tps_signal_set_brightness(tps_signal *drum, double brightness, struct tps_er
 
 void tps_signal_strike(tps_signal *drum, const struct tps_strike *strike)
 {
+    drum->pending = *strike;
+    drum->strike_pending = 1;
+}
+
+/* The pulse and noise of the pending strike. */
+static void start_pulse(tps_signal *drum)
+{
     struct tps_strike hit;
-    tps_strike_sanitise(strike, &hit);
+    tps_strike_sanitise(&drum->pending, &hit);
+    drum->strike_pending = 0;
     drum->pulse_length = lrint(hit.contact_ms * 1e-3 * drum->rate_hz);
     if (drum->pulse_length < 1)
         drum->pulse_length = 1;
@@ -143,6 +153,8 @@ static double next_excitation(tps_signal *drum)
 
 void tps_signal_process(tps_signal *drum, float *out, int frames)
 {
+    if (drum->strike_pending)
+        start_pulse(drum);
     for (int t = 0; t < frames; t++) {
         double x = next_excitation(drum);
         double band = x - drum->x2; /* zeros at 0 Hz and Nyquist */
@@ -151,6 +163,7 @@ void tps_signal_process(tps_signal *drum, float *out, int frames)
         double sum = 0.0;
         for (int k = 0; k < TPS_SIGNAL_PARTIALS; k++) {
             double y = drum->gain[k] * band + drum->a1[k] * drum->y1[k] + drum->a2[k] * drum->y2[k];
+            y = fmin(fmax(y, -TPS_SIGNAL_PARTIAL_CEILING), TPS_SIGNAL_PARTIAL_CEILING);
             drum->y2[k] = drum->y1[k];
             drum->y1[k] = y;
             sum += y;

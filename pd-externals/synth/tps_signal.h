@@ -25,6 +25,10 @@ extern "C" {
 #define TPS_SIGNAL_DEFAULT_PITCH_HZ 150.0
 #define TPS_SIGNAL_DEFAULT_DECAY_S 2.5
 #define TPS_SIGNAL_DEFAULT_BRIGHTNESS 0.5
+/* A partial's largest amplitude, output units: the loudest single strike
+ * (10 kN) rings a partial near 100, so only a flood of strikes reaches it;
+ * the output never exceeds TPS_SIGNAL_PARTIALS times this. */
+#define TPS_SIGNAL_PARTIAL_CEILING 1000.0
 
 typedef struct tps_signal tps_signal;
 
@@ -46,13 +50,15 @@ int tps_signal_set_decay(tps_signal *drum, double t60_s, struct tps_error *err);
  * bright attack. */
 int tps_signal_set_brightness(tps_signal *drum, double brightness, struct tps_error *err);
 
-/* Starts a stroke: the excitation of the strike's contact time and force
- * (the pulse of a previous stroke still running is replaced; the filters
- * keep ringing). The position is not used. Constant cost: a flood of
- * strikes leaves one pulse, the last. */
+/* Starts a stroke at the next process call: the excitation of the strike's
+ * contact time and force (the pulse of a previous stroke still running is
+ * replaced; the filters keep ringing). The position is not used. Of the
+ * strikes between two process calls the last one plays (each would replace
+ * the pulse of the one before at the same sample), so a flood costs a copy
+ * per strike. */
 void tps_signal_strike(tps_signal *drum, const struct tps_strike *strike);
 
-/* Writes `frames` samples into out. */
+/* Starts the pending stroke, if any, then writes `frames` samples into out. */
 void tps_signal_process(tps_signal *drum, float *out, int frames);
 
 double tps_signal_sample_rate(const tps_signal *drum);
