@@ -1,8 +1,9 @@
 /* The sample player of the synthesis library ([sampler~]'s core), tested
  * without Pd on a sample set written here: layers from file names, layer
- * choice, resampling, overlapping strokes, bad files. */
+ * choice, resampling, overlapping strokes, bad files and floods. */
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 
 extern "C" {
 #include <sndfile.h>
+#include <sys/stat.h>
 #include "tps_sampler.h"
 }
 
@@ -33,6 +35,19 @@ void write_wav(const std::string &path, int rate_hz, int frames, double freq_hz,
     for (int t = 0; t < frames; t++)
         data[t] = (float)(level * std::sin(2.0 * M_PI * freq_hz * t / rate_hz));
     sf_writef_float(file, data.data(), frames);
+    sf_close(file);
+}
+
+/* A mono 32-bit float WAV holding exactly `data`. */
+void write_float_wav(const std::string &path, const std::vector<float> &data)
+{
+    SF_INFO info = {};
+    info.samplerate = 48000;
+    info.channels = 1;
+    info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
+    SNDFILE *file = sf_open(path.c_str(), SFM_WRITE, &info);
+    REQUIRE(file != nullptr);
+    sf_writef_float(file, data.data(), (sf_count_t)data.size());
     sf_close(file);
 }
 
@@ -223,5 +238,104 @@ TEST_CASE("a stroke beyond the voices fades out the oldest one instead of cuttin
     double sine_step = 2.0 * M_PI * 200.0 / 48000.0 * 0.5 * TPS_SAMPLER_VOICES;
     CHECK(largest_step < 1.2 * sine_step);
     CHECK(all_finite(out));
+    tps_sampler_destroy(sampler);
+}
+
+TEST_CASE("empty, non-audio, non-regular files and ones holding NaN or huge samples are refused")
+{
+    sample_dir dir;
+    tps_error err;
+    std::fclose(std::fopen(dir.file("empty.wav").c_str(), "w"));
+    CHECK(tps_sample_set_load(dir.file("empty.wav").c_str(), 48000.0, &err) == nullptr);
+    CHECK(std::string(err.msg).find("cannot read as a sound file") != std::string::npos);
+    std::vector<float> data(480, 0.25f);
+    data[100] = NAN;
+    write_float_wav(dir.file("nan.wav"), data);
+    CHECK(tps_sample_set_load(dir.file("nan.wav").c_str(), 48000.0, &err) == nullptr);
+    CHECK(std::string(err.msg).find("sample 100 is nan: expected finite") != std::string::npos);
+    data[100] = 1e30f;
+    write_float_wav(dir.file("huge.wav"), data);
+    CHECK(tps_sample_set_load(dir.file("huge.wav").c_str(), 48000.0, &err) == nullptr);
+    CHECK(std::string(err.msg).find("within +-16") != std::string::npos);
+    /* a FIFO is refused at once: opening it would wait for a writer forever */
+    REQUIRE(mkfifo(dir.file("pipe.wav").c_str(), 0600) == 0);
+    CHECK(tps_sample_set_load(dir.file("pipe.wav").c_str(), 48000.0, &err) == nullptr);
+    CHECK(std::string(err.msg).find("expected a directory of samples or a sound file") !=
+          std::string::npos);
+    CHECK(tps_sample_set_load("/dev/null", 48000.0, &err) == nullptr);
+    /* in a directory the good file loads, the four bad ones are counted */
+    write_wav(dir.file("good.wav"), 48000, 100, 100.0, 0.5);
+    tps_sample_set *set = tps_sample_set_load(dir.path.c_str(), 48000.0, &err);
+    REQUIRE(set != nullptr);
+    CHECK(tps_sample_set_count(set) == 1);
+    tps_error first;
+    CHECK(tps_sample_set_skipped(set, &first) == 4);
+    CHECK(std::string(first.file).find("empty.wav") != std::string::npos);
+    tps_sample_set_destroy(set);
+}
+
+TEST_CASE("a NaN or infinite sampler pitch is refused and plays the set's middle pitch")
+{
+    tps_sampler *sampler = tps_sampler_create(48000.0);
+    tps_error err;
+    REQUIRE(tps_sampler_set_pitch(sampler, 45.0, &err) == 0);
+    for (double bad : {(double)NAN, (double)INFINITY, 1e30}) {
+        CHECK(tps_sampler_set_pitch(sampler, bad, &err) == -1);
+        CHECK(std::string(err.msg).find("expected a MIDI note") != std::string::npos);
+    }
+    CHECK(tps_sampler_pitch(sampler) == 127.0); /* 1e30: clamped */
+    CHECK(tps_sampler_set_pitch(sampler, NAN, &err) == -1);
+    CHECK(tps_sampler_pitch(sampler) == -1.0);
+    CHECK(tps_sampler_set_pitch(sampler, -INFINITY, &err) == 0); /* negative: the middle */
+    tps_sampler_destroy(sampler);
+}
+
+TEST_CASE("10 000 sampler strikes in one block start the last 16, at a bounded cost")
+{
+    sample_dir dir;
+    write_float_wav(dir.file("level.wav"), std::vector<float>(48000, 0.5f));
+    tps_sampler *sampler = tps_sampler_create(48000.0);
+    tps_sampler_use_set(sampler, tps_sample_set_load(dir.path.c_str(), 48000.0, nullptr));
+    REQUIRE(tps_sampler_set(sampler) != nullptr);
+    for (int i = 0; i < 10000; i++) {
+        tps_strike hit = {0.5, 0.0, 4.0, (double)(i % 100), 0.0};
+        tps_sampler_strike(sampler, &hit);
+    }
+    float block[64];
+    tps_sampler_process(sampler, block, 64);
+    /* forces 84..99 (strikes 9984..9999) at 0.5 per reference force */
+    double expected = 0.0;
+    for (int force = 84; force <= 99; force++)
+        expected += 0.5 * force / TPS_SAMPLER_REFERENCE_FORCE_N;
+    CHECK(block[10] == Approx(expected).epsilon(1e-5));
+
+    tps_strike loudest = {0.5, 0.0, 10.0, NAN, 0.0};
+    loudest.force_n = 1e30; /* clamped to the largest force */
+    double peak = 0.0;
+    bool finite = true;
+    auto timed = [&](int strikes, int blocks) {
+        auto start = std::chrono::steady_clock::now();
+        for (int b = 0; b < blocks; b++) {
+            for (int i = 0; i < strikes; i++)
+                tps_sampler_strike(sampler, &loudest);
+            tps_sampler_process(sampler, block, 64);
+            for (float v : block) {
+                finite = finite && std::isfinite(v);
+                peak = std::fmax(peak, std::fabs(v));
+            }
+        }
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+               blocks;
+    };
+    double normal_s = 1e9, flood_s = 1e9;
+    for (int repeat = 0; repeat < 5; repeat++) {
+        normal_s = std::fmin(normal_s, timed(1, 200));
+        flood_s = std::fmin(flood_s, timed(10000, 20));
+    }
+    INFO("one strike per block " << normal_s * 1e6 << " us, 10 000: " << flood_s * 1e6 << " us");
+    CHECK(flood_s / normal_s < 200.0); /* a copy per strike, 16 voices started */
+    CHECK(finite);
+    /* 16 voices and 16 fading ones at 10 kN / 50 N times the level 0.5 */
+    CHECK(peak <= 2 * TPS_SAMPLER_VOICES * (TPS_MAX_FORCE_N / TPS_SAMPLER_REFERENCE_FORCE_N) * 0.5);
     tps_sampler_destroy(sampler);
 }
