@@ -16,6 +16,11 @@ ldlibs = $(SYNTH_PIC) -lsndfile -lm
 PDLIBBUILDER_DIR ?= /usr/share/pd-lib-builder
 include $(PDLIBBUILDER_DIR)/Makefile.pdlibbuilder
 
+# pd-lib-builder compiles with -ffast-math, whose -ffinite-math-only lets the
+# compiler assume no NaN: a NaN from a patch then compares equal to 0. The
+# wrappers check their input, so they keep NaN semantics.
+c.flags += -fno-finite-math-only
+
 # The library: -ffast-math lets the compiler vectorise the modal sum, while
 # -fno-finite-math-only keeps isnan()/isfinite() working for input checks.
 SYNTH_SOURCES := $(wildcard synth/*.c)

@@ -33,12 +33,15 @@ static inline int tp_pd_read_strike(void *object, const char *name, int argc, t_
         values[i] = atom_getfloat(&argv[i]);
     }
     *hit = (struct tps_strike){values[0], values[1], values[2], values[3], contact_ms};
+    /* the library sanitises what it uses; here only out-of-range input is
+     * looked at, so a flood of good strikes costs a few comparisons each */
     struct tps_strike clean;
-    if (tps_strike_sanitise(hit, &clean))
+    if (!tps_strike_in_range(hit) && tps_strike_sanitise(hit, &clean)) {
         pd_error(object, "%s: strike %g %g %g %g out of range: using %g %g %g %g", name,
                  values[0], values[1], values[2], values[3], clean.r, clean.theta_rad,
                  clean.velocity_mps, clean.force_n);
-    *hit = clean;
+        *hit = clean;
+    }
     return 0;
 }
 
@@ -134,10 +137,8 @@ static inline void tp_pd_report(void *object, const char *name, int status,
 /* The `contact MS` setting: 0 (from the velocity) or 0.1..50 ms. */
 static inline double tp_pd_contact(void *object, const char *name, t_floatarg ms)
 {
-    if (ms == 0)
-        return 0.0;
     int clamped = 0;
-    double value = tps_clamp(ms, 0.1, 50.0, 0.0, &clamped);
+    double value = tps_contact_setting(ms, &clamped);
     if (clamped)
         pd_error(object, "%s: contact %g ms: expected 0 (from the velocity) or 0.1..50, "
                          "using %g", name, ms, value);

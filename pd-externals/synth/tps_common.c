@@ -9,6 +9,10 @@
 #include <stdio.h>
 #include <string.h>
 
+/* The range of a strike's velocity (tps_common.h, tps_strike_sanitise). */
+#define MIN_VELOCITY_MPS 0.05
+#define MAX_VELOCITY_MPS 50.0
+
 void tps_error_clear(struct tps_error *err)
 {
     if (err)
@@ -50,7 +54,8 @@ double tps_contact_ms_from_velocity(double velocity_mps)
     /* Wagner 2006 (FACTS.md): 6 ms at 1 m/s, 3 ms at 10 m/s. */
     const double tau_at_1mps_ms = 6.0;
     const double exponent = log(2.0) / log(10.0);
-    double v = tps_clamp(velocity_mps, 0.05, 50.0, TPS_DEFAULT_VELOCITY_MPS, NULL);
+    double v = tps_clamp(velocity_mps, MIN_VELOCITY_MPS, MAX_VELOCITY_MPS,
+                         TPS_DEFAULT_VELOCITY_MPS, NULL);
     return tau_at_1mps_ms * pow(v, -exponent);
 }
 
@@ -63,23 +68,52 @@ double tps_contact_spectrum(double freq_hz, double contact_ms)
     return fabs(cos(M_PI * 0.5 * x) / denominator);
 }
 
+/* 1 when value is bound as a single-precision host sends it (0.01 arrives
+ * from Pd as 0.0099999998): within a float's relative rounding. */
+static int rounds_to(double value, double bound)
+{
+    return fabs(value - bound) <= 1.2e-7 * fabs(bound);
+}
+
 double tps_clamp(double value, double lo, double hi, double fallback, int *clamped)
 {
     double result = value;
-    if (!isfinite(value))
+    int outside = 0;
+    if (!isfinite(value)) {
         result = fallback;
-    else if (value < lo)
+        outside = 1;
+    } else if (value < lo) {
         result = lo;
-    else if (value > hi)
+        outside = !rounds_to(value, lo);
+    } else if (value > hi) {
         result = hi;
+        outside = !rounds_to(value, hi);
+    }
     if (clamped)
-        *clamped = result != value || !isfinite(value);
+        *clamped = outside;
     return result;
+}
+
+double tps_contact_setting(double contact_ms, int *clamped)
+{
+    if (contact_ms == 0.0) {
+        if (clamped)
+            *clamped = 0;
+        return 0.0;
+    }
+    return tps_clamp(contact_ms, 0.1, 50.0, 0.0, clamped);
 }
 
 double tps_rate_clamp(double rate_hz, int *clamped)
 {
     return tps_clamp(rate_hz, TPS_MIN_RATE_HZ, TPS_MAX_RATE_HZ, TPS_DEFAULT_RATE_HZ, clamped);
+}
+
+int tps_strike_in_range(const struct tps_strike *s)
+{
+    return s->r >= 0.0 && s->r <= 1.0 && isfinite(s->theta_rad) &&
+           s->velocity_mps >= MIN_VELOCITY_MPS && s->velocity_mps <= MAX_VELOCITY_MPS &&
+           s->force_n >= 0.0 && s->force_n <= TPS_MAX_FORCE_N;
 }
 
 int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out)
@@ -88,8 +122,8 @@ int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out)
     out->r = tps_clamp(in->r, 0.0, 1.0, 0.0, &changed[0]);
     out->theta_rad = isfinite(in->theta_rad) ? fmod(in->theta_rad, 2.0 * M_PI) : 0.0;
     changed[1] = !isfinite(in->theta_rad);
-    out->velocity_mps = tps_clamp(in->velocity_mps, 0.05, 50.0, TPS_DEFAULT_VELOCITY_MPS,
-                                  &changed[2]);
+    out->velocity_mps = tps_clamp(in->velocity_mps, MIN_VELOCITY_MPS, MAX_VELOCITY_MPS,
+                                  TPS_DEFAULT_VELOCITY_MPS, &changed[2]);
     out->force_n = tps_clamp(in->force_n, 0.0, TPS_MAX_FORCE_N, 0.0, &changed[3]);
     if (in->contact_ms > 0.0 || isnan(in->contact_ms))
         out->contact_ms = tps_clamp(in->contact_ms, 0.1, 50.0,

@@ -48,8 +48,17 @@ struct tps_strike {
  * from the velocity when not given). Returns 1 when anything was clamped. */
 int tps_strike_sanitise(const struct tps_strike *in, struct tps_strike *out);
 
+/* 1 when tps_strike_sanitise would take r, theta, velocity and force as
+ * they are (a few comparisons; the contact is not looked at), else 0. */
+int tps_strike_in_range(const struct tps_strike *strike);
+
 /* The largest force a strike is taken at, N (tps_strike_sanitise). */
 #define TPS_MAX_FORCE_N 1e4
+
+/* A contact time setting, ms: exactly 0 (from the velocity) or 0.1..50;
+ * a non-finite one becomes 0. *clamped (may be NULL) is set to 1 when the
+ * value was not taken as given. */
+double tps_contact_setting(double contact_ms, int *clamped);
 
 /* A mezzo-forte strike's peak force, N (estimate): each sound feedback
  * peaks near 0.5 full scale for a strike of this force at 4 m/s. */
@@ -72,7 +81,9 @@ double tps_contact_spectrum(double freq_hz, double contact_ms);
 
 /* value if inside [lo, hi]; the nearest bound if finite but outside;
  * fallback if NaN or infinite (a non-number says nothing about the range).
- * Sets *clamped to 1 when value was not taken as given (clamped may be NULL). */
+ * Sets *clamped to 1 when value was not taken as given (clamped may be NULL);
+ * a value off a bound by no more than float rounding (Pd's 0.01) is taken
+ * as the bound without that. */
 double tps_clamp(double value, double lo, double hi, double fallback, int *clamped);
 
 /* The sample rates every unit runs at, Hz; a host's rate outside them (a

@@ -442,7 +442,7 @@ const tps_sample_set *tps_sampler_set(const tps_sampler *sampler)
 
 int tps_sampler_set_pitch(tps_sampler *sampler, double pitch, struct tps_error *err)
 {
-    if (pitch < 0) {
+    if (pitch < 0 && isfinite(pitch)) {
         sampler->pitch = -1.0; /* the set's middle pitch */
         return 0;
     }

@@ -89,7 +89,8 @@ void tps_sampler_destroy(tps_sampler *sampler);
  * stopping every voice and destroying the previous set. NULL: no set. */
 void tps_sampler_use_set(tps_sampler *sampler, tps_sample_set *set);
 const tps_sample_set *tps_sampler_set(const tps_sampler *sampler);
-/* The pitch to play, MIDI note 0..127; negative: the set's middle pitch. */
+/* The pitch to play, MIDI note 0..127; negative: the set's middle pitch.
+ * NaN or infinite: the middle pitch, and -1 with err set. */
 int tps_sampler_set_pitch(tps_sampler *sampler, double pitch, struct tps_error *err);
 double tps_sampler_pitch(const tps_sampler *sampler);
 /* Queues a stroke (with the current pitch) for the next process call, which

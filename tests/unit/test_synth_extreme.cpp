@@ -99,6 +99,35 @@ TEST_CASE("sample rates outside 1 kHz..768 kHz, NaN or infinite, are clamped and
     }
 }
 
+TEST_CASE("clamping: NaN and infinities fall back, a bound as a float sends it is no error")
+{
+    int clamped = 0;
+    CHECK(tps_clamp(NAN, 0.0, 1.0, 0.25, &clamped) == 0.25);
+    CHECK(clamped == 1);
+    CHECK(tps_clamp(-INFINITY, 0.0, 1.0, 0.25, &clamped) == 0.25);
+    CHECK(clamped == 1);
+    CHECK(tps_clamp((double)0.01f, 0.01, 60.0, 1.0, &clamped) == 0.01); /* Pd's 0.01 */
+    CHECK(clamped == 0);
+    CHECK(tps_clamp(0.0099, 0.01, 60.0, 1.0, &clamped) == 0.01);
+    CHECK(clamped == 1);
+    CHECK(tps_contact_setting(0.0, &clamped) == 0.0);
+    CHECK(clamped == 0);
+    for (double bad : {(double)NAN, (double)INFINITY, -(double)INFINITY}) {
+        CHECK(tps_contact_setting(bad, &clamped) == 0.0);
+        CHECK(clamped == 1);
+    }
+    CHECK(tps_contact_setting(-3.0, &clamped) == 0.1);
+    CHECK(tps_contact_setting(1e9, &clamped) == 50.0);
+    CHECK(tps_strike_in_range(&mezzo_forte) == 1);
+    CHECK(tps_strike_in_range(&loudest) == 1);
+    for (double bad : non_numbers) {
+        tps_strike hits[] = {{bad, 0.3, 4.0, 50.0, 0.0}, {0.5, bad, 4.0, 50.0, 0.0},
+                             {0.5, 0.3, bad, 50.0, 0.0}, {0.5, 0.3, 4.0, bad, 0.0}};
+        for (auto &hit : hits)
+            CHECK(tps_strike_in_range(&hit) == 0);
+    }
+}
+
 TEST_CASE("the Bessel table matches jn() within 1e-6 over every order it holds")
 {
     tps_bessel_table table;

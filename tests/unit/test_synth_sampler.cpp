@@ -279,14 +279,15 @@ TEST_CASE("a NaN or infinite sampler pitch is refused and plays the set's middle
     tps_sampler *sampler = tps_sampler_create(48000.0);
     tps_error err;
     REQUIRE(tps_sampler_set_pitch(sampler, 45.0, &err) == 0);
-    for (double bad : {(double)NAN, (double)INFINITY, 1e30}) {
+    for (double bad : {(double)NAN, (double)INFINITY, -(double)INFINITY, 1e30}) {
         CHECK(tps_sampler_set_pitch(sampler, bad, &err) == -1);
         CHECK(std::string(err.msg).find("expected a MIDI note") != std::string::npos);
     }
     CHECK(tps_sampler_pitch(sampler) == 127.0); /* 1e30: clamped */
     CHECK(tps_sampler_set_pitch(sampler, NAN, &err) == -1);
     CHECK(tps_sampler_pitch(sampler) == -1.0);
-    CHECK(tps_sampler_set_pitch(sampler, -INFINITY, &err) == 0); /* negative: the middle */
+    CHECK(tps_sampler_set_pitch(sampler, -3.0, &err) == 0); /* negative: the middle */
+    CHECK(tps_sampler_pitch(sampler) == -1.0);
     tps_sampler_destroy(sampler);
 }
 
