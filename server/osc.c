@@ -3,11 +3,16 @@
  * engine of simulation.h: live hits and scores in, the impact features of
  * the paper's Figure 1 out, over OSC (liblo).
  *
- * Three threads:
+ * Four threads:
  *  - the OSC thread (liblo's server thread) checks every message against the
  *    address table of osc_protocol.c, answers /ping and every /error itself,
  *    keeps the subscribers, reads and parses scores, and passes the rest
- *    through a lock-free queue to
+ *    through a lock-free queue to the step loop, or, for what needs
+ *    preparing (a score's planning, a body for another grip) and whatever
+ *    follows it meanwhile, to
+ *  - the preparation thread (osc_worker.c), which prepares and passes them
+ *    on to the step loop in the order they came, so that the OSC thread
+ *    keeps answering;
  *  - the step loop (this thread, osc_loop.c), which steps the simulation at
  *    --rate against CLOCK_MONOTONIC and pushes what it has to say into a
  *    second lock-free queue for
@@ -31,16 +36,15 @@
 
 #include "gesture_db.h"
 #include "osc_daemon.h"
-#include "osc_paths.h"
+#include "osc_dispatch.h"
+#include "osc_worker.h"
 #include "score.h"
 #include "shells.h"
 
-#define TP_OSC_COMMAND_QUEUE 256     /* commands waiting for the loop */
 #define TP_OSC_OUTGOING_QUEUE 2048   /* records waiting for the sender */
+#define TP_OSC_WORKER_QUEUE 256      /* commands waiting for the preparation thread */
 #define TP_OSC_RATE_MIN_HZ 100.0
 #define TP_OSC_RATE_MAX_HZ 10000.0
-/* Seconds from the NTP epoch (1900) of OSC timetags to the Unix epoch. */
-#define TP_NTP_UNIX_OFFSET_S 2208988800.0
 /* How long after SIGINT / SIGTERM the step loop may stay inside one long
  * simulation call (a score's planning, a grip change) before the process
  * exits without waiting for it: the stop takes at most about this long. */
@@ -63,7 +67,8 @@ struct serve {
     const char **performer_names;
     struct tp_performer_names performers;
     struct tp_simulation_config config; /* the simulation's, for preparations */
-    enum tp_grip asked_grip;            /* the last /grip passed to the loop */
+    struct tp_osc_dispatch dispatch;    /* the OSC thread's handling of a message */
+    struct tp_osc_worker *worker;       /* its stages 2 and 3 for what needs preparing */
     lo_server_thread osc_thread;
     lo_server server;
     pthread_t sender;
@@ -254,65 +259,19 @@ static void reply_pong(struct serve *serve, const struct tp_osc_reply_to *to)
 
 /* ---- the OSC thread -------------------------------------------------------- */
 
-static void handle_subscription(struct serve *serve, const struct tp_osc_command *command,
-                                const struct tp_osc_reply_to *from)
+static void dispatch_error(void *user, const struct tp_osc_reply_to *to, const char *text)
 {
-    const char *host = command->host[0] ? command->host : from->host;
-    struct tp_error err;
-    int status = command->kind == TP_OSC_SUBSCRIBE
-                     ? tp_subscribers_add(&serve->daemon.subscribers, host, command->port, &err)
-                     : tp_subscribers_remove(&serve->daemon.subscribers, host, command->port,
-                                             &err);
-    if (status != 0) {
-        char text[sizeof err.msg + 16];
-        snprintf(text, sizeof text, "%s: %s",
-                 command->kind == TP_OSC_SUBSCRIBE ? "/subscribe" : "/unsubscribe", err.msg);
-        reply_error(serve, from, text);
-        return;
-    }
-    log_line(serve, 1, "%s %s:%d", command->kind == TP_OSC_SUBSCRIBE ? "subscribed" : "unsubscribed",
-             host, command->port);
+    reply_error(user, to, text);
 }
 
-static void reply_load_error(struct serve *serve, const struct tp_osc_reply_to *from,
-                             const char *address, const struct tp_error *err)
+static void dispatch_pong(void *user, const struct tp_osc_reply_to *to)
 {
-    char formatted[sizeof err->msg + sizeof err->file + 40], text[sizeof formatted + 16];
-    tp_error_format(err, formatted, sizeof formatted);
-    snprintf(text, sizeof text, "%s: %s", address, formatted);
-    reply_error(serve, from, text);
+    reply_pong(user, to);
 }
 
-/* Reads (/score/load) or parses (/score/text) a score into a new heap score.
- * Returns NULL after answering /error. */
-static struct tp_score *load_score(struct serve *serve, const struct tp_osc_command *command,
-                                   const struct tp_osc_reply_to *from)
+static void dispatch_log(void *user, const char *text)
 {
-    const char *address = command->kind == TP_OSC_SCORE_LOAD ? "/score/load" : "/score/text";
-    struct tp_score *score = calloc(1, sizeof *score);
-    struct tp_error err;
-    char resolved[4096];
-    int status = -1;
-    if (!score)
-        tp_error_set(&err, "", 0, 0, "out of memory");
-    else if (command->kind == TP_OSC_SCORE_TEXT)
-        status = tp_score_parse(command->text, "text", &serve->performers, score, &err);
-    else if (tp_score_path_resolve(serve->options.scores_dir, command->text, resolved,
-                                   sizeof resolved, &err) == 0) {
-        status = tp_score_load(resolved, &serve->performers, score, &err);
-        snprintf(err.file, sizeof err.file, "%s", command->text);
-    }
-    if (status == 0 && score->note_count > TP_OSC_SCORE_NOTES_MAX) {
-        status = tp_error_set(&err, command->kind == TP_OSC_SCORE_TEXT ? "text" : command->text,
-                              0, 0, "%d notes exceed %d", score->note_count,
-                              TP_OSC_SCORE_NOTES_MAX);
-        tp_score_free(score);
-    }
-    if (status == 0)
-        return score;
-    reply_load_error(serve, from, address, &err);
-    free(score);
-    return NULL;
+    log_line(user, 1, "%s", text);
 }
 
 static int stop_was_asked(void *user)
@@ -323,94 +282,42 @@ static int stop_was_asked(void *user)
 
 static const struct tp_cancel tp_serve_cancel = {.cancelled = stop_was_asked, .user = NULL};
 
-/* The strokes of a loaded score, planned here rather than in the step loop,
- * and a body of the score's grip when it is not the one asked by /grip.
- * NULL after answering /error (and freeing the score). */
-static struct tp_prepared_score *prepare_score(struct serve *serve, const char *address,
-                                               struct tp_score *score,
-                                               const struct tp_osc_reply_to *from)
+/* The OSC thread's part of the daemon (osc_dispatch.h), for on_message. */
+static void dispatch_init(struct serve *serve)
 {
-    struct tp_error err;
-    struct tp_prepared_score *prepared =
-        tp_simulation_prepare_score(&serve->config, score, &tp_serve_cancel, &err);
-    enum tp_grip grip = serve->asked_grip;
-    int performer = serve->config.performer;
-    if (prepared && score->note_count > 0)
-        tp_prepared_score_grip(prepared, &grip, &performer);
-    struct tp_prepared_body *body = NULL;
-    int body_grip = atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed);
-    if (prepared &&
-        (grip != serve->asked_grip || (int)grip != body_grip ||
-         performer != serve->config.performer) &&
-        !(body = tp_simulation_prepare_body(&serve->config, grip, performer, &tp_serve_cancel,
-                                            &err))) {
-        tp_prepared_score_free(prepared);
-        prepared = NULL;
-    }
-    if (prepared) {
-        tp_prepared_score_give_body(prepared, body);
-        return prepared;
-    }
-    if (!err.file[0])
-        snprintf(err.file, sizeof err.file, "%s", "score");
-    reply_load_error(serve, from, address, &err);
-    tp_score_free(score);
-    free(score);
-    return NULL;
+    serve->dispatch = (struct tp_osc_dispatch){
+        .daemon = &serve->daemon,
+        .scores_dir = serve->options.scores_dir,
+        .performers = &serve->performers,
+        .config = &serve->config,
+        .cancel = &tp_serve_cancel,
+        .asked_grip = serve->config.grip,
+        .loaded_grip = serve->config.grip,
+        .loaded_performer = serve->config.performer,
+        .verbose = serve->options.verbose,
+        .replies = {.error = dispatch_error, .pong = dispatch_pong, .log = dispatch_log,
+                    .user = serve},
+    };
 }
 
-/* A new grip's body and live leads, built here (a fraction of a second)
- * rather than in the step loop; NULL when the grip is the one asked before
- * and the body's. */
-static int prepare_grip(struct serve *serve, const struct tp_osc_command *command,
-                        struct tp_prepared_body **body, const struct tp_osc_reply_to *from)
+/* Passes a command to the preparation thread (osc_worker.h), stamped with
+ * its arrival; "busy" when its queue is full. */
+static void hand_to_worker(struct serve *serve, const struct tp_osc_loop_command *record,
+                           const char *address, lo_message message,
+                           const struct tp_osc_reply_to *from)
 {
-    *body = NULL;
-    if (command->grip == serve->asked_grip &&
-        (int)command->grip == atomic_load_explicit(&serve->daemon.body_grip, memory_order_relaxed))
-        return 0;
-    struct tp_error err;
-    *body = tp_simulation_prepare_body(&serve->config, command->grip, serve->config.performer,
-                                       &tp_serve_cancel, &err);
-    if (*body) {
-        serve->asked_grip = command->grip;
-        return 0;
-    }
-    char text[sizeof err.msg + 16];
-    snprintf(text, sizeof text, "/grip: %s", err.msg);
-    reply_error(serve, from, text);
-    return -1;
-}
-
-
-/* A bundle's timetag on CLOCK_MONOTONIC, s; < 0 for "immediately". */
-static double timetag_to_monotonic_s(lo_message message)
-{
-    lo_timetag tag = lo_message_get_timestamp(message);
-    if (tag.sec == 0)
-        return -1.0;
-    struct timespec wall;
-    clock_gettime(CLOCK_REALTIME, &wall);
-    double wall_s = (double)wall.tv_sec + wall.tv_nsec * 1e-9;
-    double tag_wall_s = (double)tag.sec - TP_NTP_UNIX_OFFSET_S + tag.frac / 4294967296.0;
-    return tp_monotonic_s() + (tag_wall_s - wall_s);
-}
-
-static void pass_to_loop(struct serve *serve, const struct tp_osc_loop_command *prepared,
-                         lo_message message, const struct tp_osc_reply_to *from)
-{
-    struct tp_osc_loop_command record = *prepared;
-    record.osc.text = NULL;
-    record.received_mono_s = tp_monotonic_s();
-    record.wanted_mono_s = record.osc.kind == TP_OSC_HIT ? timetag_to_monotonic_s(message) : -1.0;
-    record.reply = *from;
-    if (tp_queue_push(serve->daemon.commands, &record) == 0)
+    struct tp_osc_job job = {.record = *record, .timetag = lo_message_get_timestamp(message),
+                             .from = *from};
+    job.record.osc.text = NULL;
+    job.record.received_mono_s = tp_monotonic_s();
+    snprintf(job.address, sizeof job.address, "%s", address);
+    if (tp_osc_worker_submit(serve->worker, &job) == 0)
         return;
     atomic_fetch_add(&serve->daemon.commands_refused, 1);
-    tp_osc_free_retired(record.score, record.prepared, record.body);
+    tp_osc_free_retired(record->score, NULL, NULL);
     char text[96];
-    snprintf(text, sizeof text, "busy: %zu commands already waiting, try again",
-             tp_queue_capacity(serve->daemon.commands));
+    snprintf(text, sizeof text, "busy: %d commands already being prepared, try again",
+             TP_OSC_WORKER_QUEUE);
     reply_error(serve, from, text);
 }
 
@@ -421,46 +328,47 @@ static int on_message(const char *address, const char *types, lo_arg **argv, int
     struct tp_osc_reply_to from;
     sender_of(message, &from);
     log_line(serve, 2, "from %s:%s %s %s", from.host, from.port, address, types);
-    size_t length = lo_message_length(message, address);
-    struct tp_osc_command command;
-    struct tp_error err;
-    if (length > TP_OSC_MESSAGE_MAX) {
-        char text[120];
-        snprintf(text, sizeof text, "%.40s: message of %zu bytes exceeds %d bytes", address,
-                 length, TP_OSC_MESSAGE_MAX);
-        reply_error(serve, &from, text);
+    struct tp_osc_loop_command record;
+    if (!tp_osc_dispatch_accept(&serve->dispatch, address, types, argv, argc,
+                                lo_message_length(message, address), &from, &record))
         return 0;
-    }
-    if (tp_osc_parse(address, types, argv, argc, &command, &err) != 0) {
-        reply_error(serve, &from, err.msg);
-        return 0;
-    }
-    struct tp_osc_loop_command record = {.osc = command};
-    switch (command.kind) {
-    case TP_OSC_PING: reply_pong(serve, &from); return 0;
-    case TP_OSC_SUBSCRIBE:
-    case TP_OSC_UNSUBSCRIBE: handle_subscription(serve, &command, &from); return 0;
-    case TP_OSC_SCORE_LOAD:
-    case TP_OSC_SCORE_TEXT:
-        if (!(record.score = load_score(serve, &command, &from)) ||
-            !(record.prepared = prepare_score(serve, address, record.score, &from)))
-            return 0;
-        break;
-    case TP_OSC_GRIP:
-        if (prepare_grip(serve, &command, &record.body, &from) != 0)
-            return 0;
-        break;
-    default: break;
-    }
     log_line(serve, 1, "from %s:%s %s", from.host, from.port, address);
-    pass_to_loop(serve, &record, message, &from);
+    if (tp_osc_worker_needed(&record) || tp_osc_worker_busy(serve->worker))
+        hand_to_worker(serve, &record, address, message, &from);
+    else
+        tp_osc_dispatch_queue(&serve->dispatch, &record, lo_message_get_timestamp(message),
+                              &from);
     return 0;
+}
+
+/* liblo reports each datagram it cannot read here, with no user pointer:
+ * counted in statics (like the stop signal) and logged once a second at
+ * most, so that a flood of garbage does not flood the log. */
+static atomic_long tp_serve_unreadable;
+static atomic_llong tp_serve_unreadable_logged_ns;
+#define TP_UNREADABLE_LOG_EVERY_NS 1000000000LL
+
+/* text's first bytes, those that are not printable ASCII as '?'. */
+static void printable(char *out, size_t size, const char *text)
+{
+    size_t n = 0;
+    for (; text && text[n] && n + 1 < size; n++)
+        out[n] = text[n] >= 0x20 && text[n] < 0x7f ? text[n] : '?';
+    out[n] = '\0';
 }
 
 static void on_liblo_error(int number, const char *message, const char *where)
 {
-    fprintf(stderr, "timpanistd: OSC error %d: %s%s%s\n", number, message ? message : "",
-            where ? " in " : "", where ? where : "");
+    long count = atomic_fetch_add(&tp_serve_unreadable, 1) + 1;
+    long long now_ns = tp_monotonic_ns();
+    long long last_ns = atomic_load(&tp_serve_unreadable_logged_ns);
+    if ((last_ns != 0 && now_ns - last_ns < TP_UNREADABLE_LOG_EVERY_NS) ||
+        !atomic_compare_exchange_strong(&tp_serve_unreadable_logged_ns, &last_ns, now_ns))
+        return;
+    char place[48];
+    printable(place, sizeof place, where);
+    fprintf(stderr, "timpanistd: OSC error %d: %s%s%s (%ld unreadable datagrams so far)\n",
+            number, message ? message : "", where ? " in " : "", place, count);
 }
 
 /* ---- the sender thread ----------------------------------------------------- */
@@ -743,7 +651,7 @@ static int load_engine(struct serve *serve)
     tp_simulation_config_default(&config, &serve->db);
     config.rate_hz = serve->options.rate_hz;
     serve->config = config;
-    serve->asked_grip = config.grip;
+    dispatch_init(serve);
     serve->daemon.sim = tp_simulation_new(&config, &err);
     if (!serve->daemon.sim || tp_simulation_prepare_live(serve->daemon.sim, &err) != 0) {
         fprintf(stderr, "%s\n", tp_error_format(&err, formatted, sizeof formatted));
@@ -767,14 +675,15 @@ static int make_channels(struct serve *serve)
     atomic_init(&daemon->busy_command, -1);
     atomic_init(&daemon->loop_done, 0);
     atomic_init(&daemon->body_grip, (int)tp_simulation_grip(daemon->sim));
+    atomic_init(&daemon->body_performer, serve->config.performer);
     daemon->clock.rate_hz = serve->options.rate_hz;
-    tp_osc_live_init(&daemon->live);
+    tp_osc_live_init(&daemon->live, serve->config.performer);
     serve->channels_made = 1;
     return 0;
 }
 
-/* Starts the sender and OSC threads with SIGINT and SIGTERM blocked, so
- * that the signals reach the step loop's thread. */
+/* Starts the sender, preparation and OSC threads with SIGINT and SIGTERM
+ * blocked, so that the signals reach the step loop's thread. */
 static int start_threads(struct serve *serve)
 {
     sigset_t stop_signals, previous;
@@ -784,7 +693,11 @@ static int start_threads(struct serve *serve)
     pthread_sigmask(SIG_BLOCK, &stop_signals, &previous);
     atomic_store(&serve->sender_running, 1);
     int status = pthread_create(&serve->sender, NULL, sender_main, serve);
-    if (status == 0 && lo_server_thread_start(serve->osc_thread) != 0) {
+    if (status == 0 &&
+        (!(serve->worker = tp_osc_worker_start(&serve->dispatch, TP_OSC_WORKER_QUEUE)) ||
+         lo_server_thread_start(serve->osc_thread) != 0)) {
+        tp_osc_worker_stop(serve->worker);
+        serve->worker = NULL;
         atomic_store(&serve->sender_running, 0);
         pthread_join(serve->sender, NULL);
         status = -1;
@@ -803,6 +716,8 @@ static int start_threads(struct serve *serve)
 static void stop_threads(struct serve *serve)
 {
     lo_server_thread_stop(serve->osc_thread);
+    tp_osc_worker_stop(serve->worker);
+    serve->worker = NULL;
     atomic_store(&serve->sender_running, 0);
     sem_post(&serve->daemon.outgoing_ready);
     pthread_join(serve->sender, NULL);
@@ -827,6 +742,7 @@ static void free_all(struct serve *serve)
     tp_queue_free(daemon->outgoing);
     if (daemon->sim)
         tp_simulation_free(daemon->sim);
+    tp_osc_dispatch_free(&serve->dispatch);
     tp_gesture_db_free(&serve->db);
     free(serve->performer_names);
 }
@@ -853,6 +769,8 @@ int tp_serve_command(int argc, char **argv, struct tp_cli *cli)
     if (parsed != 0)
         return parsed > 0 ? 0 : 2;
     atomic_store(&tp_serve_stop_requested, 0);
+    atomic_store(&tp_serve_unreadable, 0);
+    atomic_store(&tp_serve_unreadable_logged_ns, 0);
     int status = load_engine(&serve);
     if (status == 0 && make_channels(&serve) != 0) {
         log_line(&serve, 0, "error: out of memory");
