@@ -5,6 +5,10 @@
 #   3. a bank of vanilla [vcf~] resonators in Pd, one per mode, in the same run,
 # and the ratio of 3 to 2. Pd figures subtract an idle patch of the same
 # length (start-up and scheduling); each Pd figure is the best of 3 runs.
+# Then the worst case against the normal one, in the same run: the block
+# time of each library unit with 10 000 strikes per block against one
+# strike per block (tests/bench/synth/bench_flood.c), and the same in Pd
+# against Pd passing the messages on (tests/pd/extreme-flood.pd).
 # Prints figures only, never pass/fail.
 set -u
 cd "$(dirname "$0")/../.."
@@ -91,3 +95,25 @@ awk -v im="$idle_membrane" -v wm="$with_membrane" -v iv="$idle_vcf" -v wv="$with
     printf "vcf~ bank in Pd, %d filters, %d s: %.3f ns per filter-sample\n", filters, vs, vcf_ns;
     printf "ratio vcf~ / membrane~ per mode: %.1f x\n", vcf_ns / membrane_ns;
 }'
+
+# ---- floods: 10 000 strikes per block against one ------------------------------
+cc -std=c11 -O2 -D_DEFAULT_SOURCE -Ipd-externals/synth tests/bench/synth/bench_flood.c \
+    pd-externals/synth/libtpsynth.a -lsndfile -lm -o "$out/bench_flood" || exit 1
+"$out/bench_flood" 10000 data/samples
+
+for object in membrane strike sampler; do
+    patch=$out/flood-$object.pd
+    printf '#N canvas 0 0 400 200 12;\n#X obj 20 20 extreme-flood %s~ bench-flood-%s;\n' \
+        "$object" "$object" >"$patch"
+    pd -batch -nrt -nosound -noprefs -r 48000 -stderr -path pd-externals -path tests/pd \
+        -open "$patch" 2>&1 | awk -v object="$object" '
+        /^(idle|normal|dispatch|flood)-ms:/ { sub(/-ms:/, "", $1); ms[$1] = $2 }
+        END {
+            blocks["idle"] = 375; blocks["normal"] = 375; blocks["dispatch"] = 375; blocks["flood"] = 1500
+            for (phase in blocks) us[phase] = ms[phase] * 1000 / blocks[phase]
+            printf "[%s~] in Pd, us per block: 1 strike %.1f, 10 000 messages to [route] %.1f, " \
+                   "10 000 strikes %.1f; flood/normal %.0f, flood/dispatch %.2f\n", object,
+                   us["normal"], us["dispatch"], us["flood"], us["flood"] / us["normal"],
+                   us["flood"] / us["dispatch"]
+        }'
+done

@@ -15,7 +15,7 @@
 # Checks: Pd exits cleanly, the output is finite, sounding and under the
 # stated ceiling, every bad input printed an error naming the object and what
 # was expected, and a flooded block costs a bounded factor of Pd's own
-# message passing. Prints "ok NAME" / "not ok NAME" per check; exits 1 if any
+# passing of the same messages. Prints "ok NAME" / "not ok NAME" per check; exits 1 if any
 # failed.
 set -u
 cd "$(dirname "$0")/../.."
@@ -192,9 +192,10 @@ for object in membrane strike sampler; do
     ratios=$(awk -v n="${normal:-0}" -v d="${dispatch:-0}" -v f="${flood:-0}" 'BEGIN {
         if (d > 0 && n > 0) printf "flood/dispatch %.2f, flood/normal %.0f", f / d, f / n }')
     # strikes coalesce, so a flooded block costs a few times what Pd spends
-    # passing the messages on, not 10 000 strikes' synthesis
-    awk -v d="${dispatch:-0}" -v f="${flood:-0}" 'BEGIN { exit !(d > 0 && f > 0 && f < 4 * d) }'
-    check "[$object~] a flooded block costs under 4x Pd's own passing of its messages ($figures; ${ratios:-no figures})" $?
+    # passing the messages on (1.3-2.7 measured on a loaded machine), not
+    # 10 000 strikes' synthesis (100x and more)
+    awk -v d="${dispatch:-0}" -v f="${flood:-0}" 'BEGIN { exit !(d > 0 && f > 0 && f < 6 * d) }'
+    check "[$object~] a flooded block costs under 6x Pd's own passing of its messages ($figures; ${ratios:-no figures})" $?
 done
 
 # ---- many instances, DSP off and on, extreme rates ------------------------------
