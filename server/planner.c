@@ -13,7 +13,13 @@
  * ball meets the head is scaled by the preparation-height ratio of the
  * stroke model (so the striking speed, the exact derivative of the scaled
  * motion, scales with it), and a joint offset solved by inverse kinematics
- * at the impact frame (faded in and out) puts the tip on the aimed point. Units are interpolated by C1 cubic Hermite
+ * at the impact frame (faded in and out) puts the tip on the aimed point.
+ * A louder or slower stroke than the captured one can scale the excursion
+ * past a joint's limit: each angle is saturated smoothly (C1, a tanh knee)
+ * in a band below the limit, which the stroke never crosses; the band starts
+ * above the angles of the strike itself (contact to impact frame), so the
+ * impact pose and the striking speed are kept and only the top of the
+ * preparation is flattened. Units are interpolated by C1 cubic Hermite
  * splines, so angles and velocities are continuous; consecutive strokes of a
  * hand are cross-faded with a C1 weight over a window between their impacts,
  * and the hand rests in its ready pose before the first and after the last.
@@ -47,6 +53,10 @@
  * (right +, left -), rad. */
 #define AIM_ANGLE_RAD 0.2
 #define AIM_IK_ITERATIONS 60
+/* The saturation band below each joint limit, rad: 10 deg, narrowed (down to
+ * 1 deg) where the strike itself comes closer to the limit. */
+#define LIMIT_BAND_RAD (10.0 * M_PI / 180.0)
+#define LIMIT_BAND_MIN_RAD (1.0 * M_PI / 180.0)
 
 struct planned_stroke {
     struct tp_stroke stroke;
@@ -57,6 +67,8 @@ struct planned_stroke {
     double start_s, end_s;         /* the warped unit's first and last frame */
     double pivot_q[TP_ARM_DOF];    /* the unit's pose at contact: the scaling centre */
     double offset_q[TP_ARM_DOF];   /* location correction at impact (right arm) */
+    double limit_min_rad[TP_ARM_DOF], limit_max_rad[TP_ARM_DOF]; /* joint limits */
+    double knee_min_rad[TP_ARM_DOF], knee_max_rad[TP_ARM_DOF];   /* saturation starts */
     double blend_from_s, blend_to_s; /* cross-fade towards what follows */
 };
 
@@ -137,6 +149,21 @@ static double offset_weight(const struct planned_stroke *ps, double t_s, double 
     return w;
 }
 
+/* Angle x (rad) past the knee saturated towards the limit, which it never
+ * reaches: x itself up to the knee, then knee + band tanh((x - knee) / band),
+ * with slope 1 at the knee (C1). *slope gets d(result)/dx. */
+static double saturate(double x, double knee, double limit, double *slope)
+{
+    double band = limit - knee;
+    if (!(band > 0) || x <= knee) {
+        *slope = 1;
+        return x;
+    }
+    double t = tanh((x - knee) / band);
+    *slope = 1 - t * t;
+    return knee + band * t;
+}
+
 /* The targets of one planned stroke at t_s, in the right arm's convention. */
 static void stroke_eval(const struct planned_stroke *ps, double t_s,
                         struct tp_arm_target *out)
@@ -146,9 +173,14 @@ static void stroke_eval(const struct planned_stroke *ps, double t_s,
     unit_eval(ps->stroke.unit, u, q, dq);
     double rate, w = offset_weight(ps, t_s, &rate);
     for (int j = 0; j < TP_ARM_DOF; j++) {
-        out->angle_rad[j] = ps->pivot_q[j] + ps->scale * (q[j] - ps->pivot_q[j]) +
-                            w * ps->offset_q[j];
-        out->velocity_rps[j] = ps->scale * dq[j] / ps->warp + rate * ps->offset_q[j];
+        double angle = ps->pivot_q[j] + ps->scale * (q[j] - ps->pivot_q[j]) +
+                       w * ps->offset_q[j];
+        double velocity = ps->scale * dq[j] / ps->warp + rate * ps->offset_q[j];
+        double slope_max, slope_min;
+        angle = saturate(angle, ps->knee_max_rad[j], ps->limit_max_rad[j], &slope_max);
+        angle = -saturate(-angle, -ps->knee_min_rad[j], -ps->limit_min_rad[j], &slope_min);
+        out->angle_rad[j] = angle;
+        out->velocity_rps[j] = slope_max * slope_min * velocity;
     }
 }
 
@@ -234,6 +266,27 @@ static void solve_location_offset(const struct tp_planner *planner,
         ps->offset_q[j] = q[j] - scaled[j];
 }
 
+/* Where each joint's saturation starts: LIMIT_BAND_RAD inside its limits,
+ * or just beyond the strike's own angles (the contact pose, with and
+ * without the location offset, and the impact pose), keeping at least
+ * LIMIT_BAND_MIN_RAD of band. */
+static void plan_limits(const struct tp_planner *planner, struct planned_stroke *ps)
+{
+    const struct tp_gesture_unit *unit = ps->stroke.unit;
+    const double *impact = unit->angles_rad + unit->impact_frame * TP_ARM_DOF;
+    for (int j = 0; j < TP_ARM_DOF; j++) {
+        double lo = planner->skeleton.dof_min[j], hi = planner->skeleton.dof_max[j];
+        double contact = ps->pivot_q[j], aimed = contact + ps->offset_q[j];
+        double struck = contact + ps->scale * (impact[j] - contact) + ps->offset_q[j];
+        double strike_min = fmin(contact, fmin(aimed, struck));
+        double strike_max = fmax(contact, fmax(aimed, struck));
+        ps->limit_min_rad[j] = lo;
+        ps->limit_max_rad[j] = hi;
+        ps->knee_min_rad[j] = fmax(fmin(lo + LIMIT_BAND_RAD, strike_min), lo + LIMIT_BAND_MIN_RAD);
+        ps->knee_max_rad[j] = fmin(fmax(hi - LIMIT_BAND_RAD, strike_max), hi - LIMIT_BAND_MIN_RAD);
+    }
+}
+
 /* Sets warp, scale, extent and aim of stroke i from its predecessor. */
 static void plan_timing(const struct tp_planner *planner, struct stroke_list *list, int i)
 {
@@ -258,6 +311,7 @@ static void plan_timing(const struct tp_planner *planner, struct stroke_list *li
     ps->start_s = ps->plan_impact_s - ps->impact_u_s * warp;
     ps->end_s = ps->plan_impact_s + (duration_u - ps->impact_u_s) * warp;
     solve_location_offset(planner, ps);
+    plan_limits(planner, ps);
 }
 
 /* Widens [*from, *to] to at least min_s around its middle, inside [lo, hi]. */

@@ -755,14 +755,17 @@ TEST_CASE("every performer's planned impacts reach the scored radius inside the 
                 worst_r, worst_excess_rad * 180 / M_PI);
 }
 
-TEST_CASE("every performer's soft and loud strokes, slow and fast, are planned onto the radius")
+TEST_CASE("every performer's strokes at every dynamic, 60 to 150 bpm, are planned onto the "
+          "radius inside the joint limits")
 {
     shipped data;
     REQUIRE(data.loaded);
-    double worst_r = 0;
+    const double tolerance_rad = 0.5 * M_PI / 180;
+    double worst_r = 0, worst_excess_rad = -INFINITY;
+    std::string worst_text;
     for (int u = 0; u < data.db.unit_count; u++)
-        for (const char *dynamic : {"pp", "ff"})
-            for (double tempo_bpm : {60.0, 150.0}) {
+        for (const char *dynamic : {"pp", "p", "mp", "mf", "f", "ff"})
+            for (double tempo_bpm : {60.0, 75.0, 90.0, 120.0, 150.0}) {
                 const tp_gesture_unit &unit = data.db.units[u];
                 std::string text = one_stroke_each_hand(
                     unit, data.db.performers[unit.performer].name, dynamic, tempo_bpm);
@@ -774,9 +777,19 @@ TEST_CASE("every performer's soft and loud strokes, slow and fast, are planned o
                 double error = largest_radius_error(planner, score);
                 CHECK(error <= 0.05);
                 worst_r = std::max(worst_r, error);
+                int joint = 0;
+                double excess = largest_limit_excess_rad(planner, &joint);
+                INFO(tp_arm_dof_name((tp_arm_dof)joint) << " past its limit by "
+                                                        << excess * 180 / M_PI << " deg");
+                CHECK(excess <= tolerance_rad);
+                if (excess > worst_excess_rad) {
+                    worst_excess_rad = excess;
+                    worst_text = text + "(" + tp_arm_dof_name((tp_arm_dof)joint) + ")";
+                }
                 tp_planner_free(planner);
                 tp_score_free(&score);
             }
-    std::printf("every unit at pp and ff, 60 and 150 bpm: planned r/a within %.4f of the "
-                "score\n", worst_r);
+    std::printf("every unit at pp..ff, 60..150 bpm: planned r/a within %.4f of the score; the "
+                "joints at most %.3g deg past a limit (< 0: inside), in\n%s\n",
+                worst_r, worst_excess_rad * 180 / M_PI, worst_text.c_str());
 }
