@@ -11,8 +11,10 @@
  *     osc_protocol.c, /ping, /subscribe and /unsubscribe, and the reading
  *     and parsing of scores (with /score/load's path confinement);
  *  2. tp_osc_dispatch_prepare: a score's strokes planned and, for a score or
- *     a /grip of another grip or performer, a new body built (ODE: a
- *     fraction of a second each), so that the step loop never waits for them;
+ *     a /grip of another grip or performer than the simulated body's, a new
+ *     body built (ODE: a fraction of a second each), so that the step loop
+ *     never waits for them; a /score/play of a score whose body is not the
+ *     simulated one brings a fresh copy of the score with its own body;
  *  3. tp_osc_dispatch_queue: the record, with its timetag on the monotonic
  *     clock, onto the command queue ("busy" when it is full).
  */
@@ -49,6 +51,17 @@ struct tp_osc_dispatch {
     enum tp_grip asked_grip;       /* the last /grip passed to the loop */
     int verbose;                   /* 1: log commands and refusals */
     struct tp_osc_replies replies;
+    /* The last score passed to the loop, as stage 2 prepared it: its grip
+     * and performer, whether it brought a body that no /score/play has used
+     * yet, and a copy of it for a /score/play that needs a body of its own
+     * (note_count 0 before any). */
+    enum tp_grip loaded_grip;
+    int loaded_performer;
+    int loaded_body_unused;
+    struct tp_score loaded_copy;
+    struct tp_score pending_copy;  /* the score between stages 2 and 3 */
+    enum tp_grip pending_grip;
+    int pending_performer;
 };
 
 /* Stage 1. Returns 1 when *record (filled here) goes on to stages 2 and 3,
@@ -72,6 +85,9 @@ void tp_osc_dispatch_queue(struct tp_osc_dispatch *dispatch,
 
 /* A timetag on CLOCK_MONOTONIC, s; < 0 for "immediately" (0 seconds). */
 double tp_osc_timetag_to_monotonic_s(lo_timetag timetag);
+
+/* Frees the copies of scores the dispatch keeps. */
+void tp_osc_dispatch_free(struct tp_osc_dispatch *dispatch);
 
 #ifdef __cplusplus
 }
