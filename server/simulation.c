@@ -15,7 +15,11 @@
  * correct each note's lead by its primary contact's error (deterministic:
  * the same score gives the same leads). Live hits use a table of leads by
  * variation and dynamic, measured the same way, with one pass, on isolated
- * strokes (tp_simulation_prepare_live).
+ * strokes at 90 bpm (tp_simulation_prepare_live). The planner stretches a
+ * unit's time with the beat, so the part of the lead from the unit's
+ * kinematics grows with the beat period while the servos' lag does not: a
+ * second, slower mf stroke of each variation gives the lead's slope against
+ * the period, and a live hit at another tempo takes its lead on that line.
  *
  * Contacts are attached to notes: a contact's note is the hand's stroke
  * whose impact is nearest its onset (within NOTE_WINDOW_S); the first
@@ -67,9 +71,19 @@
 #define MAX_LEAD_PASSES 8
 #define KINEMATIC_WINDOW_S 0.15
 #define CALIBRATION_TOLERANCE_S 0.0002
-/* Live leads are measured at this tempo; strokes this far apart. */
+/* Live leads are measured at this tempo, and their slope against the beat
+ * period from one more mf stroke at the slower one; a hand's strokes are
+ * this far apart at 90 bpm (further apart in proportion at slower tempi). */
 #define LIVE_CALIBRATION_BPM 90.0
+#define LIVE_SLOPE_BPM 45.0
 #define LIVE_CALIBRATION_GAP_S 1.5
+
+/* Live leads: at LIVE_CALIBRATION_BPM by variation and dynamic, and their
+ * change per second of beat period by variation. */
+struct live_leads {
+    double at_calibration_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];
+    double per_period_s[TP_VARIATION_COUNT];
+};
 
 struct stroke_record {
     struct tp_stroke stroke;
@@ -108,7 +122,7 @@ struct tp_simulation {
     struct engine *engine;
     double score_end_s;
     int live_ready;
-    double live_lead_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];
+    struct live_leads live;
     int pending_grip;
     enum tp_grip next_grip;
     int skip_at_rest;      /* tp_simulation_skip_at_rest */
@@ -843,43 +857,60 @@ double tp_simulation_score_end_s(const struct tp_simulation *sim)
 
 /* ---- live hits ---------------------------------------------------------- */
 
-/* Isolated strokes of every variation and dynamic, hands alternating. */
+/* One isolated live stroke at t_s; its note number says which lead it measures. */
+static void live_record(struct stroke_record *r, const struct tp_gesture_unit *unit,
+                        enum tp_hand hand, double t_s, double tempo_bpm,
+                        enum tp_dynamic dynamic, int note)
+{
+    memset(r, 0, sizeof *r);
+    r->stroke = (struct tp_stroke){.hand = hand,
+                                   .unit = unit,
+                                   .impact_s = t_s,
+                                   .tempo_bpm = tempo_bpm,
+                                   .dynamic = dynamic,
+                                   .target_r = tp_location_radius(TP_ONE_THIRD),
+                                   .note = note};
+    r->onset_s = t_s;
+}
+
+/* Isolated strokes of every variation and dynamic at LIVE_CALIBRATION_BPM
+ * (notes v * TP_DYNAMIC_COUNT + d), then one mf stroke of each variation at
+ * LIVE_SLOPE_BPM (notes LIVE_SLOPE_NOTE + v); hands alternating. */
+#define LIVE_SLOPE_NOTE (TP_VARIATION_COUNT * TP_DYNAMIC_COUNT)
+#define LIVE_RECORDS_MAX (LIVE_SLOPE_NOTE + TP_VARIATION_COUNT)
 static int live_records(const struct tp_simulation *sim, const struct engine *e,
                         struct stroke_record *records, int *count)
 {
     int n = 0;
     double t_s = e->time_s + 1.0;
-    for (int v = 0; v < TP_VARIATION_COUNT; v++)
-        for (int d = 0; d < TP_DYNAMIC_COUNT; d++) {
-            const struct tp_gesture_unit *unit = tp_gesture_db_find(
-                sim->config.db, e->grip, (enum tp_variation)v, TP_ONE_THIRD, e->performer);
-            if (!unit)
-                continue;
-            struct stroke_record *r = &records[n];
-            memset(r, 0, sizeof *r);
-            r->stroke = (struct tp_stroke){.hand = n % 2 ? TP_LEFT : TP_RIGHT,
-                                           .unit = unit,
-                                           .impact_s = t_s,
-                                           .tempo_bpm = LIVE_CALIBRATION_BPM,
-                                           .dynamic = (enum tp_dynamic)d,
-                                           .target_r = tp_location_radius(TP_ONE_THIRD),
-                                           .note = v * TP_DYNAMIC_COUNT + d};
-            r->onset_s = t_s;
-            t_s += LIVE_CALIBRATION_GAP_S / 2;
-            n++;
-        }
+    for (int slow = 0; slow < 2; slow++)
+        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+            for (int d = slow ? TP_MF : 0; d < (slow ? TP_MF + 1 : TP_DYNAMIC_COUNT); d++) {
+                const struct tp_gesture_unit *unit = tp_gesture_db_find(
+                    sim->config.db, e->grip, (enum tp_variation)v, TP_ONE_THIRD, e->performer);
+                if (!unit)
+                    continue;
+                double tempo_bpm = slow ? LIVE_SLOPE_BPM : LIVE_CALIBRATION_BPM;
+                t_s += slow ? LIVE_CALIBRATION_GAP_S * LIVE_CALIBRATION_BPM / LIVE_SLOPE_BPM / 2
+                            : 0.0;
+                live_record(&records[n], unit, n % 2 ? TP_LEFT : TP_RIGHT, t_s, tempo_bpm,
+                            (enum tp_dynamic)d,
+                            slow ? LIVE_SLOPE_NOTE + v : v * TP_DYNAMIC_COUNT + d);
+                t_s += slow ? 0.0 : LIVE_CALIBRATION_GAP_S / 2;
+                n++;
+            }
     *count = n;
     return n > 0 ? 0 : -1;
 }
 
-/* The live leads of engine e, by variation and dynamic (see the header
- * comment), measured in a shadow engine. */
+/* The live leads of engine e (see the header comment), measured in a
+ * shadow engine. */
 static int measure_live_leads(const struct tp_simulation_config *config, const struct engine *e,
-                              double leads_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT],
-                              const struct tp_cancel *cancel, struct tp_error *err)
+                              struct live_leads *leads, const struct tp_cancel *cancel,
+                              struct tp_error *err)
 {
     const struct tp_simulation view = {.config = *config};
-    struct stroke_record records[TP_VARIATION_COUNT * TP_DYNAMIC_COUNT];
+    struct stroke_record records[LIVE_RECORDS_MAX];
     int count = 0;
     if (live_records(&view, e, records, &count) != 0)
         return tp_error_set(err, "", 0, 0,
@@ -889,19 +920,36 @@ static int measure_live_leads(const struct tp_simulation_config *config, const s
                                     last_onset_s(records, count) + 0.5,
                                     LIVE_CALIBRATION_PASSES, cancel, err) != 0)
         return -1;
-    memset(leads_s, 0, sizeof(double) * TP_VARIATION_COUNT * TP_DYNAMIC_COUNT);
+    memset(leads, 0, sizeof *leads);
     for (int i = 0; i < count; i++) {
         int note = records[i].stroke.note;
-        leads_s[note / TP_DYNAMIC_COUNT][note % TP_DYNAMIC_COUNT] = records[i].stroke.lead_s;
+        if (note < LIVE_SLOPE_NOTE)
+            leads->at_calibration_s[note / TP_DYNAMIC_COUNT][note % TP_DYNAMIC_COUNT] =
+                records[i].stroke.lead_s;
+    }
+    const double period_change_s = 60.0 / LIVE_SLOPE_BPM - 60.0 / LIVE_CALIBRATION_BPM;
+    for (int i = 0; i < count; i++) {
+        int v = records[i].stroke.note - LIVE_SLOPE_NOTE;
+        if (v >= 0)
+            leads->per_period_s[v] =
+                (records[i].stroke.lead_s - leads->at_calibration_s[v][TP_MF]) / period_change_s;
     }
     return 0;
+}
+
+/* The lead of a live stroke at tempo_bpm. */
+static double live_lead_s(const struct live_leads *leads, enum tp_variation variation,
+                          enum tp_dynamic dynamic, double tempo_bpm)
+{
+    return leads->at_calibration_s[variation][dynamic] +
+           leads->per_period_s[variation] * (60.0 / tempo_bpm - 60.0 / LIVE_CALIBRATION_BPM);
 }
 
 int tp_simulation_prepare_live(struct tp_simulation *sim, struct tp_error *err)
 {
     if (sim->live_ready)
         return 0;
-    if (measure_live_leads(&sim->config, sim->engine, sim->live_lead_s, NULL, err) != 0)
+    if (measure_live_leads(&sim->config, sim->engine, &sim->live, NULL, err) != 0)
         return -1;
     sim->live_ready = 1;
     return 0;
@@ -912,7 +960,7 @@ static double live_latency_s(const struct tp_simulation *sim,
                              enum tp_dynamic dynamic, double tempo_bpm)
 {
     const struct engine *e = sim->engine;
-    double lead = sim->live_lead_s[variation][dynamic];
+    double lead = live_lead_s(&sim->live, variation, dynamic, tempo_bpm);
     double latency = tp_planner_preparation_s(e->planner, unit, tempo_bpm, dynamic) + lead;
     return fmax(latency, 0.0) + 2.0 * e->step_s;
 }
@@ -967,7 +1015,8 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
     r->stroke = (struct tp_stroke){.hand = hit->hand,
                                    .unit = unit,
                                    .impact_s = impact,
-                                   .lead_s = sim->live_lead_s[hit->variation][hit->dynamic],
+                                   .lead_s = live_lead_s(&sim->live, hit->variation, hit->dynamic,
+                                                         hit->tempo_bpm),
                                    .tempo_bpm = hit->tempo_bpm,
                                    .dynamic = hit->dynamic,
                                    .target_r = tp_location_radius(hit->location),
@@ -1132,7 +1181,7 @@ int tp_simulation_queue_prepared(struct tp_simulation *sim,
 
 struct tp_prepared_body {
     struct engine *engine;
-    double live_lead_s[TP_VARIATION_COUNT][TP_DYNAMIC_COUNT];
+    struct live_leads live;
 };
 
 void tp_prepared_body_free(struct tp_prepared_body *prepared)
@@ -1175,7 +1224,7 @@ static void swap_body_now(struct tp_simulation *sim, struct tp_prepared_body *pr
     fresh->stats = old->stats;
     sim->engine = fresh;
     prepared->engine = old;
-    memcpy(sim->live_lead_s, prepared->live_lead_s, sizeof sim->live_lead_s);
+    sim->live = prepared->live;
     sim->live_ready = 1;
     sim->config.grip = fresh->grip;
     sim->pending_grip = 0;
@@ -1269,7 +1318,7 @@ struct tp_prepared_body *tp_simulation_prepare_body(
                      performer, tp_grip_name(grip));
         return NULL;
     }
-    if (measure_live_leads(config, p->engine, p->live_lead_s, cancel, err) != 0) {
+    if (measure_live_leads(config, p->engine, &p->live, cancel, err) != 0) {
         tp_prepared_body_free(p);
         return NULL;
     }

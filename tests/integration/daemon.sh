@@ -144,6 +144,25 @@ check "its /impact arrives once the peak force is known, under 25 ms after the t
     awk -v v="$arrival_ms" 'BEGIN { exit !(v != "" && v >= -2 && v <= 25) }'
 
 out=$(client <<'EOF'
+send /subscribe i $PORT
+send /tempo f 60
+at 2500 /hit ssss L legato rim ff
+expect /impact 5000
+send /tempo f 150
+at 1500 /hit ssss R staccato centre pp
+expect /impact 5000
+wait 300
+send /tempo f 90
+send /status
+expect /status 2000
+send /unsubscribe i $PORT
+EOF
+)
+worst_ms=$(sed -n 's/.* timetag_worst_ms \([-0-9.e]*\).*/\1/p' <<<"$out")
+check "timetagged hits at 60 and 150 bpm land at their timetags within 2 ms (worst $worst_ms ms)" \
+    awk -v v="$worst_ms" 'BEGIN { exit !(v != "" && v >= -2 && v <= 2) }'
+
+out=$(client <<'EOF'
 at -200 /hit s R
 expect /hit/planned 2000
 EOF

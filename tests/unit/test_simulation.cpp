@@ -507,6 +507,42 @@ TEST_CASE("a live hit lands when it was planned to, now or at a future time")
     tp_simulation_free(sim);
 }
 
+TEST_CASE("a live hit lands on its planned time at any tempo from 30 to 300 bpm")
+{
+    // within 1 ms up to 240 bpm; at the 300 bpm end of /tempo's range the
+    // lead's line through 45 and 90 bpm is off by up to 1.7 ms (tenuto pp)
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
+    const double tempi_bpm[] = {30.0, 60.0, 150.0, 240.0, 300.0};
+    const tp_dynamic dynamics[] = {TP_PP, TP_FF};
+    double worst_ms = 0.0;
+    int hits = 0;
+    for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (double tempo_bpm : tempi_bpm)
+            for (tp_dynamic dynamic : dynamics) {
+                tp_hit hit = {TP_RIGHT, (tp_variation)v, TP_ONE_THIRD, dynamic, tempo_bpm, -1.0};
+                double planned_s = 0;
+                REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+                run_result r;
+                while (tp_simulation_time_s(sim) < planned_s + 0.6) {
+                    tp_simulation_step(sim);
+                    take_events(sim, r);
+                }
+                for (const tp_impact &c : r.contacts)
+                    if (c.primary) {
+                        double error_ms = 1000 * std::fabs(c.time_s - planned_s);
+                        CHECK(error_ms < (tempo_bpm <= 240.0 ? 1.0 : 2.0));
+                        worst_ms = std::fmax(worst_ms, error_ms);
+                        hits++;
+                    }
+            }
+    WARN("live hits at 30..300 bpm, pp and ff: " << hits << " primaries, worst error "
+                                                 << worst_ms << " ms");
+    CHECK(hits == TP_VARIATION_COUNT * 5 * 2);
+    tp_simulation_free(sim);
+}
+
 TEST_CASE("gains are refused for unknown joints and negative values, the kinematic mode too")
 {
     tp_simulation *sim = new_simulation();
