@@ -43,7 +43,9 @@
 
 #define TP_OSC_OUTGOING_QUEUE 2048   /* records waiting for the sender */
 #define TP_OSC_WORKER_QUEUE 256      /* commands waiting for the preparation thread */
-#define TP_OSC_RATE_MIN_HZ 100.0
+/* The engine's lowest rate; above 10 kHz the loop's sleeps are too short
+ * to keep. */
+#define TP_OSC_RATE_MIN_HZ TP_SIMULATION_RATE_MIN_HZ
 #define TP_OSC_RATE_MAX_HZ 10000.0
 /* How long after SIGINT / SIGTERM the step loop may stay inside one long
  * simulation call (a score's planning, a grip change) before the process

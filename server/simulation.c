@@ -611,11 +611,13 @@ static int check_config(const struct tp_simulation_config *config, struct tp_err
     if (config->performer < 0 || config->performer >= config->db->performer_count)
         return tp_error_set(err, "", 0, 0, "performer %d: expected 0..%d", config->performer,
                             config->db->performer_count - 1);
-    if (!(config->rate_hz >= 500.0 && config->rate_hz <= 20000.0))
+    if (!(config->rate_hz >= TP_SIMULATION_RATE_MIN_HZ &&
+          config->rate_hz <= TP_SIMULATION_RATE_MAX_HZ))
         return tp_error_set(err, "", 0, 0,
-                            "physics rate %g Hz: expected 500 to 20000 Hz (a step of "
+                            "physics rate %g Hz: expected %g to %g Hz (a step of "
                             "2 ms or less keeps a contact over several steps)",
-                            config->rate_hz);
+                            config->rate_hz, TP_SIMULATION_RATE_MIN_HZ,
+                            TP_SIMULATION_RATE_MAX_HZ);
     if (config->lead_passes < 0 || config->lead_passes > MAX_LEAD_PASSES)
         return tp_error_set(err, "", 0, 0, "lead passes %d: expected 0 to %d",
                             config->lead_passes, MAX_LEAD_PASSES);

@@ -51,8 +51,14 @@ struct tp_event {
     char message[120];
 };
 
+/* The physics rates a simulation accepts: a step of 2 ms or less keeps a
+ * stick contact (3-8 ms, FACTS.md) over several steps. */
+#define TP_SIMULATION_RATE_MIN_HZ 500.0
+#define TP_SIMULATION_RATE_MAX_HZ 20000.0
+
 struct tp_simulation_config {
-    double rate_hz;            /* physics rate (default 1000) */
+    double rate_hz;            /* physics rate (default 1000; TP_SIMULATION_RATE_MIN_HZ
+                                  ..TP_SIMULATION_RATE_MAX_HZ) */
     double head_radius_m;      /* default 0.33 */
     const struct tp_gesture_db *db;
     int performer;             /* index into db->performers */

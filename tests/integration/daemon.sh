@@ -426,7 +426,7 @@ done
 check "--help lists every option and address${missing:+ (missing:$missing)}" test -z "$missing"
 "$DAEMON" serve --bogus 2>/dev/null
 check "an unknown option exits 2" test $? -eq 2
-"$DAEMON" serve --rate 5 2>/dev/null
+"$DAEMON" serve --rate 200 2>/dev/null
 check "a rate out of range exits 2" test $? -eq 2
 start_daemon "$OUT/serve-busy.log"
 timeout -s KILL 10 "$DAEMON" serve --data data --port "$PORT" 2>"$OUT/serve-taken.log"
