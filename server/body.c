@@ -7,7 +7,13 @@
  * Every body's frame is its segment's frame of skeleton.h, with the origin
  * moved to the centre of mass (ODE requires it). Joint angles are recovered
  * from the bodies' rotations by the same Euler decomposition as tp_arm_fk, so
- * that a planned angle and a simulated one mean the same thing. The left arm
+ * that a planned angle and a simulated one mean the same thing. The
+ * shoulder's velocities, torques and mass matrix are not on its Euler axes,
+ * which turn parallel with the upper arm straight down, but on the world's
+ * z, y and x axes (in that order, the slots of TP_SHOULDER_Z, _Y, _X): its
+ * velocity is the upper arm's angular velocity, its torque the AMotor's,
+ * with no singularity anywhere (control.c servos the shoulder's orientation
+ * accordingly). The left arm
  * is read and driven in its mirror image (the right arm's space, reflection
  * S = diag(1, -1, 1)): positions p -> S p, rotations R -> S R S, angular
  * vectors w -> -S w, and generalized quantities by tp_arm_mirror.
@@ -460,14 +466,13 @@ static const int dof_segment[TP_ARM_DOF] = {TP_UPPER_ARM, TP_UPPER_ARM, TP_UPPER
                                             TP_FOREARM,   TP_FOREARM,   TP_HAND,
                                             TP_HAND,      TP_STICK,     TP_STICK};
 
-static void dof_axes(const struct frame f[TP_SEGMENT_COUNT], const double q[TP_ARM_DOF],
-                     double axis[TP_ARM_DOF][3])
+static void dof_axes(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_ARM_DOF][3])
 {
-    double yaw = q[TP_SHOULDER_Z];
-    axis[TP_SHOULDER_Z][0] = 0, axis[TP_SHOULDER_Z][1] = 0, axis[TP_SHOULDER_Z][2] = 1;
-    axis[TP_SHOULDER_Y][0] = -sin(yaw), axis[TP_SHOULDER_Y][1] = cos(yaw);
-    axis[TP_SHOULDER_Y][2] = 0;
-    column(f[TP_UPPER_ARM].rotation, 0, axis[TP_SHOULDER_X]);
+    for (int k = 0; k < 3; k++) {
+        axis[TP_SHOULDER_Z][k] = k == 2;
+        axis[TP_SHOULDER_Y][k] = k == 1;
+        axis[TP_SHOULDER_X][k] = k == 0;
+    }
     column(f[TP_UPPER_ARM].rotation, 1, axis[TP_ELBOW_FLEX]);
     column(f[TP_FOREARM].rotation, 0, axis[TP_FOREARM_ROLL]);
     column(f[TP_FOREARM].rotation, 1, axis[TP_WRIST_FLEX]);
@@ -476,27 +481,11 @@ static void dof_axes(const struct frame f[TP_SEGMENT_COUNT], const double q[TP_A
     column(f[TP_STICK].rotation, 2, axis[TP_GRIP_Z]);
 }
 
-/* Solves [1 c; c 1] [x0; x1] = [b0; b1] (two unit axes at cosine c). */
-static void solve_pair(double c, double b0, double b1, double *x0, double *x1)
-{
-    double det = 1.0 - c * c;
-    if (det < 1e-3)
-        det = 1e-3;
-    *x0 = (b0 - c * b1) / det;
-    *x1 = (b1 - c * b0) / det;
-}
-
 static void joint_rates(const struct frame f[TP_SEGMENT_COUNT],
                         double axis[TP_ARM_DOF][3], double rate[TP_ARM_DOF])
 {
-    const double *w = f[TP_UPPER_ARM].angular_rps;
-    rate[TP_SHOULDER_Y] = dot3(w, axis[TP_SHOULDER_Y]);
-    double rest[3];
-    for (int k = 0; k < 3; k++)
-        rest[k] = w[k] - rate[TP_SHOULDER_Y] * axis[TP_SHOULDER_Y][k];
-    solve_pair(dot3(axis[TP_SHOULDER_Z], axis[TP_SHOULDER_X]),
-               dot3(rest, axis[TP_SHOULDER_Z]), dot3(rest, axis[TP_SHOULDER_X]),
-               &rate[TP_SHOULDER_Z], &rate[TP_SHOULDER_X]);
+    for (int d = TP_SHOULDER_Z; d <= TP_SHOULDER_X; d++)
+        rate[d] = dot3(f[TP_UPPER_ARM].angular_rps, axis[d]);
     for (int d = TP_ELBOW_FLEX; d < TP_ARM_DOF; d++) {
         int s = dof_segment[d];
         double rel[3];
@@ -588,7 +577,8 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
 /* The generalized velocity-product forces (Coriolis, centrifugal,
  * gyroscopic) c(q, q') of M q'' + c = tau + G: the virtual power of the
  * segments' accelerations at q'' = 0. Frame k turns with w_k = sum_{j<=k}
- * q'_j a_j; its axis a_k, fixed in frame k-1, turns at w_{k-1} x a_k, so the
+ * q'_j a_j; its axis a_k, fixed in frame k-1, turns at w_{k-1} x a_k (the
+ * shoulder's world axes do not turn), so the
  * frames' angular accelerations are sum_j q'_j (w_{j-1} x a_j); points follow
  * a(P) = a(P0) + alpha x r + w x (w x r) along the chain. */
 static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
@@ -600,8 +590,9 @@ static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT],
     double w[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
     double seg_w[TP_SEGMENT_COUNT][3], seg_alpha[TP_SEGMENT_COUNT][3];
     for (int k = 0, s = 0; k < TP_ARM_DOF; k++) {
-        double turn[3];
-        cross3(w, axis[k], turn);
+        double turn[3] = {0, 0, 0};
+        if (k > TP_SHOULDER_X)
+            cross3(w, axis[k], turn);
         for (int i = 0; i < 3; i++) {
             alpha[i] += rate[k] * turn[i];
             w[i] += rate[k] * axis[k][i];
@@ -675,7 +666,7 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
     double (*axis)[3] = out->axis;
     read_frames(body, hand, f);
     decompose(f, out->angle_rad);
-    dof_axes(f, out->angle_rad, axis);
+    dof_axes(f, axis);
     joint_rates(f, axis, out->velocity_rps);
     chain_loads(f, axis, out->mass_matrix, out->gravity_nm);
     velocity_forces(f, axis, out->velocity_rps, out->velocity_nm);
@@ -696,13 +687,10 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
 static void joint_torques(const double axis[TP_ARM_DOF][3], const double torque[TP_ARM_DOF],
                           double out[TP_SEGMENT_COUNT][3])
 {
-    double t_z, t_x;
-    solve_pair(dot3(axis[TP_SHOULDER_Z], axis[TP_SHOULDER_X]), torque[TP_SHOULDER_Z],
-               torque[TP_SHOULDER_X], &t_z, &t_x);
     for (int k = 0; k < 3; k++) {
-        out[TP_UPPER_ARM][k] = t_z * axis[TP_SHOULDER_Z][k] +
+        out[TP_UPPER_ARM][k] = torque[TP_SHOULDER_Z] * axis[TP_SHOULDER_Z][k] +
                                torque[TP_SHOULDER_Y] * axis[TP_SHOULDER_Y][k] +
-                               t_x * axis[TP_SHOULDER_X][k];
+                               torque[TP_SHOULDER_X] * axis[TP_SHOULDER_X][k];
         out[TP_FOREARM][k] = torque[TP_ELBOW_FLEX] * axis[TP_ELBOW_FLEX][k] +
                              torque[TP_FOREARM_ROLL] * axis[TP_FOREARM_ROLL][k];
         out[TP_HAND][k] = torque[TP_WRIST_FLEX] * axis[TP_WRIST_FLEX][k] +

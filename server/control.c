@@ -7,13 +7,24 @@
  * predicted next state (q + h q', q' + h q'') instead of the current one:
  *     tau = Ks (T - q - h q') + Kd (T' - q' - h q'') + M T'' + c - G,
  * with q'' the acceleration these torques produce, M q'' + c = tau + G,
- * i.e. (M + h Kd) q'' = Ks (...) + Kd (T' - q') + M T''. M is the arm's joint-space mass matrix (body.h), so the coupling
- * of the axes, and the shoulder's near-parallel Z and X axes when the arm
- * hangs, are accounted for. This stays stable for any gain at the step h,
+ * i.e. (M + h Kd) q'' = Ks (...) + Kd (T' - q') + M T''. M is the arm's
+ * joint-space mass matrix (body.h), so the coupling of the axes is accounted
+ * for. This stays stable for any gain at the step h,
  * where explicit PD diverges once kd h / I or ks h^2 / I grows (FACTS.md).
  * The feed-forward M T'' + c - G (inverse dynamics: c the Coriolis,
  * centrifugal and gyroscopic forces, G gravity) removes the tracking lag a
  * pure spring would show (Bouënard, CASA 2009: IK + ID).
+ *
+ * The shoulder's Z-Y-X angles are singular with the upper arm hanging
+ * straight down (yaw and roll turn about the same axis there), so its three
+ * DOFs are servoed on the world's z, y and x axes (body.h: its velocities,
+ * torques and mass matrix are on those axes): the spring takes the
+ * orientation error between the target and the actual upper arm as a
+ * rotation vector, the damper the angular velocity error, and the target's
+ * Euler rates and accelerations are turned into an angular velocity and
+ * acceleration (the forward map, regular everywhere). Away from the
+ * singularity this is T - q to first order; near it, a target reached by
+ * trading yaw against roll is the small turn it is.
  */
 #include "control.h"
 
@@ -86,21 +97,124 @@ static void solve(double a[TP_ARM_DOF][TP_ARM_DOF], double b[TP_ARM_DOF])
     }
 }
 
+/* The shoulder's rotation Rz(yaw) Ry(elevation) Rx(roll) (tp_arm_fk's
+ * order) from a hand's angles, and its three joint axes in that hand's
+ * world: z, Rz y, Rz Ry x. */
+static void shoulder_frame(const double q[TP_ARM_DOF], double rotation[9], double axis[3][3])
+{
+    double rz[9], ry[9], rx[9], rzy[9];
+    tp_rot_axis(2, q[TP_SHOULDER_Z], rz);
+    tp_rot_axis(1, q[TP_SHOULDER_Y], ry);
+    tp_rot_axis(0, q[TP_SHOULDER_X], rx);
+    tp_rot_mul(rz, ry, rzy);
+    tp_rot_mul(rzy, rx, rotation);
+    for (int k = 0; k < 3; k++) {
+        axis[0][k] = k == 2 ? 1.0 : 0.0;
+        axis[1][k] = rz[k * 3 + 1];
+        axis[2][k] = rzy[k * 3];
+    }
+}
+
+/* The rotation vector (axis times angle, rad) that turns b into a: the
+ * logarithm of a b^T. */
+static void rotation_error(const double a[9], const double b[9], double out[3])
+{
+    double e[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            e[i * 3 + j] = a[i * 3] * b[j * 3] + a[i * 3 + 1] * b[j * 3 + 1] +
+                           a[i * 3 + 2] * b[j * 3 + 2];
+    double half_skew[3] = {0.5 * (e[7] - e[5]), 0.5 * (e[2] - e[6]), 0.5 * (e[3] - e[1])};
+    double sine = sqrt(half_skew[0] * half_skew[0] + half_skew[1] * half_skew[1] +
+                       half_skew[2] * half_skew[2]);
+    double cosine = 0.5 * (e[0] + e[4] + e[8] - 1.0);
+    double angle = atan2(sine, cosine);
+    double factor = sine > 1e-12 ? angle / sine : 1.0;
+    for (int k = 0; k < 3; k++)
+        out[k] = factor * half_skew[k];
+}
+
+/* A world vector (x, y, z) into the shoulder's slots (z, y, x: body.h). */
+static void into_shoulder_slots(const double v[3], double out[TP_ARM_DOF])
+{
+    out[TP_SHOULDER_Z] = v[2];
+    out[TP_SHOULDER_Y] = v[1];
+    out[TP_SHOULDER_X] = v[0];
+}
+
+/* The target's angular velocity and acceleration of the upper arm from its
+ * Euler rates T' and accelerations T'': w = sum T'_i a_i, and alpha =
+ * sum T''_i a_i + T'_Y (w_Z x a_Y) + T'_X ((w_Z + w_Y) x a_X), as a_Y turns
+ * with the yaw and a_X with yaw and elevation. */
+static void shoulder_target_motion(const struct tp_arm_target_step *target,
+                                   const double axis[3][3], double w[3], double alpha[3])
+{
+    const double *rate = target->velocity_rps + TP_SHOULDER_Z;
+    const double *acc = target->acceleration_rps2 + TP_SHOULDER_Z;
+    double yaw_w[3], upper_w[3], turn_y[3], turn_x[3];
+    for (int k = 0; k < 3; k++) {
+        yaw_w[k] = rate[0] * axis[0][k];
+        upper_w[k] = yaw_w[k] + rate[1] * axis[1][k];
+    }
+    turn_y[0] = yaw_w[1] * axis[1][2] - yaw_w[2] * axis[1][1];
+    turn_y[1] = yaw_w[2] * axis[1][0] - yaw_w[0] * axis[1][2];
+    turn_y[2] = yaw_w[0] * axis[1][1] - yaw_w[1] * axis[1][0];
+    turn_x[0] = upper_w[1] * axis[2][2] - upper_w[2] * axis[2][1];
+    turn_x[1] = upper_w[2] * axis[2][0] - upper_w[0] * axis[2][2];
+    turn_x[2] = upper_w[0] * axis[2][1] - upper_w[1] * axis[2][0];
+    for (int k = 0; k < 3; k++) {
+        w[k] = upper_w[k] + rate[2] * axis[2][k];
+        alpha[k] = acc[0] * axis[0][k] + acc[1] * axis[1][k] + acc[2] * axis[2][k] +
+                   rate[1] * turn_y[k] + rate[2] * turn_x[k];
+    }
+}
+
+/* The servo errors of every DOF: the position error now and at the
+ * predicted next state (h ahead), the velocity error, and the target's
+ * acceleration; the shoulder's on the world axes (see the header). */
+static void servo_errors(const struct tp_arm_state *state, const struct tp_arm_target_step *target,
+                         double step_s, double now[TP_ARM_DOF], double ahead[TP_ARM_DOF],
+                         double rate[TP_ARM_DOF], double acceleration[TP_ARM_DOF])
+{
+    for (int i = 0; i < TP_ARM_DOF; i++) {
+        now[i] = target->angle_rad[i] - state->angle_rad[i];
+        ahead[i] = now[i] - step_s * state->velocity_rps[i];
+        rate[i] = target->velocity_rps[i] - state->velocity_rps[i];
+        acceleration[i] = target->acceleration_rps2[i];
+    }
+    double wanted[9], actual[9], wanted_axis[3][3], actual_axis[3][3];
+    shoulder_frame(target->angle_rad, wanted, wanted_axis);
+    shoulder_frame(state->angle_rad, actual, actual_axis);
+    double turn[3], wanted_w[3], wanted_alpha[3], turn_ahead[3], spin[3];
+    double actual_w[3] = {state->velocity_rps[TP_SHOULDER_X], state->velocity_rps[TP_SHOULDER_Y],
+                          state->velocity_rps[TP_SHOULDER_Z]};
+    rotation_error(wanted, actual, turn);
+    shoulder_target_motion(target, (const double(*)[3])wanted_axis, wanted_w, wanted_alpha);
+    for (int k = 0; k < 3; k++) {
+        turn_ahead[k] = turn[k] - step_s * actual_w[k];
+        spin[k] = wanted_w[k] - actual_w[k];
+    }
+    into_shoulder_slots(turn, now);
+    into_shoulder_slots(turn_ahead, ahead);
+    into_shoulder_slots(spin, rate);
+    into_shoulder_slots(wanted_alpha, acceleration);
+}
+
 void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_state *state,
                         const struct tp_arm_target_step *target, double step_s,
                         double torque_nm[TP_ARM_DOF])
 {
     /* explicit spring and damper at the predicted position, plus the
      * target's inertial feed-forward M T'' */
+    double now[TP_ARM_DOF], ahead[TP_ARM_DOF], rate[TP_ARM_DOF], acceleration[TP_ARM_DOF];
+    servo_errors(state, target, step_s, now, ahead, rate, acceleration);
     double predicted[TP_ARM_DOF], inertial[TP_ARM_DOF], rhs[TP_ARM_DOF];
     double a[TP_ARM_DOF][TP_ARM_DOF];
     for (int i = 0; i < TP_ARM_DOF; i++) {
-        double q = state->angle_rad[i], rate = state->velocity_rps[i];
-        predicted[i] = gains->ks[i] * (target->angle_rad[i] - q - step_s * rate) +
-                       gains->kd[i] * (target->velocity_rps[i] - rate);
+        predicted[i] = gains->ks[i] * ahead[i] + gains->kd[i] * rate[i];
         inertial[i] = 0;
         for (int j = 0; j < TP_ARM_DOF; j++) {
-            inertial[i] += state->mass_matrix[i][j] * target->acceleration_rps2[j];
+            inertial[i] += state->mass_matrix[i][j] * acceleration[j];
             a[i][j] = state->mass_matrix[i][j];
         }
         a[i][i] += step_s * gains->kd[i];
@@ -114,6 +228,5 @@ void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_st
                        state->velocity_nm[i] - state->gravity_nm[i];
     for (int i = 0; i < TP_ARM_DOF; i++)
         if (gains->hand_tuned[i])
-            torque_nm[i] = gains->ks[i] * (target->angle_rad[i] - state->angle_rad[i]) +
-                           gains->kd[i] * (target->velocity_rps[i] - state->velocity_rps[i]);
+            torque_nm[i] = gains->ks[i] * now[i] + gains->kd[i] * rate[i];
 }

@@ -128,3 +128,58 @@ TEST_CASE("servos holding a static target keep the tip on its forward kinematics
         tp_body_free(body);
     }
 }
+
+/* The angle between two rotations (row-major 3x3), rad. */
+static double rotation_angle_between(const double a[9], const double b[9])
+{
+    double trace = 0;
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            trace += a[k * 3 + i] * b[k * 3 + i];
+    return std::acos(std::max(-1.0, std::min(1.0, 0.5 * (trace - 1))));
+}
+
+TEST_CASE("the shoulder servo tracks an upper arm held near straight down")
+{
+    tp_skeleton sk;
+    tp_skeleton_build(&sk, 1.78, 76.0, TP_GERMAN);
+    double q[TP_HAND_COUNT][TP_ARM_DOF];
+    playing_pose(sk, q);
+    for (double below_rad : {0.002, 0.01, 0.05}) {
+        double targets[TP_HAND_COUNT][TP_ARM_DOF];
+        std::copy(&q[0][0], &q[0][0] + TP_HAND_COUNT * TP_ARM_DOF, &targets[0][0]);
+        /* near the Z-Y-X singularity yaw and roll nearly cancel: a target with
+         * both turned is an upper arm only slightly rotated about its axis */
+        for (int h = 0; h < TP_HAND_COUNT; h++) {
+            double sign = h == TP_RIGHT ? 1 : -1;
+            targets[h][TP_SHOULDER_Y] = -M_PI / 2 + below_rad;
+            targets[h][TP_SHOULDER_Z] = sign * 0.5;
+            targets[h][TP_SHOULDER_X] = -sign * 0.4;
+        }
+        tp_body *body = tp_body_new(&sk, q);
+        tp_arm_gains gains[TP_HAND_COUNT];
+        for (int h = 0; h < TP_HAND_COUNT; h++) {
+            tp_arm_state state;
+            tp_body_read(body, (tp_hand)h, &state);
+            tp_control_auto_gains(&state, TP_GERMAN, &gains[h]);
+        }
+        servo_run(body, gains, targets, 0, 1.5);
+        for (int h = 0; h < TP_HAND_COUNT; h++) {
+            tp_arm_pose fk, pose;
+            tp_arm_fk(&sk, (tp_hand)h, targets[h], &fk);
+            tp_body_pose(body, (tp_hand)h, &pose);
+            double error_rad = rotation_angle_between(fk.rotation[TP_UPPER_ARM],
+                                                      pose.rotation[TP_UPPER_ARM]);
+            double tip_m = std::sqrt((pose.tip_m[0] - fk.tip_m[0]) * (pose.tip_m[0] - fk.tip_m[0]) +
+                                     (pose.tip_m[1] - fk.tip_m[1]) * (pose.tip_m[1] - fk.tip_m[1]) +
+                                     (pose.tip_m[2] - fk.tip_m[2]) * (pose.tip_m[2] - fk.tip_m[2]));
+            WARN(tp_hand_name((tp_hand)h) << " upper arm " << below_rad * 180 / M_PI
+                                          << " deg from straight down: "
+                                          << error_rad * 180 / M_PI << " deg from the target, tip "
+                                          << 1000 * tip_m << " mm");
+            CHECK(error_rad < 0.5 * M_PI / 180);
+            CHECK(tip_m < 0.005);
+        }
+        tp_body_free(body);
+    }
+}
