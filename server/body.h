@@ -33,7 +33,11 @@
 extern "C" {
 #endif
 
-/* The state of one arm, in skeleton.h's conventions (left arm mirrored). */
+/* The state of one arm, in skeleton.h's conventions (left arm mirrored).
+ * The shoulder's angles are its Z, Y, X Euler angles, but its velocities,
+ * inertias, forces and torques are on the world's z, y and x axes (in the
+ * slots TP_SHOULDER_Z, _Y, _X): the upper arm's angular velocity, with no
+ * singularity where the Euler axes line up (the arm straight down). */
 struct tp_arm_state {
     double angle_rad[TP_ARM_DOF];
     double velocity_rps[TP_ARM_DOF];
