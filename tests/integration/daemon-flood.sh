@@ -88,10 +88,14 @@ check "no event was dropped" test "$(value events_dropped "$F")" = 0
 unreadable_lines=$(grep -ac 'OSC error' "$OUT/serve.log")
 check "unreadable datagrams take a log line a second, not one each ($unreadable_lines lines)" \
     test "$unreadable_lines" -le 10
-# A right-hand /hit, with the live defaults back; the flood's last hits may
-# still land first.
+# A right-hand /hit, with the live defaults back and no score playing (the
+# flood may have left one looping, whose strokes would take the hit's
+# place); the flood's last hits may still land first.
 out=$(timeout -s KILL 20 "$CLIENT" "$PORT" <<'EOF' | tee "$OUT/hit.txt"
 send /subscribe i $PORT
+send /score/loop i 0
+send /score/stop
+send /gains/auto
 send /grip s german
 send /variation s legato
 send /dynamic s mf
