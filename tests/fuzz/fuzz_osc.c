@@ -15,9 +15,10 @@
  * score or a /grip of another grip or performer than the current one):
  * that costs 0.25-0.7 s of ODE set-up and lead measurement, so those
  * records go to the queue unprepared (the loop that would use them is not
- * fuzzed). Planning costs about as much per note as the score target's
- * planner (the kinematic leads of each stroke), so stage 2 plans scores of
- * at most FUZZ_OSC_PLANNED_NOTES_MAX notes: a datagram holds up to 4096.
+ * fuzzed). Planning works out every stroke's kinematic lead, which with
+ * scores of any length (a datagram holds up to 4096 notes) took most of the
+ * time (1 700 instead of 18 000 executions a second), so stage 2 plans
+ * scores of at most FUZZ_OSC_PLANNED_NOTES_MAX notes here.
  * A /score/play then never needs a body either: only a prepared score
  * becomes the loaded one, and those are of the current body's grip.
  *
