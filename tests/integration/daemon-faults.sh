@@ -21,14 +21,9 @@ cleanup() {
 }
 trap cleanup EXIT
 
-check() {
-    local name=$1
-    shift
-    if "$@"; then echo "ok $name"; else echo "not ok $name"; failures=$((failures + 1)); fi
-}
+. tests/integration/lib.bash
 
-cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$CLIENT" \
-    tests/integration/client/tp-osc-client.c -llo || { echo "not ok test client builds"; exit 1; }
+build_test_client "$CLIENT"
 
 rm -rf "$OUT/scores"
 mkdir -p "$OUT/scores"

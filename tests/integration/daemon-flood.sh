@@ -19,16 +19,11 @@ DPID=""
 cleanup() { [ -n "$DPID" ] && kill -KILL "$DPID" 2>/dev/null; }
 trap cleanup EXIT
 
-check() {
-    local name=$1
-    shift
-    if "$@"; then echo "ok $name"; else echo "not ok $name"; failures=$((failures + 1)); fi
-}
+. tests/integration/lib.bash
 
 cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$FLOOD" \
     tests/integration/client/tp-osc-flood.c || { echo "not ok flood client builds"; exit 1; }
-cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$CLIENT" \
-    tests/integration/client/tp-osc-client.c -llo || { echo "not ok test client builds"; exit 1; }
+build_test_client "$CLIENT"
 
 : >"$OUT/serve.log"
 timeout -s KILL 60 "$DAEMON" serve --port 0 --data data 2>"$OUT/serve.log" &

@@ -6,11 +6,7 @@ set -u
 cd "$(dirname "$0")/../.."
 STAGE=tests/out/daemon-install
 failures=0
-check() {
-    local name=$1
-    shift
-    if "$@"; then echo "ok $name"; else echo "not ok $name"; failures=$((failures + 1)); fi
-}
+. tests/integration/lib.bash
 
 rm -rf "$STAGE"
 timeout -s KILL 120 make -s install DESTDIR="$PWD/$STAGE" PREFIX=/opt/tp >"$STAGE.log" 2>&1

@@ -23,14 +23,9 @@ cleanup() {
 }
 trap cleanup EXIT
 
-check() {
-    local name=$1
-    shift
-    if "$@"; then echo "ok $name"; else echo "not ok $name"; failures=$((failures + 1)); fi
-}
+. tests/integration/lib.bash
 
-cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$CLIENT" \
-    tests/integration/client/tp-osc-client.c -llo || { echo "not ok test client builds"; exit 1; }
+build_test_client "$CLIENT"
 
 # A scores directory with a score, a subdirectory, a symbolic link out of it
 # and a secret next to it.

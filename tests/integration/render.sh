@@ -10,11 +10,7 @@ work=tests/out/render
 rm -rf "$work" && mkdir -p "$work"
 failures=0
 
-check() { # NAME, then a command that succeeds when the check passes
-    local name=$1
-    shift
-    if "$@"; then echo "ok $name"; else echo "not ok $name"; failures=$((failures + 1)); fi
-}
+. tests/integration/lib.bash
 
 cat >"$work/two-hands.score" <<'EOF'
 # both hands, a ramp, a rest, a fraction

@@ -19,19 +19,14 @@ rm -rf "$OUT" && mkdir -p "$OUT"
 failures=0
 VALGRIND=(valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect)
 
-check() {
-    local name=$1
-    shift
-    if "$@"; then echo "ok $name"; else echo "not ok $name"; failures=$((failures + 1)); fi
-}
+. tests/integration/lib.bash
 
 # Valgrind's verdict in LOG: no error, no definite or indirect leak.
 memcheck_clean() {
     grep -q 'ERROR SUMMARY: 0 errors' "$1" && ! grep -qE '(definitely|indirectly) lost: [1-9]' "$1"
 }
 
-cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$CLIENT" \
-    tests/integration/client/tp-osc-client.c -llo || { echo "not ok test client builds"; exit 1; }
+build_test_client "$CLIENT"
 printf 'tempo 120\nstart 0.3\nR legato one_third\nL accent rim f\n' >"$OUT/two.score"
 
 timeout -s KILL 240 "${VALGRIND[@]}" --log-file="$OUT/render.memcheck" "$DAEMON" render \
