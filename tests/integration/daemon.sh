@@ -144,6 +144,25 @@ check "its /impact arrives once the peak force is known, under 25 ms after the t
     awk -v v="$arrival_ms" 'BEGIN { exit !(v != "" && v >= -2 && v <= 25) }'
 
 out=$(client <<'EOF'
+send /subscribe i $PORT
+send /tempo f 60
+at 2500 /hit ssss L legato rim ff
+expect /impact 5000
+send /tempo f 150
+at 1500 /hit ssss R staccato centre pp
+expect /impact 5000
+wait 300
+send /tempo f 90
+send /status
+expect /status 2000
+send /unsubscribe i $PORT
+EOF
+)
+worst_ms=$(sed -n 's/.* timetag_worst_ms \([-0-9.e]*\).*/\1/p' <<<"$out")
+check "timetagged hits at 60 and 150 bpm land at their timetags within 2 ms (worst $worst_ms ms)" \
+    awk -v v="$worst_ms" 'BEGIN { exit !(v != "" && v >= -2 && v <= 2) }'
+
+out=$(client <<'EOF'
 at -200 /hit s R
 expect /hit/planned 2000
 EOF
@@ -407,7 +426,7 @@ done
 check "--help lists every option and address${missing:+ (missing:$missing)}" test -z "$missing"
 "$DAEMON" serve --bogus 2>/dev/null
 check "an unknown option exits 2" test $? -eq 2
-"$DAEMON" serve --rate 5 2>/dev/null
+"$DAEMON" serve --rate 200 2>/dev/null
 check "a rate out of range exits 2" test $? -eq 2
 start_daemon "$OUT/serve-busy.log"
 timeout -s KILL 10 "$DAEMON" serve --data data --port "$PORT" 2>"$OUT/serve-taken.log"
