@@ -132,8 +132,11 @@ echo "# $swaps score swaps (the same grip, to French and back, looping or not, b
 check "after each of $swaps score swaps while playing the new score plays ($heard)" \
     test "$swaps" -eq 5 -a "$heard" -eq 5
 check "no stroke of the old score lands more than 60 ms after a swap ($stray)" test "$stray" -eq 0
-check "swapping scores and grips never stalls the step loop (no step skipped by its own work)" \
-    test "$(status_value steps_skipped_busy "$out")" = 0
+# Not under a sanitizer (TP_SANITIZER): its 3-5x slower code makes a swap's
+# step a timing question, which make test does not decide on.
+[ -n "${TP_SANITIZER:-}" ] ||
+    check "swapping scores and grips never stalls the step loop (no step skipped by its own work)" \
+        test "$(status_value steps_skipped_busy "$out")" = 0
 check "nor holds it inside a body or score preparation" \
     test "$(grep -ac 'held the step loop' "$OUT/serve.log")" -eq 0
 # Not under a sanitizer (TP_SANITIZER): ASan's quarantine keeps freed memory resident.

@@ -72,8 +72,10 @@ check "the step loop answers /status after the flood" test "$flood_status" -eq 0
 # A stall over 100 ms skips steps. It is the loop's own when the step before
 # it used 50 ms of CPU (steps_skipped_busy); the machine being shared, the
 # scheduler's own stalls are reported, not failed.
-check "the step loop skipped no steps through work of its own (all skipped: $(value steps_skipped "$F"))" \
-    test "$(value steps_skipped_busy "$F")" = 0
+# Not under a sanitizer (TP_SANITIZER), whose slower code makes it a timing question.
+[ -n "${TP_SANITIZER:-}" ] ||
+    check "the step loop skipped no steps through work of its own (all skipped: $(value steps_skipped "$F"))" \
+        test "$(value steps_skipped_busy "$F")" = 0
 check "no event was dropped" test "$(value events_dropped "$F")" = 0
 # 4 MB: a score, its plan and two bodies (the most a flood may leave loaded)
 # take well under 1 MB; a leak of 200 bytes a datagram would show as 4 MB.
