@@ -37,12 +37,7 @@ SCORE_B='grip\sfrench\ntempo\s240\nstart\s0.7\nL\sstaccato\sone_third\nL\sstacca
 timeout -s KILL 90 "$DAEMON" serve --port 0 --data data --scores "$OUT/scores" 2>"$OUT/serve.log" &
 DPID=$!
 pids+=("$DPID")
-PORT=""
-for _ in $(seq 100); do
-    PORT=$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$OUT/serve.log")
-    [ -n "$PORT" ] && break
-    sleep 0.05
-done
+PORT=$(listening_port "$OUT/serve.log" "$DPID")
 check "the daemon starts" test -n "$PORT"
 [ -n "$PORT" ] || exit 1
 SERVE_PID=$(pgrep -P "$DPID" | head -n 1)

@@ -28,12 +28,7 @@ build_test_client "$CLIENT"
 : >"$OUT/serve.log"
 timeout -s KILL 60 "$DAEMON" serve --port 0 --data data 2>"$OUT/serve.log" &
 DPID=$!
-PORT=""
-for _ in $(seq 100); do
-    PORT=$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$OUT/serve.log")
-    [ -n "$PORT" ] && break
-    sleep 0.05
-done
+PORT=$(listening_port "$OUT/serve.log" "$DPID")
 check "the daemon starts" test -n "$PORT"
 [ -n "$PORT" ] || exit 1
 

@@ -43,14 +43,7 @@ start_daemon() {
     timeout -s KILL 120 "$DAEMON" serve --port 0 --data data --scores "$OUT/root/scores" "$@" 2>"$log" &
     DPID=$!
     pids+=("$DPID")
-    PORT=""
-    for _ in $(seq 100); do
-        PORT=$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$log")
-        [ -n "$PORT" ] && return 0
-        kill -0 "$DPID" 2>/dev/null || return 1
-        sleep 0.05
-    done
-    return 1
+    PORT=$(listening_port "$log" "$DPID")
 }
 
 # Runs the test client against the daemon with the script on stdin.

@@ -15,3 +15,17 @@ build_test_client() {
     cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$1" \
         tests/integration/client/tp-osc-client.c -llo || { echo "not ok test client builds"; exit 1; }
 }
+
+# listening_port LOG PID [TRIES] [PAUSE_S]: waits until the daemon PID writes
+# "listening on ADDR:PORT" to LOG and prints PORT; fails when the daemon ends
+# or after TRIES pauses (default 100 of 0.05 s).
+listening_port() {
+    local log=$1 pid=$2 tries=${3:-100} pause=${4:-0.05} port
+    for _ in $(seq "$tries"); do
+        port=$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$log")
+        [ -n "$port" ] && { echo "$port"; return 0; }
+        kill -0 "$pid" 2>/dev/null || return 1
+        sleep "$pause"
+    done
+    return 1
+}

@@ -38,12 +38,7 @@ render_pid=$!
 timeout -s KILL 240 "${VALGRIND[@]}" --log-file="$OUT/serve.memcheck" "$DAEMON" serve \
     --port 0 --data data --rate 500 2>"$OUT/serve.log" &
 serve_pid=$!
-port=""
-for _ in $(seq 2400); do
-    port=$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$OUT/serve.log")
-    [ -n "$port" ] || ! kill -0 "$serve_pid" 2>/dev/null && break
-    sleep 0.1
-done
+port=$(listening_port "$OUT/serve.log" "$serve_pid" 2400 0.1)
 check "the daemon under valgrind starts and listens" test -n "$port"
 if [ -n "$port" ]; then
     timeout -s KILL 60 "$CLIENT" "$port" >"$OUT/client.log" <<'EOF'

@@ -723,6 +723,28 @@ double largest_radius_error(const tp_planner *planner, const tp_score &score)
     return worst;
 }
 
+/* Plans one score text and checks it: planned r/a within 0.05 of every
+ * note's, no joint more than tolerance_rad past its limit. Returns the r/a
+ * error and, in *excess_rad and *joint, the largest excess and its joint. */
+double check_planned_text(const shipped &data, const std::string &text, double tolerance_rad,
+                          double *excess_rad, int *joint)
+{
+    tp_score score;
+    REQUIRE(data.parse(text.c_str(), &score));
+    tp_planner *planner = data.plan(score);
+    REQUIRE(planner);
+    INFO(text);
+    double error = largest_radius_error(planner, score);
+    CHECK(error <= 0.05);
+    *excess_rad = largest_limit_excess_rad(planner, joint);
+    INFO(tp_arm_dof_name((tp_arm_dof)*joint) << " past its limit by "
+                                             << *excess_rad * 180 / M_PI << " deg");
+    CHECK(*excess_rad <= tolerance_rad);
+    tp_planner_free(planner);
+    tp_score_free(&score);
+    return error;
+}
+
 } // namespace
 
 TEST_CASE("every performer's planned impacts reach the scored radius inside the joint limits")
@@ -733,22 +755,10 @@ TEST_CASE("every performer's planned impacts reach the scored radius inside the 
     for (int u = 0; u < data.db.unit_count; u++) {
         const tp_gesture_unit &unit = data.db.units[u];
         std::string text = one_stroke_each_hand(unit, data.db.performers[unit.performer].name);
-        tp_score score;
-        REQUIRE(data.parse(text.c_str(), &score));
-        tp_planner *planner = data.plan(score);
-        REQUIRE(planner);
-        INFO(text);
-        double error = largest_radius_error(planner, score);
-        CHECK(error <= 0.05);
-        worst_r = std::max(worst_r, error);
         int joint = 0;
-        double excess = largest_limit_excess_rad(planner, &joint);
-        INFO(tp_arm_dof_name((tp_arm_dof)joint) << " past its limit by "
-                                                << excess * 180 / M_PI << " deg");
-        CHECK(excess <= 1e-6);
+        double excess = 0;
+        worst_r = std::max(worst_r, check_planned_text(data, text, 1e-6, &excess, &joint));
         worst_excess_rad = std::max(worst_excess_rad, excess);
-        tp_planner_free(planner);
-        tp_score_free(&score);
     }
     std::printf("every unit played by both hands: planned r/a within %.4f of the score; the "
                 "joints at most %.3g deg past a limit (< 0: inside)\n",
@@ -769,25 +779,14 @@ TEST_CASE("every performer's strokes at every dynamic, 60 to 150 bpm, are planne
                 const tp_gesture_unit &unit = data.db.units[u];
                 std::string text = one_stroke_each_hand(
                     unit, data.db.performers[unit.performer].name, dynamic, tempo_bpm);
-                tp_score score;
-                REQUIRE(data.parse(text.c_str(), &score));
-                tp_planner *planner = data.plan(score);
-                REQUIRE(planner);
-                INFO(text);
-                double error = largest_radius_error(planner, score);
-                CHECK(error <= 0.05);
-                worst_r = std::max(worst_r, error);
                 int joint = 0;
-                double excess = largest_limit_excess_rad(planner, &joint);
-                INFO(tp_arm_dof_name((tp_arm_dof)joint) << " past its limit by "
-                                                        << excess * 180 / M_PI << " deg");
-                CHECK(excess <= tolerance_rad);
+                double excess = 0;
+                worst_r = std::max(worst_r,
+                                   check_planned_text(data, text, tolerance_rad, &excess, &joint));
                 if (excess > worst_excess_rad) {
                     worst_excess_rad = excess;
                     worst_text = text + "(" + tp_arm_dof_name((tp_arm_dof)joint) + ")";
                 }
-                tp_planner_free(planner);
-                tp_score_free(&score);
             }
     std::printf("every unit at pp..ff, 60..150 bpm: planned r/a within %.4f of the score; the "
                 "joints at most %.3g deg past a limit (< 0: inside), in\n%s\n",
