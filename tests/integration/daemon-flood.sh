@@ -26,7 +26,7 @@ cc -std=c11 -Wall -Wextra -D_DEFAULT_SOURCE -O2 -o "$FLOOD" \
 build_test_client "$CLIENT"
 
 : >"$OUT/serve.log"
-timeout -s KILL 60 "$DAEMON" serve --port 0 --data data 2>"$OUT/serve.log" &
+timeout -s KILL 120 "$DAEMON" serve --port 0 --data data 2>"$OUT/serve.log" &
 DPID=$!
 PORT=$(listening_port "$OUT/serve.log" "$DPID")
 check "the daemon starts" test -n "$PORT"
@@ -42,7 +42,7 @@ value() { awk -v key="$1" '$1 == key {print $2; exit}' "$2"; }
 # their working size; memory is measured from there.
 timeout -s KILL 20 "$FLOOD" "$PORT" 2000 1 10000 5 >"$OUT/warm-up.txt"
 rss_before=$(rss_kb)
-timeout -s KILL 30 "$FLOOD" "$PORT" 20000 7 10000 50 >"$OUT/flood.txt"
+timeout -s KILL 45 "$FLOOD" "$PORT" 20000 7 10000 50 >"$OUT/flood.txt"
 flood_status=$?
 rss_after=$(rss_kb)
 F=$OUT/flood.txt

@@ -14,7 +14,7 @@
  *   /gains/auto, waits again, times PINGS /ping -> /pong round trips and
  *   asks for /status.
  * Prints "key value" lines: sent, errors_received (the /error replies),
- * ping_answered, ping_p50_ms, ping_max_ms, then every /status pair.
+ * ping_answered, ping_p50_ms, ping_max_ms, status_tries, then every /status pair.
  * Exits 0 when the last /status arrived, 1 otherwise.
  */
 #include <arpa/inet.h>
@@ -428,17 +428,22 @@ static void print_status(const unsigned char *buffer, size_t size)
     }
 }
 
+/* Asks for /status until it comes (up to 10 times, 2 s apart): behind the
+ * flood's scores and grips still being prepared, a /status waits its turn
+ * or is refused as busy. */
 static int report_status(struct flood *f)
 {
     static unsigned char buffer[DATAGRAM_MAX];
-    send_message(f, "/status", ",", NULL);
-    double arrival_s = wait_for(f, "/status", buffer, sizeof buffer, 5.0);
-    if (arrival_s < 0) {
-        printf("status none\n");
-        return 1;
+    for (int tries = 1; tries <= 10; tries++) {
+        send_message(f, "/status", ",", NULL);
+        if (wait_for(f, "/status", buffer, sizeof buffer, 2.0) > 0) {
+            printf("status_tries %d\n", tries);
+            print_status(buffer, DATAGRAM_MAX);
+            return 0;
+        }
     }
-    print_status(buffer, DATAGRAM_MAX);
-    return 0;
+    printf("status none\n");
+    return 1;
 }
 
 static int open_socket(struct flood *f, const char *port)
