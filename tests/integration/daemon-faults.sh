@@ -152,15 +152,7 @@ refusals=(
     "/gains sff elbow_flex 1e7 1|out of range"
     "/gains sff elbow_flex 1 2e6|out of range"
 )
-script=""
-for entry in "${refusals[@]}"; do script+="send ${entry%%|*}"$'\n'"expect /error 1000"$'\n'; done
-out=$(client <<<"$script")
-index=0
-for entry in "${refusals[@]}"; do
-    index=$((index + 1))
-    line=$(grep -E '^recv /error|^timeout' <<<"$out" | sed -n "${index}p")
-    check "/error for ${entry%%|*}" grep -qF "${entry##*|}" <<<"$line"
-done
+check_errors "${refusals[@]}"
 
 out=$(client <<'EOF'
 send /subscribe i $PORT

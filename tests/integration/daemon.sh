@@ -282,15 +282,7 @@ errors=(
     "/score/text s @45000:#|message of"
     "/ping i 1|wrong arguments"
 )
-script=""
-for entry in "${errors[@]}"; do script+="send ${entry%%|*}"$'\n'"expect /error 1000"$'\n'; done
-out=$(client <<<"$script")
-index=0
-for entry in "${errors[@]}"; do
-    index=$((index + 1))
-    line=$(grep -E '^recv /error|^timeout' <<<"$out" | sed -n "${index}p")
-    check "/error for ${entry%%|*}" grep -qF "${entry##*|}" <<<"$line"
-done
+check_errors "${errors[@]}"
 
 script=""
 for p in $(seq 40001 40009); do script+="send /subscribe i $p"$'\n'; done
@@ -362,11 +354,8 @@ EOF
 check "3000 random messages leave the daemon answering" grep -qx 'recv /pong' <<<"$out"
 check "and its step loop still applies commands" grep -q '^recv /status state' <<<"$out"
 
-before=$(date +%s%N)
-kill -TERM "$DPID"
-wait "$DPID"
-status=$?
-stop_ms=$(( ($(date +%s%N) - before) / 1000000 ))
+stop_daemon
+status=$stop_status
 echo "# SIGTERM to exit: $stop_ms ms"
 check "SIGTERM stops the daemon with exit status 0" test "$status" -eq 0
 check "it logs how many steps were late when it stops" grep -q 'stopped after [0-9]* steps: [0-9]* late' "$OUT/serve.log"
@@ -376,11 +365,8 @@ check "it logs how many steps were late when it stops" grep -q 'stopped after [0
 start_daemon "$OUT/serve-busy-stop.log"
 for _ in $(seq 16); do echo "R legato one_third"; echo "L accent rim"; done >"$OUT/root/scores/long.score"
 printf 'send /score/load s long.score\nexpect /score/loaded 2000\nsend /score/play\nwait 30\n' | client >/dev/null
-before=$(date +%s%N)
-kill -TERM "$DPID"
-wait "$DPID"
-status=$?
-stop_ms=$(( ($(date +%s%N) - before) / 1000000 ))
+stop_daemon
+status=$stop_status
 echo "# SIGTERM while /score/play plans 32 notes, to exit: $stop_ms ms ($(tail -n 1 "$OUT/serve-busy-stop.log"))"
 check "SIGTERM while the loop plans a score stops the daemon with exit status 0" test "$status" -eq 0
 check "it says where it stopped" grep -qE 'stopped (after|while the step loop was busy in /score/play)' "$OUT/serve-busy-stop.log"
@@ -389,11 +375,8 @@ check "it says where it stopped" grep -qE 'stopped (after|while the step loop wa
 # daemon gives the building up and shuts down the normal way.
 start_daemon "$OUT/serve-grip-stop.log"
 printf 'send /grip s french\nwait 60\n' | client >/dev/null
-before=$(date +%s%N)
-kill -TERM "$DPID"
-wait "$DPID"
-status=$?
-stop_ms=$(( ($(date +%s%N) - before) / 1000000 ))
+stop_daemon
+status=$stop_status
 echo "# SIGTERM while /grip builds its body, to exit: $stop_ms ms ($(tail -n 1 "$OUT/serve-grip-stop.log"))"
 check "SIGTERM while a /grip body is being built stops the daemon with exit status 0" test "$status" -eq 0
 check "and it shuts down normally, with its step counts" grep -q 'stopped after [0-9]* steps' "$OUT/serve-grip-stop.log"

@@ -29,3 +29,28 @@ listening_port() {
     done
     return 1
 }
+
+# check_errors ENTRY...: each ENTRY is "ADDRESS TYPES ARGS|TEXT": sends the
+# message with the script's client() and checks that the /error answering it
+# contains TEXT (one check per entry, in order).
+check_errors() {
+    local script="" out entry index=0 line
+    for entry in "$@"; do script+="send ${entry%%|*}"$'\n'"expect /error 1000"$'\n'; done
+    out=$(client <<<"$script")
+    for entry in "$@"; do
+        index=$((index + 1))
+        line=$(grep -E '^recv /error|^timeout' <<<"$out" | sed -n "${index}p")
+        check "/error for ${entry%%|*}" grep -qF "${entry##*|}" <<<"$line"
+    done
+}
+
+# stop_daemon: SIGTERM to $DPID; sets stop_status to its exit status and
+# stop_ms to how long it took to end.
+stop_daemon() {
+    local before
+    before=$(date +%s%N)
+    kill -TERM "$DPID"
+    wait "$DPID"
+    stop_status=$?
+    stop_ms=$((($(date +%s%N) - before) / 1000000))
+}
