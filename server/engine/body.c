@@ -8,9 +8,12 @@
  * moved to the centre of mass (ODE requires it). Joint angles are recovered
  * from the bodies' rotations by the same Euler decomposition as tp_arm_fk, so
  * that a planned angle and a simulated one mean the same thing. The
- * shoulder's velocities, torques and mass matrix are not on its Euler axes,
- * which turn parallel with the arm straight out to the side, but on the world's
- * z, y and x axes (in that order, the slots of TP_SHOULDER_Z, _Y, _X): its
+ * arms are read and driven in the torso's frame (positions about the seat,
+ * rotations and angular velocities relative to the torso's): the mass matrix
+ * is that of an arm on a still torso, the torso's own turn left to the
+ * servos. The shoulder's velocities, torques and mass matrix are not on its
+ * Euler axes, which turn parallel with the arm straight out to the side, but
+ * on the torso's z, y and x axes (in that order, the slots of TP_SHOULDER_Z, _Y, _X): its
  * velocity is the upper arm's angular velocity, its torque the AMotor's,
  * with no singularity anywhere (control.c servos the shoulder's orientation
  * accordingly). The left arm
@@ -42,6 +45,13 @@ struct tp_body {
      * stepped on separate threads at once. */
     dThreadingImplementationID threading;
     struct arm arm[TP_HAND_COUNT];
+    /* The torso: a rigid body on a vertical hinge to the world at the
+     * player's axis (seat_m, between the shoulders), carrying both shoulders.
+     * The arms are read and driven in its frame (origin seat_m, axes the
+     * world's when it faces the drums' front). */
+    dBodyID torso;
+    dJointID torso_hinge;
+    double seat_m[3];
     int free_mallet;
     struct tp_skeleton sk;
 };
@@ -237,22 +247,22 @@ static void connect_arm(struct tp_body *body, enum tp_hand hand, const double q[
         for (int k = 0; k < 3; k++)
             column(pose.rotation[s], k, axis[s][k]);
 
-    /* The torso never moves: the shoulder is jointed to the static
-     * environment (body 0) rather than to a kinematic torso body, which
-     * saves ODE a body and its constraint bookkeeping in every step. */
+    /* The shoulder is a ball joint on the torso, built with the torso facing
+     * front (its frame then the world's). */
     arm->shoulder_ball = dJointCreateBall(body->world, 0);
-    dJointAttach(arm->shoulder_ball, seg[TP_UPPER_ARM], 0);
+    dJointAttach(arm->shoulder_ball, seg[TP_UPPER_ARM], body->torso);
     dJointSetBallAnchor(arm->shoulder_ball, pose.shoulder_m[0], pose.shoulder_m[1],
                         pose.shoulder_m[2]);
-    /* The shoulder's torques go through an AMotor on the world axes; its
-     * Y, Z, X angles are read by decompose() below. */
+    /* The shoulder's torques go through an AMotor on the torso's axes (fixed
+     * to its body 2, the torso); its Y, Z, X angles are read by decompose()
+     * below. */
     arm->shoulder_motor = dJointCreateAMotor(body->world, 0);
-    dJointAttach(arm->shoulder_motor, seg[TP_UPPER_ARM], 0);
+    dJointAttach(arm->shoulder_motor, seg[TP_UPPER_ARM], body->torso);
     dJointSetAMotorMode(arm->shoulder_motor, dAMotorUser);
     dJointSetAMotorNumAxes(arm->shoulder_motor, 3);
-    dJointSetAMotorAxis(arm->shoulder_motor, 0, 0, 1, 0, 0);
-    dJointSetAMotorAxis(arm->shoulder_motor, 1, 0, 0, 1, 0);
-    dJointSetAMotorAxis(arm->shoulder_motor, 2, 0, 0, 0, 1);
+    dJointSetAMotorAxis(arm->shoulder_motor, 0, 2, 1, 0, 0);
+    dJointSetAMotorAxis(arm->shoulder_motor, 1, 2, 0, 1, 0);
+    dJointSetAMotorAxis(arm->shoulder_motor, 2, 2, 0, 0, 1);
 
     arm->elbow = universal(body->world, seg[TP_FOREARM], seg[TP_UPPER_ARM], pose.elbow_m,
                            axis[TP_FOREARM][0], axis[TP_UPPER_ARM][1]);
@@ -307,11 +317,47 @@ static struct tp_body *create_world(const struct tp_skeleton *sk)
     return body;
 }
 
+/* The torso facing front, at rest. */
+static void place_torso(struct tp_body *body)
+{
+    dMatrix3 r;
+    dRSetIdentity(r);
+    dBodySetPosition(body->torso, body->seat_m[0], body->seat_m[1], body->seat_m[2]);
+    dBodySetRotation(body->torso, r);
+    dBodySetLinearVel(body->torso, 0, 0, 0);
+    dBodySetAngularVel(body->torso, 0, 0, 0);
+    dBodySetForce(body->torso, 0, 0, 0);
+    dBodySetTorque(body->torso, 0, 0, 0);
+}
+
+/* The trunk of de Leva (1996) as one body with its centre of mass on the
+ * hinge's axis (so gravity puts no load on the turn), at shoulder height:
+ * only its inertia about the vertical axis matters to the hinge. */
+static void create_torso(struct tp_body *body)
+{
+    const struct tp_skeleton *sk = &body->sk;
+    body->seat_m[0] = sk->shoulder_m[TP_RIGHT][0];
+    body->seat_m[1] = 0.5 * (sk->shoulder_m[TP_RIGHT][1] + sk->shoulder_m[TP_LEFT][1]);
+    body->seat_m[2] = sk->shoulder_m[TP_RIGHT][2];
+    body->torso = dBodyCreate(body->world);
+    double i_z = sk->trunk_inertia_z_kgm2;
+    dMass mass;
+    dMassSetParameters(&mass, sk->trunk_mass_kg, 0, 0, 0, i_z, i_z, i_z, 0, 0, 0);
+    dBodySetMass(body->torso, &mass);
+    place_torso(body);
+    body->torso_hinge = dJointCreateHinge(body->world, 0);
+    dJointAttach(body->torso_hinge, body->torso, 0);
+    dJointSetHingeAnchor(body->torso_hinge, body->seat_m[0], body->seat_m[1], body->seat_m[2]);
+    dJointSetHingeAxis(body->torso_hinge, 0, 0, 1);
+    tp_body_set_torso_free(body, 0);
+}
+
 struct tp_body *tp_body_new(const struct tp_skeleton *sk, const double (*q)[TP_ARM_DOF])
 {
     struct tp_body *body = create_world(sk);
     if (!body)
         return NULL;
+    create_torso(body);
     for (int h = 0; h < TP_HAND_COUNT; h++) {
         describe_arm(body, (enum tp_hand)h);
         for (int s = 0; s < TP_SEGMENT_COUNT; s++)
@@ -359,6 +405,7 @@ void tp_body_reset(struct tp_body *body, const double (*q)[TP_ARM_DOF])
 {
     if (body->free_mallet)
         return;
+    place_torso(body);
     for (int h = 0; h < TP_HAND_COUNT; h++)
         place_arm(body, (enum tp_hand)h, q[h]);
 }
@@ -367,6 +414,16 @@ void tp_body_set_arm_enabled(struct tp_body *body, enum tp_hand hand, int enable
 {
     if (body->free_mallet)
         return;
+    /* the shoulder's joints too: ODE wakes every body jointed to an enabled
+     * one, and the torso carries both arms */
+    struct arm *arm = &body->arm[hand];
+    if (enabled) {
+        dJointEnable(arm->shoulder_ball);
+        dJointEnable(arm->shoulder_motor);
+    } else {
+        dJointDisable(arm->shoulder_ball);
+        dJointDisable(arm->shoulder_motor);
+    }
     for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
         dBodyID b = body->arm[hand].segment[s];
         if (enabled) {
@@ -379,16 +436,51 @@ void tp_body_set_arm_enabled(struct tp_body *body, enum tp_hand hand, int enable
     }
 }
 
-/* The segments of one arm in the right arm's space. */
+/* The torso's rotation (identity for a free mallet, which has none) and its
+ * transpose. */
+static void torso_rotation(const struct tp_body *body, double r[9], double rt[9])
+{
+    if (body->free_mallet) {
+        static const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+        memcpy(r, identity, sizeof identity);
+    } else {
+        from_ode_rotation(dBodyGetRotation(body->torso), r);
+    }
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            rt[i * 3 + j] = r[j * 3 + i];
+}
+
+/* A world point in the torso's frame. */
+static void point_in_torso(const struct tp_body *body, const double rt[9], const dReal *p,
+                           double out[3])
+{
+    double d[3] = {p[0] - body->seat_m[0], p[1] - body->seat_m[1], p[2] - body->seat_m[2]};
+    tp_rot_apply(rt, d, out);
+    for (int k = 0; k < 3; k++)
+        out[k] += body->seat_m[k];
+}
+
+/* The segments of one arm in the torso's frame, right arm's space, their
+ * angular velocities relative to the torso's. */
 static void read_frames(const struct tp_body *body, enum tp_hand hand,
                         struct frame f[TP_SEGMENT_COUNT])
 {
     const struct arm *arm = &body->arm[hand];
+    double r[9], rt[9], torso_w[3] = {0, 0, 0};
+    torso_rotation(body, r, rt);
+    if (!body->free_mallet)
+        copy3(torso_w, dBodyGetAngularVel(body->torso));
     for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
         dBodyID b = arm->segment[s];
-        from_ode_rotation(dBodyGetRotation(b), f[s].rotation);
-        copy3(f[s].position_m, dBodyGetPosition(b));
-        copy3(f[s].angular_rps, dBodyGetAngularVel(b));
+        double world[9], w[3];
+        from_ode_rotation(dBodyGetRotation(b), world);
+        tp_rot_mul(rt, world, f[s].rotation);
+        point_in_torso(body, rt, dBodyGetPosition(b), f[s].position_m);
+        const dReal *aw = dBodyGetAngularVel(b);
+        for (int k = 0; k < 3; k++)
+            w[k] = aw[k] - torso_w[k];
+        tp_rot_apply(rt, w, f[s].angular_rps);
         double offset[3];
         tp_rot_apply(f[s].rotation, arm->proximal_local_m[s], offset);
         for (int k = 0; k < 3; k++)
@@ -623,8 +715,12 @@ void tp_body_read_angles(const struct tp_body *body, enum tp_hand hand,
                          double angle_rad[TP_ARM_DOF])
 {
     struct frame f[TP_SEGMENT_COUNT];
+    double r[9], rt[9];
+    torso_rotation(body, r, rt);
     for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
-        from_ode_rotation(dBodyGetRotation(body->arm[hand].segment[s]), f[s].rotation);
+        double world[9];
+        from_ode_rotation(dBodyGetRotation(body->arm[hand].segment[s]), world);
+        tp_rot_mul(rt, world, f[s].rotation);
         if (hand == TP_LEFT)
             mirror_matrix(f[s].rotation);
     }
@@ -697,9 +793,14 @@ void tp_body_apply(struct tp_body *body, enum tp_hand hand, const struct tp_arm_
             mirror_pseudovector(tau[s]);
 
     struct arm *arm = &body->arm[hand];
-    /* the AMotor's body 1 is the upper arm: it receives +tau */
+    /* the AMotor's body 1 is the upper arm: it receives +tau, on the torso's
+     * axes; the universals' axes are read in world */
     const double *t = tau[TP_UPPER_ARM];
     dJointAddAMotorTorques(arm->shoulder_motor, t[0], t[1], t[2]);
+    double r[9], rt[9];
+    torso_rotation(body, r, rt);
+    for (int s = TP_FOREARM; s < TP_SEGMENT_COUNT; s++)
+        tp_rot_apply(r, tau[s], tau[s]);
     add_universal(arm->elbow, tau[TP_FOREARM]);
     add_universal(arm->wrist, tau[TP_HAND]);
     add_universal(arm->grip, tau[TP_STICK]);
@@ -762,8 +863,52 @@ void tp_body_max_speed(const struct tp_body *body, double *linear_mps, double *a
             linear = fmax(linear, v);
             angular = fmax(angular, w);
         }
+    if (!body->free_mallet && !isfinite(dJointGetHingeAngle(body->torso_hinge))) {
+        *linear_mps = *angular_rps = INFINITY;
+        return;
+    }
     *linear_mps = linear;
     *angular_rps = angular;
+}
+
+void tp_body_read_torso(const struct tp_body *body, struct tp_torso_state *out)
+{
+    out->yaw_rad = out->rate_rps = 0.0;
+    out->inertia_kgm2 = body->sk.trunk_inertia_z_kgm2;
+    if (body->free_mallet)
+        return;
+    out->yaw_rad = dJointGetHingeAngle(body->torso_hinge);
+    out->rate_rps = dJointGetHingeAngleRate(body->torso_hinge);
+    /* each enabled segment's inertia about the vertical axis through the
+     * seat: its own I_zz and m d^2 (the arms turn with the torso) */
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
+            dBodyID b = body->arm[h].segment[s];
+            if (!dBodyIsEnabled(b))
+                continue;
+            double r[9], world[9];
+            from_ode_rotation(dBodyGetRotation(b), r);
+            rotate_tensor(r, body->arm[h].inertia_local[s], world);
+            const dReal *p = dBodyGetPosition(b);
+            double dx = p[0] - body->seat_m[0], dy = p[1] - body->seat_m[1];
+            out->inertia_kgm2 += world[8] + body->sk.segment[s].mass_kg * (dx * dx + dy * dy);
+        }
+}
+
+void tp_body_set_torso_free(struct tp_body *body, int free)
+{
+    if (body->free_mallet)
+        return;
+    /* locked: the hinge's stops both at facing front */
+    double stop = free ? dInfinity : 0.0;
+    dJointSetHingeParam(body->torso_hinge, dParamLoStop, -stop);
+    dJointSetHingeParam(body->torso_hinge, dParamHiStop, stop);
+}
+
+void tp_body_apply_torso(struct tp_body *body, double torque_nm)
+{
+    if (!body->free_mallet)
+        dJointAddHingeTorque(body->torso_hinge, torque_nm);
 }
 
 dWorldID tp_body_world(const struct tp_body *body)

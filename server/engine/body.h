@@ -9,10 +9,12 @@
  * generalized joint torques of the controller, applied through the ODE
  * joints.
  *
- * Per arm: upper arm, forearm, hand, stick; a fixed torso (the static
- * environment, to which the shoulders are jointed).
- *   shoulder   ball joint, driven through an AMotor (user mode, world
- *              axes); read as skeleton.h's Y, Z, X Euler angles
+ * A torso (de Leva's trunk) on a vertical hinge to the world at the player's
+ * axis, between the shoulders: it turns the arms towards a drum. The arms'
+ * state and torques are in the torso's frame (the world's when it faces
+ * front, yaw 0). Per arm: upper arm, forearm, hand, stick.
+ *   shoulder   ball joint on the torso, driven through an AMotor (user mode,
+ *              the torso's axes); read as skeleton.h's Y, Z, X Euler angles
  *   elbow      universal: flexion about the upper arm's Y, forearm roll about
  *              the forearm's long X axis
  *   wrist      universal: flexion about the forearm's Y, deviation about the
@@ -35,7 +37,7 @@ extern "C" {
 
 /* The state of one arm, in skeleton.h's conventions (left arm mirrored).
  * The shoulder's angles are its Y, Z, X Euler angles, but its velocities,
- * inertias, forces and torques are on the world's z, y and x axes (in the
+ * inertias, forces and torques are on the torso's z, y and x axes (in the
  * slots TP_SHOULDER_Z, _Y, _X): the upper arm's angular velocity, with no
  * singularity where the Euler axes line up (the arm straight out to the
  * side). */
@@ -49,6 +51,13 @@ struct tp_arm_state {
                                         M q'' + c = tau + G */
     double axis[TP_ARM_DOF][3];     /* each axis in world, in the right arm's space
                                         (the left arm's mirrored): for tp_body_apply */
+};
+
+/* The torso's turn on its hinge: its yaw (rad, about the world's +z, 0
+ * facing the drums' front), rate, and the inertia it carries about that
+ * axis (its own and that of the enabled arms, kg m^2). */
+struct tp_torso_state {
+    double yaw_rad, rate_rps, inertia_kgm2;
 };
 
 struct tp_body;
@@ -92,6 +101,17 @@ void tp_body_read_angles(const struct tp_body *body, enum tp_hand hand,
  * tp_body_read since the last step. */
 void tp_body_apply(struct tp_body *body, enum tp_hand hand, const struct tp_arm_state *state,
                    const double torque_nm[TP_ARM_DOF]);
+
+/* Reads the torso's turn. */
+void tp_body_read_torso(const struct tp_body *body, struct tp_torso_state *out);
+
+/* Frees the torso's turn, or locks it facing front (as it is made: a body
+ * whose drums all stand in front has nothing to turn to, and the arms then
+ * swing from a still torso, as from the world). */
+void tp_body_set_torso_free(struct tp_body *body, int free);
+
+/* Adds a torque (N m, about +z) on the torso's hinge for the next step. */
+void tp_body_apply_torso(struct tp_body *body, double torque_nm);
 
 /* Advances the world by step_s with dWorldStep (torques are then cleared). */
 void tp_body_step(struct tp_body *body, double step_s);

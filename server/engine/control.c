@@ -15,7 +15,7 @@
  * centrifugal and gyroscopic forces, G gravity) removes the tracking lag a
  * pure spring would show (Bouënard, CASA 2009: IK + ID).
  *
- * The shoulder's three DOFs are servoed on the world's z, y and x axes
+ * The shoulder's three DOFs are servoed on the torso's z, y and x axes
  * (body.h: its velocities, torques and mass matrix are on those axes), not
  * on its Euler axes: the spring takes the orientation error between the
  * target and the actual upper arm as a rotation vector, the damper the
@@ -278,4 +278,23 @@ void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_st
     for (int i = 0; i < TP_ARM_DOF; i++)
         if (gains->hand_tuned[i])
             torque_nm[i] = gains->ks[i] * now[i] + gains->kd[i] * rate[i];
+}
+
+void tp_control_torso_gains(const struct tp_torso_state *state, struct tp_torso_gains *out)
+{
+    double w = TP_CONTROL_TORSO_FREQUENCY_RPS;
+    out->inertia_kgm2 = state->inertia_kgm2;
+    out->ks = state->inertia_kgm2 * w * w;
+    out->kd = 2.0 * state->inertia_kgm2 * w;
+}
+
+double tp_control_torso_torque(const struct tp_torso_gains *gains,
+                               const struct tp_torso_state *state,
+                               const struct tp_torso_target *target, double step_s)
+{
+    double ahead = target->yaw_rad - state->yaw_rad - step_s * state->rate_rps;
+    double predicted = gains->ks * ahead + gains->kd * (target->rate_rps - state->rate_rps);
+    double inertial = state->inertia_kgm2 * target->acceleration_rps2;
+    double acceleration = (predicted + inertial) / (state->inertia_kgm2 + step_s * gains->kd);
+    return predicted - step_s * gains->kd * acceleration + inertial;
 }

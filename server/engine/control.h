@@ -18,6 +18,7 @@
 #define TP_CONTROL_H
 
 #include "body.h"
+#include "planner.h"
 #include "skeleton.h"
 
 #ifdef __cplusplus
@@ -50,7 +51,7 @@ void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
 /* The range springs of a hand's joints: the skeleton's joint limits
  * (skeleton.c), held past by a critically damped spring of
  * TP_CONTROL_RANGE_FREQUENCY_FACTOR times the joint's servo frequency (the
- * shoulder's three DOFs, servoed on the world's axes, have none). */
+ * shoulder's three DOFs, servoed on the torso's axes, have none). */
 #define TP_CONTROL_RANGE_FREQUENCY_FACTOR 20.0
 void tp_control_set_ranges(struct tp_arm_gains *gains, const struct tp_skeleton *sk,
                            enum tp_hand hand, enum tp_grip grip);
@@ -71,6 +72,21 @@ struct tp_arm_target_step {
 void tp_control_torques(const struct tp_arm_gains *gains, const struct tp_arm_state *state,
                         const struct tp_arm_target_step *target, double step_s,
                         double torque_nm[TP_ARM_DOF]);
+
+/* The torso's turn: its servo's natural frequency, rad/s (an estimate,
+ * below the shoulder's 20: the trunk carries both arms), and its critically
+ * damped gains from the inertia it carries. */
+#define TP_CONTROL_TORSO_FREQUENCY_RPS 15.0
+struct tp_torso_gains {
+    double ks, kd, inertia_kgm2;
+};
+void tp_control_torso_gains(const struct tp_torso_state *state, struct tp_torso_gains *out);
+
+/* The hinge torque of one step, N m, by the same stable PD as the arms'
+ * (one axis: (I + h kd) a = ks (T - q - h q') + kd (T' - q') + I T''). */
+double tp_control_torso_torque(const struct tp_torso_gains *gains,
+                               const struct tp_torso_state *state,
+                               const struct tp_torso_target *target, double step_s);
 
 #ifdef __cplusplus
 }

@@ -54,6 +54,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "drum_set.h"
 #include "stroke_model.h"
 
 /* Bounds of the preparation's time warp (plan seconds per unit second). */
@@ -81,6 +82,14 @@
  * (right +, left -), rad. */
 #define AIM_ANGLE_RAD 0.2
 #define AIM_IK_ITERATIONS 60
+/* The torso's fastest turn between two strokes: the peak rate of its
+ * minimum-jerk turn, rad/s (about 170 deg/s: an estimate, a deliberate turn
+ * well below the trunk's fastest axial rotations in throwing and striking
+ * sports). A minimum-jerk turn of D rad in T s peaks at 1.875 D / T. */
+#define TORSO_TURN_PEAK_RPS 3.0
+#define MIN_JERK_PEAK_FACTOR 1.875
+/* A drum this close to straight ahead is the drum in front. */
+#define FRONT_YAW_RAD 1e-9
 /* The saturation band below each joint limit, rad: 10 deg, narrowed (down to
  * 1 deg) where the strike itself comes closer to the limit. */
 #define LIMIT_BAND_RAD (10.0 * M_PI / 180.0)
@@ -128,6 +137,7 @@ struct planned_stroke {
     double knee_min_rad[TP_ARM_DOF], knee_max_rad[TP_ARM_DOF];   /* saturation starts */
     double blend_from_s, blend_to_s; /* cross-fade towards what follows */
     int via_ready;                   /* the next stroke starts after the cross-fade to ready */
+    double yaw_rad;                  /* the torso's yaw from its downstroke to its rebound */
 };
 
 struct stroke_list {
@@ -144,6 +154,14 @@ struct tp_planner {
     double ready_q[TP_HAND_COUNT][TP_ARM_DOF];
     struct unit_profile *profiles; /* by unit of the database, found on demand */
     struct stroke_list hand[TP_HAND_COUNT];
+    /* The drums aimed at: centre in the world's head plane, head radius, and
+     * the torso's yaw that faces it (its shoulders' midpoint towards it). */
+    struct aim_drum {
+        double centre_m[2], radius_m, yaw_rad;
+    } drums[TP_DRUM_SET_MAX];
+    int drum_count;
+    double seat_m[2]; /* the torso's vertical axis in the head plane */
+    int turns;        /* 1 when a planned stroke's yaw is not facing front */
 };
 
 /* ---- interpolation of a unit ------------------------------------------- */
@@ -522,6 +540,24 @@ static double tip_height_m(const struct tp_skeleton *sk, const double q[TP_ARM_D
     return pose.tip_m[2];
 }
 
+/* The drum a stroke names (0-based place; the first when out of the set). */
+static const struct aim_drum *aimed_drum(const struct tp_planner *planner, int drum)
+{
+    return &planner->drums[drum >= 0 && drum < planner->drum_count ? drum : 0];
+}
+
+/* A drum's centre in the frame of the torso turned by yaw_rad about the
+ * seat (the arms' frame, body.h). */
+static void drum_in_torso(const struct tp_planner *planner, const struct aim_drum *drum,
+                          double yaw_rad, double out[2])
+{
+    double dx = drum->centre_m[0] - planner->seat_m[0];
+    double dy = drum->centre_m[1] - planner->seat_m[1];
+    double c = cos(yaw_rad), s = sin(yaw_rad);
+    out[0] = c * dx + s * dy + planner->seat_m[0];
+    out[1] = -s * dx + c * dy + planner->seat_m[1];
+}
+
 /* The joint offset that moves the tip of the impact pose onto the aimed
  * point (at the height it strikes at on the captured performer's skeleton),
  * for the right arm; the left plays its mirror image. */
@@ -535,9 +571,14 @@ static void solve_location_offset(const struct tp_planner *planner, struct plann
     double q[TP_ARM_DOF];
     struct tp_skeleton sk;
     captured_skeleton(planner->db, unit, &sk);
-    double r_m = ps->stroke.target_r * planner->head_radius_m;
-    double target[3] = {r_m * cos(AIM_ANGLE_RAD), r_m * sin(AIM_ANGLE_RAD),
-                        tip_height_m(&sk, impact)};
+    const struct aim_drum *drum = aimed_drum(planner, ps->stroke.drum);
+    double centre[2];
+    drum_in_torso(planner, drum, ps->yaw_rad, centre);
+    if (ps->stroke.hand == TP_LEFT)
+        centre[1] = -centre[1]; /* the left arm plays the right's mirror image */
+    double r_m = ps->stroke.target_r * drum->radius_m;
+    double target[3] = {centre[0] + r_m * cos(AIM_ANGLE_RAD),
+                        centre[1] + r_m * sin(AIM_ANGLE_RAD), tip_height_m(&sk, impact)};
     memcpy(q, impact, sizeof q);
     tp_arm_ik_tip(&planner->skeleton, TP_RIGHT, target, mobility, impact, 0.0, q,
                   AIM_IK_ITERATIONS);
@@ -734,6 +775,150 @@ static int first_after(const struct stroke_list *list, double t_s)
     return lo;
 }
 
+/* ---- the torso's turn ----------------------------------------------------
+ *
+ * The torso holds each stroke's yaw from the top of its preparation (its
+ * downstroke's start) to its rebound, and turns between one stroke's rebound
+ * and the next stroke's downstroke (of either hand, in the order of their
+ * impacts) by a minimum-jerk turn. A stroke's yaw faces its drum when the
+ * turn from the stroke before fits in that time at TORSO_TURN_PEAK_RPS;
+ * else the torso turns only as far as it can towards it (not at all when
+ * the two strokes' holds overlap: two hands striking close together on
+ * different drums share the first one's yaw), and the arm reaches the rest
+ * (its location offset is solved in the torso frame at that yaw). */
+
+static double hold_from_s(const struct planned_stroke *ps)
+{
+    return top_time_s(ps);
+}
+
+static double hold_to_s(const struct planned_stroke *ps)
+{
+    return ps->plan_impact_s + after_impact_s(ps);
+}
+
+/* The time a turn of turn_rad needs, s. */
+static double turn_time_s(double turn_rad)
+{
+    return MIN_JERK_PEAK_FACTOR * fabs(turn_rad) / TORSO_TURN_PEAK_RPS;
+}
+
+/* The stroke of either hand with the next impact from the heads k[] of the
+ * two lists (NULL when both are done); advances that head. */
+static struct planned_stroke *next_in_time(struct tp_planner *planner, int k[TP_HAND_COUNT])
+{
+    struct stroke_list *l = &planner->hand[TP_LEFT], *r = &planner->hand[TP_RIGHT];
+    int left = k[TP_LEFT] < l->count, right = k[TP_RIGHT] < r->count;
+    if (!left && !right)
+        return NULL;
+    if (left &&
+        (!right || l->items[k[TP_LEFT]].plan_impact_s <= r->items[k[TP_RIGHT]].plan_impact_s))
+        return &l->items[k[TP_LEFT]++];
+    return &r->items[k[TP_RIGHT]++];
+}
+
+/* Sets every stroke's yaw by the rule above; re-aims the strokes whose yaw
+ * changed. */
+static void plan_torso(struct tp_planner *planner)
+{
+    int k[TP_HAND_COUNT] = {0, 0};
+    const struct planned_stroke *before = NULL;
+    struct planned_stroke *ps;
+    planner->turns = 0;
+    while ((ps = next_in_time(planner, k)) != NULL) {
+        double wanted = aimed_drum(planner, ps->stroke.drum)->yaw_rad, yaw = wanted;
+        if (before) {
+            double window_s = hold_from_s(ps) - hold_to_s(before);
+            double reach =
+                window_s > 0 ? TORSO_TURN_PEAK_RPS * window_s / MIN_JERK_PEAK_FACTOR : 0.0;
+            yaw = before->yaw_rad + clamp(wanted - before->yaw_rad, -reach, reach);
+        }
+        if (yaw != ps->yaw_rad) {
+            ps->yaw_rad = yaw;
+            solve_location_offset(planner, ps);
+            plan_limits(planner, ps);
+        }
+        planner->turns |= yaw != 0.0;
+        before = ps;
+    }
+}
+
+/* The last stroke of either hand whose impact is at or before t_s, and the
+ * first after it (NULL for none). */
+static void strokes_around(const struct tp_planner *planner, double t_s,
+                           const struct planned_stroke **last,
+                           const struct planned_stroke **next)
+{
+    *last = *next = NULL;
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        const struct stroke_list *list = &planner->hand[h];
+        int k = first_after(list, t_s);
+        if (k > 0 && (!*last || list->items[k - 1].plan_impact_s > (*last)->plan_impact_s))
+            *last = &list->items[k - 1];
+        if (k < list->count &&
+            (!*next || list->items[k].plan_impact_s < (*next)->plan_impact_s))
+            *next = &list->items[k];
+    }
+}
+
+void tp_planner_torso(const struct tp_planner *planner, double t_s, struct tp_torso_target *out)
+{
+    const struct planned_stroke *last, *next;
+    strokes_around(planner, t_s, &last, &next);
+    double from_yaw = last ? last->yaw_rad : 0.0, to_yaw = next ? next->yaw_rad : from_yaw;
+    double to_s = next ? hold_from_s(next) : -INFINITY;
+    double from_s = last ? hold_to_s(last) : to_s - turn_time_s(to_yaw - from_yaw);
+    *out = (struct tp_torso_target){to_yaw, 0.0, 0.0};
+    if (t_s >= to_s || to_yaw == from_yaw)
+        return;
+    out->yaw_rad = from_yaw;
+    if (t_s <= from_s)
+        return;
+    double span = to_s - from_s, x = (t_s - from_s) / span, turn = to_yaw - from_yaw;
+    double x2 = x * x, x3 = x2 * x;
+    out->yaw_rad = from_yaw + turn * x3 * (10.0 - 15.0 * x + 6.0 * x2);
+    out->rate_rps = turn * 30.0 * x2 * (1.0 - 2.0 * x + x2) / span;
+    out->acceleration_rps2 = turn * 60.0 * x * (1.0 - 3.0 * x + 2.0 * x2) / (span * span);
+}
+
+int tp_planner_turns(const struct tp_planner *planner)
+{
+    return planner->turns;
+}
+
+double tp_planner_turn_s(const struct tp_planner *planner, int from_drum, int to_drum)
+{
+    return turn_time_s(aimed_drum(planner, to_drum)->yaw_rad -
+                       aimed_drum(planner, from_drum)->yaw_rad);
+}
+
+void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *set)
+{
+    struct tp_drum_place place[TP_DRUM_SET_MAX];
+    tp_drum_set_place(set, planner->seat_m[0], place);
+    planner->drum_count = set->count;
+    for (int i = 0; i < set->count; i++) {
+        struct aim_drum *d = &planner->drums[i];
+        d->centre_m[0] = place[i].x_m;
+        d->centre_m[1] = place[i].y_m;
+        d->radius_m = set->drums[i].radius_m;
+        /* facing -x at yaw 0, turned about +z; the drum in front (its centre
+         * off the axis by rounding alone) faced with the torso still */
+        double yaw =
+            atan2(-(d->centre_m[1] - planner->seat_m[1]), planner->seat_m[0] - d->centre_m[0]);
+        d->yaw_rad = fabs(yaw) < FRONT_YAW_RAD ? 0.0 : yaw;
+        for (int k = 0; k < 2; k++)
+            if (fabs(d->centre_m[k]) < FRONT_YAW_RAD)
+                d->centre_m[k] = 0.0;
+    }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        for (int i = 0; i < planner->hand[h].count; i++) {
+            solve_location_offset(planner, &planner->hand[h].items[i]);
+            plan_limits(planner, &planner->hand[h].items[i]);
+        }
+    plan_torso(planner);
+}
+
 int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *stroke,
                           struct tp_error *err)
 {
@@ -770,6 +955,7 @@ int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *st
     for (int i = at - 1; i <= at + 1; i++)
         if (i >= 0 && i < list->count)
             plan_blend(list, i);
+    plan_torso(planner);
     return 0;
 }
 
@@ -836,8 +1022,12 @@ struct tp_planner *tp_planner_new(const struct tp_gesture_db *db, int performer,
     planner->performer = performer;
     planner->grip = grip;
     planner->head_radius_m = head_radius_m;
+    planner->drum_count = 1;
+    planner->drums[0] = (struct aim_drum){{0.0, 0.0}, head_radius_m, 0.0};
     const struct tp_performer *who = &db->performers[performer];
     tp_skeleton_build(&planner->skeleton, who->height_m, who->mass_kg, grip);
+    planner->seat_m[0] = planner->skeleton.shoulder_m[TP_RIGHT][0];
+    planner->seat_m[1] = 0.0;
     const struct tp_gesture_unit *unit = ready_unit(db, performer, grip);
     if (unit) {
         memcpy(planner->ready_q[TP_RIGHT], unit->angles_rad, sizeof planner->ready_q[0]);

@@ -19,6 +19,7 @@
 #ifndef TP_PLANNER_H
 #define TP_PLANNER_H
 
+#include "drum_set.h"
 #include "error.h"
 #include "gesture_db.h"
 #include "score.h"
@@ -97,6 +98,28 @@ double tp_planner_shortest_gap_s(const struct tp_planner *planner,
 
 /* The last time any planned motion is still moving, s. */
 double tp_planner_end_s(const struct tp_planner *planner);
+
+/* Aims at the drums of a set (drum_set.h's places around the player, each
+ * head's radius) instead of the one drum of head_radius_m in front; re-aims
+ * the strokes planned so far. */
+void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *set);
+
+/* The torso's target at t_s: yaw about +z (0 facing front), rate and
+ * acceleration. The torso holds a stroke's yaw from its downstroke to its
+ * rebound and turns between strokes by a minimum-jerk turn no faster than a
+ * player's deliberate turn (planner.c: the rule when the turn does not fit). */
+struct tp_torso_target {
+    double yaw_rad, rate_rps, acceleration_rps2;
+};
+void tp_planner_torso(const struct tp_planner *planner, double t_s,
+                      struct tp_torso_target *out);
+
+/* 1 when some planned stroke has the torso turned from facing front. */
+int tp_planner_turns(const struct tp_planner *planner);
+
+/* The time the torso needs to turn from facing one drum (0-based place) to
+ * facing another, s. */
+double tp_planner_turn_s(const struct tp_planner *planner, int from_drum, int to_drum);
 
 /* The skeleton the planner plans for. */
 const struct tp_skeleton *tp_planner_skeleton(const struct tp_planner *planner);

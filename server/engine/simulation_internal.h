@@ -94,6 +94,8 @@ struct engine {
     struct tp_drum_set set; /* the drums' set (tp_engine_use_set; the default at first) */
     struct tp_planner *planner;
     struct tp_arm_gains gains[TP_HAND_COUNT], auto_gains[TP_HAND_COUNT];
+    struct tp_torso_gains torso_gains; /* from the inertia the torso carries at ready */
+    int torso_free;                    /* the torso's hinge unlocked (tp_planner_turns) */
     double ready_q[TP_HAND_COUNT][TP_ARM_DOF];
     double time_s, step_s;
     double previous_target[TP_HAND_COUNT][TP_ARM_DOF];   /* the last servo target, rad */

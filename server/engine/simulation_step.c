@@ -45,6 +45,9 @@ static void engine_auto_gains(struct engine *e)
         tp_control_set_ranges(&e->auto_gains[h], &e->skeleton, (enum tp_hand)h, e->grip);
         e->gains[h] = e->auto_gains[h];
     }
+    struct tp_torso_state torso;
+    tp_body_read_torso(e->body, &torso);
+    tp_control_torso_gains(&torso, &e->torso_gains);
 }
 
 void tp_engine_free(struct engine *e)
@@ -127,6 +130,7 @@ void tp_engine_use_set(struct engine *e, const struct tp_drum_set *set)
 {
     e->set = *set;
     tp_drum_place_set(e->drum, set, e->skeleton.shoulder_m[TP_RIGHT][0]);
+    tp_planner_use_set(e->planner, set);
 }
 
 /* Back to the ready pose at rest at time t_s, with no strokes. */
@@ -242,9 +246,35 @@ static int hand_near_head(const struct engine *e, enum tp_hand hand)
     return gap_m < CONTACT_MARGIN_M + 1.5 * e->step_s * fmax(-velocity[2], 0.0);
 }
 
+/* The torso's servo towards the plan's yaw, the torso locked facing front
+ * while no stroke of the plan turns it (every score on one drum, or on the
+ * drum in front, plays as from a still torso); 0 when its torque is not sane
+ * (the body was reset). */
+static int engine_torso(struct engine *e, double h_s)
+{
+    struct tp_torso_target target;
+    struct tp_torso_state state;
+    int turns = tp_planner_turns(e->planner);
+    if (turns != e->torso_free) {
+        tp_body_set_torso_free(e->body, turns);
+        e->torso_free = turns;
+    }
+    tp_planner_torso(e->planner, e->time_s + h_s, &target);
+    tp_body_read_torso(e->body, &state);
+    double torque = tp_control_torso_torque(&e->torso_gains, &state, &target, h_s);
+    if (!(fabs(torque) <= WATCHDOG_TORQUE_NM)) {
+        engine_reset_body(e, "the torso's servo torque is not finite or beyond any muscle's");
+        return 0;
+    }
+    tp_body_apply_torso(e->body, torque);
+    return 1;
+}
+
 /* One step of length h_s: servos, contacts, dWorldStep. */
 static void engine_substep(struct engine *e, double h_s)
 {
+    if (!engine_torso(e, h_s))
+        return;
     for (int h = 0; h < TP_HAND_COUNT; h++) {
         struct tp_arm_target_step target;
         struct tp_arm_state state;

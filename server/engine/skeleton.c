@@ -17,6 +17,12 @@ static const struct {
     {0.0061, 0.0862, 0.7900, {0.628, 0.513, 0.401}}, /* hand */
 };
 
+/* The trunk (cervicale to mid-hip, the same table): mass fraction, length and
+ * radius of gyration about its long axis as a fraction of that length. */
+#define DE_LEVA_TRUNK_MASS_FRACTION 0.4346
+#define DE_LEVA_TRUNK_LENGTH_M 0.6033
+#define DE_LEVA_TRUNK_GYRATION_LONG 0.169
+
 /* The fulcrum sits in the palm, about three quarters of de Leva's hand length
  * from the wrist; the shaft extends 9 cm behind it (estimate). */
 #define FULCRUM_FRACTION_OF_HAND 0.75
@@ -213,6 +219,9 @@ void tp_skeleton_build(struct tp_skeleton *sk, double height_m, double mass_kg,
         sk->shoulder_m[h][1] = h == TP_RIGHT ? half_width : -half_width;
         sk->shoulder_m[h][2] = shoulder_z;
     }
+    sk->trunk_mass_kg = DE_LEVA_TRUNK_MASS_FRACTION * mass_kg;
+    double trunk_gyration_m = DE_LEVA_TRUNK_GYRATION_LONG * DE_LEVA_TRUNK_LENGTH_M * scale;
+    sk->trunk_inertia_z_kgm2 = sk->trunk_mass_kg * trunk_gyration_m * trunk_gyration_m;
     sk->torso_m[0] = shoulder_x + 0.02;
     sk->torso_m[1] = 0.0;
     sk->torso_m[2] = shoulder_z - 0.03;

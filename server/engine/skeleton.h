@@ -108,8 +108,10 @@ struct tp_segment_geometry {
 struct tp_skeleton {
     double height_m, mass_kg;
     enum tp_grip grip;
-    double torso_m[3];       /* the torso's root (sternum) in world */
-    double shoulder_m[2][3]; /* shoulder joint centres in world, by tp_hand */
+    double torso_m[3];           /* the torso's root (sternum) in world */
+    double shoulder_m[2][3];     /* shoulder joint centres in world, by tp_hand */
+    double trunk_mass_kg;        /* de Leva's trunk (cervicale to mid-hip) */
+    double trunk_inertia_z_kgm2; /* about its long (vertical) axis */
     struct tp_segment_geometry segment[TP_SEGMENT_COUNT];
     double stick_dir[3];        /* the stick's direction in the hand frame (right arm) */
     double stick_back_m;        /* shaft behind the fulcrum (butt end), m */

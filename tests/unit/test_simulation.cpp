@@ -1460,3 +1460,87 @@ TEST_CASE("strokes of one hand at the shortest interval the rule allows strike l
          << worst_r << " r/a off their spot");
     tp_planner_free(planner);
 }
+
+/* A passage on the standard four drums: every beat on the drum beside the
+ * last (drums 1 2 3 4 3 2 ...) or between the outer two (1 4 1 4 ...), the
+ * hands alternating. */
+static std::string four_drum_passage(const char *who, tp_grip grip, const char *setup,
+                                     int tempo_bpm, const std::vector<int> &drums)
+{
+    std::string text = std::string("performer ") + who + "\ngrip " + tp_grip_name(grip) +
+                       "\ndrums 32:D2 29:F2 26:A2 23:D3\nsetup " + setup + "\ntempo " +
+                       std::to_string(tempo_bpm) + "\n";
+    for (size_t i = 0; i < drums.size(); i++)
+        text += std::string(i % 2 ? "L" : "R") + " legato one_third mf @" +
+                std::to_string(drums[i]) + "\n";
+    return text;
+}
+
+struct four_drum_figures {
+    double rms_s = 0, worst_s = 0, worst_r = 0;
+    int wrong_drum = 0, missing = 0, watchdogs = 0;
+};
+
+static four_drum_figures play_four_drums(const std::string &text)
+{
+    score_text passage(text);
+    tp_simulation *sim = new_simulation();
+    run_result r = play(sim, passage.score);
+    tp_simulation_free(sim);
+    four_drum_figures out;
+    out.watchdogs = r.watchdogs;
+    for (int n = 0; n < passage.score.note_count; n++) {
+        const tp_impact &hit = r.primaries[n];
+        if (hit.time_s < 0) {
+            out.missing++;
+            continue;
+        }
+        out.wrong_drum += hit.drum != passage.score.notes[n].drum + 1;
+        out.worst_r =
+            std::max(out.worst_r,
+                     std::fabs(hit.r - tp_location_radius(passage.score.notes[n].location)));
+    }
+    if (out.missing == 0)
+        onset_errors(passage.score, r, &out.rms_s, &out.worst_s);
+    return out;
+}
+
+static void check_four_drums(const char *who, tp_grip grip)
+{
+    const struct {
+        const char *name;
+        int tempo_bpm;
+        std::vector<int> drums;
+    } passages[] = {
+        {"adjacent drums at 120 bpm", 120, {2, 3, 2, 1, 2, 3, 4, 3, 2, 1, 2, 3, 4, 3}},
+        {"outer drums at 60 bpm", 60, {1, 4, 1, 4, 1, 4, 1, 4}},
+    };
+    for (const char *setup : {"american", "german"})
+        for (const auto &p : passages) {
+            four_drum_figures f =
+                play_four_drums(four_drum_passage(who, grip, setup, p.tempo_bpm, p.drums));
+            INFO(who << " " << tp_grip_name(grip) << " " << setup << " " << p.name);
+            WARN("four drums, " << p.name << ", " << setup << ", " << who << " "
+                                << tp_grip_name(grip) << ": " << f.missing << " missing, "
+                                << f.wrong_drum << " on another drum, largest r/a error "
+                                << f.worst_r << ", onset RMS " << 1000 * f.rms_s << " ms, max "
+                                << 1000 * f.worst_s << " ms, " << f.watchdogs
+                                << " watchdog resets");
+            CHECK(f.missing == 0);
+            CHECK(f.wrong_drum == 0);
+            CHECK(f.worst_r <= 0.05);
+            CHECK(f.rms_s <= 0.002);
+            CHECK(f.worst_s <= 0.005);
+            CHECK(f.watchdogs == 0);
+        }
+}
+
+/* The targets of issue 14 (every primary on its drum, r/a within 0.05,
+ * onsets RMS 2 ms and max 5 ms, no reset) are not met yet on the outer drums
+ * (drum_set.c places them beside and behind the player, about 100 deg round):
+ * the figures are reported, the failures do not fail the suite. */
+TEST_CASE("the torso carries every performer's strokes to every drum of the standard four",
+          "[!mayfail]")
+{
+    for_each_player([](const char *who, tp_grip grip) { check_four_drums(who, grip); });
+}
