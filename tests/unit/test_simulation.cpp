@@ -251,10 +251,11 @@ void for_each_player(Visit visit)
 TEST_CASE("a set plays its drum in front of the player as the one drum: the same contacts, "
           "with that drum's place and pitch")
 {
+    /* each hand's first note names drum 2 (a hand's first note without one
+     * plays drum 1); on the one drum there is only drum 1 */
     const std::string notes =
-        "tempo 100\nR legato one_third\nL accent one_third f\n"
         "R staccato rim pp\nL tenuto centre\nR vertical_accent one_third ff\n";
-    score_text one(notes);
+    score_text one("tempo 100\nR legato one_third\nL accent one_third f\n" + notes);
     tp_simulation *sim = new_simulation();
     run_result alone = play(sim, one.score);
     tp_simulation_free(sim);
@@ -264,7 +265,9 @@ TEST_CASE("a set plays its drum in front of the player as the one drum: the same
         CHECK(c.pitch_hz == 150.0);
     }
     for (const char *setup : {"american", "german"}) {
-        score_text three(std::string("drums 29:F2 26:A2 23:D3\nsetup ") + setup + "\n" + notes);
+        score_text three(std::string("drums 29:F2 26:A2 23:D3\nsetup ") + setup +
+                         "\ntempo 100\nR legato one_third @2\nL accent one_third f @2\n" +
+                         notes);
         sim = new_simulation();
         run_result in_set = play(sim, three.score);
         tp_simulation_free(sim);
