@@ -336,8 +336,8 @@ static void place_torso(struct tp_body *body)
 static void create_torso(struct tp_body *body)
 {
     const struct tp_skeleton *sk = &body->sk;
-    body->seat_m[0] = sk->shoulder_m[TP_RIGHT][0];
-    body->seat_m[1] = 0.5 * (sk->shoulder_m[TP_RIGHT][1] + sk->shoulder_m[TP_LEFT][1]);
+    body->seat_m[0] = sk->spine_m[0];
+    body->seat_m[1] = sk->spine_m[1];
     body->seat_m[2] = sk->shoulder_m[TP_RIGHT][2];
     body->torso = dBodyCreate(body->world);
     double i_z = sk->trunk_inertia_z_kgm2;

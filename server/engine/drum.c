@@ -127,10 +127,10 @@ struct tp_drum *tp_drum_new(const struct tp_drum_config *config)
     return drum;
 }
 
-void tp_drum_place_set(struct tp_drum *drum, const struct tp_drum_set *set, double player_x_m)
+void tp_drum_place_set(struct tp_drum *drum, const struct tp_drum_set *set, double axis_x_m)
 {
     struct tp_drum_place place[TP_DRUM_SET_MAX];
-    tp_drum_set_place(set, player_x_m, place);
+    tp_drum_set_place(set, axis_x_m, place);
     drum->head_count = set->count;
     for (int i = 0; i < set->count; i++) {
         struct head *head = &drum->heads[i];

@@ -66,10 +66,10 @@ struct tp_drum;
 struct tp_drum *tp_drum_new(const struct tp_drum_config *config);
 void tp_drum_free(struct tp_drum *drum);
 
-/* Makes the heads those of a set, placed around a player at (player_x_m,
+/* Makes the heads those of a set, placed around the player's turning axis at (axis_x_m,
  * 0) by tp_drum_set_place; each has the config's spring with its own radius,
  * and its first tuning. Between steps; allocates nothing. */
-void tp_drum_place_set(struct tp_drum *drum, const struct tp_drum_set *set, double player_x_m);
+void tp_drum_place_set(struct tp_drum *drum, const struct tp_drum_set *set, double axis_x_m);
 
 /* The heads: how many, where one stands and its radius, its tuning. */
 int tp_drum_head_count(const struct tp_drum *drum);

@@ -54,24 +54,38 @@ int tp_drum_set_front(const struct tp_drum_set *set)
     return place_of_slot[set->count / 2];
 }
 
-/* The angle at the arc's centre between two neighbouring heads' centres on
- * a circle of radius arc_radius_m, rad. */
-static double neighbour_angle_rad(const struct tp_set_drum *a, const struct tp_set_drum *b,
-                                  double arc_radius_m)
+/* The beating spot of the placement: r/a of the usual spot, one third in
+ * from the rim (typology.c's one_third). */
+#define BEATING_SPOT_R 0.667
+
+/* A drum's centre's distance from the turning axis: its beating spot, on
+ * the side facing the player, at the paper's drum's spot's distance. */
+static double centre_distance_m(const struct tp_set_drum *drum, double spot_m)
 {
+    return spot_m + BEATING_SPOT_R * drum->radius_m;
+}
+
+/* The angle about the turning axis between two neighbouring heads' centres
+ * that puts them TP_DRUM_SET_GAP_M apart at their edges (the triangle of the
+ * axis and the two centres), rad. */
+static double neighbour_angle_rad(const struct tp_set_drum *a, const struct tp_set_drum *b,
+                                  double spot_m)
+{
+    double da = centre_distance_m(a, spot_m), db = centre_distance_m(b, spot_m);
     double chord_m = a->radius_m + b->radius_m + TP_DRUM_SET_GAP_M;
-    return 2.0 * asin(fmin(chord_m / (2.0 * arc_radius_m), 1.0));
+    double c = (da * da + db * db - chord_m * chord_m) / (2.0 * da * db);
+    return acos(fmax(-1.0, fmin(c, 1.0)));
 }
 
 /* The angles of the slots from the first, rad. */
-static void slot_angles(const struct tp_drum_set *set, const int place_of_slot[],
-                        double arc_radius_m, double angle_rad[TP_DRUM_SET_MAX])
+static void slot_angles(const struct tp_drum_set *set, const int place_of_slot[], double spot_m,
+                        double angle_rad[TP_DRUM_SET_MAX])
 {
     angle_rad[0] = 0.0;
     for (int slot = 1; slot < set->count; slot++)
-        angle_rad[slot] = angle_rad[slot - 1] +
-                          neighbour_angle_rad(&set->drums[place_of_slot[slot - 1]],
-                                              &set->drums[place_of_slot[slot]], arc_radius_m);
+        angle_rad[slot] =
+            angle_rad[slot - 1] + neighbour_angle_rad(&set->drums[place_of_slot[slot - 1]],
+                                                      &set->drums[place_of_slot[slot]], spot_m);
 }
 
 /* The angle of straight ahead from the first slot: the middle slot's, or
@@ -81,50 +95,25 @@ static double ahead_rad(int n, const double angle_rad[])
     return n % 2 ? angle_rad[n / 2] : 0.5 * (angle_rad[n / 2 - 1] + angle_rad[n / 2]);
 }
 
-/* Whether every head stands within a quarter turn of straight ahead, seen
- * from the arc's centre. */
-static int fits_half_circle(const struct tp_drum_set *set, const int place_of_slot[],
-                            double radius_m)
-{
-    double angle_rad[TP_DRUM_SET_MAX];
-    slot_angles(set, place_of_slot, radius_m, angle_rad);
-    double ahead = ahead_rad(set->count, angle_rad);
-    return ahead <= M_PI / 2 && angle_rad[set->count - 1] - ahead <= M_PI / 2;
-}
-
-/* The player's distance when the set fits in a half circle around the
- * player, else the radius at which it just does (by bisection). */
-static double arc_radius_m(const struct tp_drum_set *set, const int place_of_slot[],
-                           double player_x_m)
-{
-    double low = player_x_m, high = 16.0 * player_x_m;
-    if (fits_half_circle(set, place_of_slot, low))
-        return low;
-    for (int i = 0; i < 60; i++) {
-        double middle = 0.5 * (low + high);
-        if (fits_half_circle(set, place_of_slot, middle))
-            high = middle;
-        else
-            low = middle;
-    }
-    return high;
-}
-
-void tp_drum_set_place(const struct tp_drum_set *set, double player_x_m,
+void tp_drum_set_place(const struct tp_drum_set *set, double axis_x_m,
                        struct tp_drum_place out[TP_DRUM_SET_MAX])
 {
     int n = set->count, place_of_slot[TP_DRUM_SET_MAX];
     slots_of(set, place_of_slot);
-    double radius_m = arc_radius_m(set, place_of_slot, player_x_m);
+    double spot_m = axis_x_m - BEATING_SPOT_R * TP_DEFAULT_DRUM_RADIUS_M;
     double angle_rad[TP_DRUM_SET_MAX];
-    slot_angles(set, place_of_slot, radius_m, angle_rad);
+    slot_angles(set, place_of_slot, spot_m, angle_rad);
     double ahead = ahead_rad(n, angle_rad);
     for (int slot = 0; slot < n; slot++) {
+        int place = place_of_slot[slot];
         double a = angle_rad[slot] - ahead;
-        double x = radius_m - radius_m * cos(a), y = radius_m * sin(a);
-        double to_player = hypot(player_x_m - x, y);
-        out[place_of_slot[slot]] =
-            (struct tp_drum_place){x, y, {(player_x_m - x) / to_player, -y / to_player}};
+        double d = centre_distance_m(&set->drums[place], spot_m);
+        /* axis_x_m - d cos(a), written so that a drum of the paper's size
+         * straight ahead stands exactly where the paper's drum does */
+        double x = BEATING_SPOT_R * (TP_DEFAULT_DRUM_RADIUS_M - set->drums[place].radius_m) +
+                   d * (1.0 - cos(a));
+        double y = d * sin(a);
+        out[place] = (struct tp_drum_place){x, y, {cos(a), -sin(a)}};
     }
 }
 

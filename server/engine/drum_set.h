@@ -60,16 +60,18 @@ void tp_drum_set_default(struct tp_drum_set *set);
  * an even number (the player stands between the middle two). */
 int tp_drum_set_front(const struct tp_drum_set *set);
 
-/* Places the set in an arc in front of the player standing at
- * (player_x_m, 0), facing -x: the heads' centres on a circle through the
- * origin centred on the player, or, when the set does not fit in a half
- * circle at that distance, on the larger circle on which it does (its
- * centre further behind the player); each neighbour's centre the two
- * heads' radii and TP_DRUM_SET_GAP_M apart (a chord); place 1 on the
- * player's left in the american setup and on the right in the german; the
- * middle drum straight ahead at the origin, or the middle two on either
- * side of straight ahead. Fills out[0..count). */
-void tp_drum_set_place(const struct tp_drum_set *set, double player_x_m,
+/* Places the set around the player's turning axis at (axis_x_m, 0) (the
+ * spine, skeleton.h), the player facing -x: every head's centre at
+ * s + 0.667 a from the axis (a its radius, 0.667 the r/a of the usual
+ * beating spot, s that spot's distance on the paper's drum at the origin),
+ * so that a stroke at one third on any drum is the paper's drum's stroke
+ * turned about the axis; each neighbour's centre the two heads' radii and
+ * TP_DRUM_SET_GAP_M apart (a chord); place 1 on the player's left in the
+ * american setup and on the right in the german; the middle drum straight
+ * ahead (at the origin when it is the paper's 26-inch size), or the middle
+ * two on either side of straight ahead. towards_player is the unit vector
+ * from the head's centre to the axis. Fills out[0..count). */
+void tp_drum_set_place(const struct tp_drum_set *set, double axis_x_m,
                        struct tp_drum_place out[TP_DRUM_SET_MAX]);
 
 /* The head radius of a drum of size_in inches: the paper's 0.33 m scaled by

@@ -1026,8 +1026,8 @@ struct tp_planner *tp_planner_new(const struct tp_gesture_db *db, int performer,
     planner->drums[0] = (struct aim_drum){{0.0, 0.0}, head_radius_m, 0.0};
     const struct tp_performer *who = &db->performers[performer];
     tp_skeleton_build(&planner->skeleton, who->height_m, who->mass_kg, grip);
-    planner->seat_m[0] = planner->skeleton.shoulder_m[TP_RIGHT][0];
-    planner->seat_m[1] = 0.0;
+    planner->seat_m[0] = planner->skeleton.spine_m[0];
+    planner->seat_m[1] = planner->skeleton.spine_m[1];
     const struct tp_gesture_unit *unit = ready_unit(db, performer, grip);
     if (unit) {
         memcpy(planner->ready_q[TP_RIGHT], unit->angles_rad, sizeof planner->ready_q[0]);

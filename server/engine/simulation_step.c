@@ -129,7 +129,7 @@ struct engine *tp_engine_new(const struct tp_simulation_config *config, enum tp_
 void tp_engine_use_set(struct engine *e, const struct tp_drum_set *set)
 {
     e->set = *set;
-    tp_drum_place_set(e->drum, set, e->skeleton.shoulder_m[TP_RIGHT][0]);
+    tp_drum_place_set(e->drum, set, e->skeleton.spine_m[0]);
     tp_planner_use_set(e->planner, set);
 }
 

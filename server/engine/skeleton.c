@@ -22,6 +22,12 @@ static const struct {
 #define DE_LEVA_TRUNK_MASS_FRACTION 0.4346
 #define DE_LEVA_TRUNK_LENGTH_M 0.6033
 #define DE_LEVA_TRUNK_GYRATION_LONG 0.169
+/* The torso turns about the spine, behind the shoulders' line: the shoulder
+ * joints' centres lie about in the chest's mid-plane, the thoracic spine a
+ * third of the chest's depth behind them, and the chest's depth is about
+ * 0.13 of the stature (estimates; the trunk that turns about it is de
+ * Leva's, above): 0.04 of the stature, 7 cm for a 1.78 m player. */
+#define SPINE_BEHIND_SHOULDERS_FRACTION 0.04
 
 /* The fulcrum sits in the palm, about three quarters of de Leva's hand length
  * from the wrist; the shaft extends 9 cm behind it (estimate). */
@@ -219,6 +225,8 @@ void tp_skeleton_build(struct tp_skeleton *sk, double height_m, double mass_kg,
         sk->shoulder_m[h][1] = h == TP_RIGHT ? half_width : -half_width;
         sk->shoulder_m[h][2] = shoulder_z;
     }
+    sk->spine_m[0] = shoulder_x + SPINE_BEHIND_SHOULDERS_FRACTION * height_m;
+    sk->spine_m[1] = 0.0;
     sk->trunk_mass_kg = DE_LEVA_TRUNK_MASS_FRACTION * mass_kg;
     double trunk_gyration_m = DE_LEVA_TRUNK_GYRATION_LONG * DE_LEVA_TRUNK_LENGTH_M * scale;
     sk->trunk_inertia_z_kgm2 = sk->trunk_mass_kg * trunk_gyration_m * trunk_gyration_m;

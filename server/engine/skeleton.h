@@ -110,6 +110,7 @@ struct tp_skeleton {
     enum tp_grip grip;
     double torso_m[3];           /* the torso's root (sternum) in world */
     double shoulder_m[2][3];     /* shoulder joint centres in world, by tp_hand */
+    double spine_m[2];           /* the torso's vertical turning axis, x and y in world */
     double trunk_mass_kg;        /* de Leva's trunk (cervicale to mid-hip) */
     double trunk_inertia_z_kgm2; /* about its long (vertical) axis */
     struct tp_segment_geometry segment[TP_SEGMENT_COUNT];

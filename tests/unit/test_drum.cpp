@@ -14,12 +14,13 @@ struct drop_result {
     std::vector<tp_contact_report> peaks, ends;
 };
 
-/* The player's distance from the drum in front (the shoulders' x). */
-static double player_x_m()
+/* The player's turning axis's distance from the drum in front (the spine's
+ * x). */
+static double axis_x_m()
 {
     tp_skeleton sk;
     tp_skeleton_build(&sk, 1.78, 76.0, TP_GERMAN);
-    return sk.shoulder_m[TP_RIGHT][0];
+    return sk.spine_m[0];
 }
 
 /* Drops a free mallet with its tip's lowest point height_m above the heads'
@@ -35,7 +36,7 @@ static drop_result drop_mallet(const tp_drum_config &config, double x, double y,
     tp_body *body = tp_body_new_free_mallet(&sk, tip);
     tp_drum *drum = tp_drum_new(&config);
     if (set)
-        tp_drum_place_set(drum, set, player_x_m());
+        tp_drum_place_set(drum, set, axis_x_m());
     drop_result result;
     const double step_s = 0.001;
     for (int i = 0; i < (int)(duration_s / step_s); i++) {
@@ -171,56 +172,52 @@ static tp_drum_set set_of(std::vector<double> sizes_in, tp_setup setup)
     return set;
 }
 
-TEST_CASE("a set stands in an arc in front of the player, place 1 on the left in the "
-          "american setup and on the right in the german")
+TEST_CASE("a set stands in an arc about the player's turning axis, each drum's beating spot "
+          "where the paper's drum's is, place 1 on the left in the american setup and on the "
+          "right in the german")
 {
-    const double player_m = player_x_m();
+    const double axis_m = axis_x_m();
+    /* the paper's drum's one_third spot, on the side facing the player */
+    const double spot_m = axis_m - 0.667 * TP_DEFAULT_DRUM_RADIUS_M;
     const std::vector<std::vector<double>> sets = {
         {29, 26}, {29, 26, 23}, {32, 29, 26, 23}, {32, 29, 26, 23, 20}, {34, 34, 34, 34, 34}};
     for (const auto &sizes : sets)
         for (tp_setup setup : {TP_SETUP_AMERICAN, TP_SETUP_GERMAN}) {
             tp_drum_set set = set_of(sizes, setup);
             tp_drum_place place[TP_DRUM_SET_MAX];
-            tp_drum_set_place(&set, player_m, place);
+            tp_drum_set_place(&set, axis_m, place);
             int front = tp_drum_set_front(&set), n = set.count;
             std::ostringstream line;
             line << n << " drums, " << (setup == TP_SETUP_GERMAN ? "german" : "american")
-                 << " (player " << player_m << " m from the origin):";
-            for (int i = 0; i < n; i++)
+                 << " (turning axis " << axis_m << " m from the origin):";
+            double angle[TP_DRUM_SET_MAX];
+            for (int i = 0; i < n; i++) {
+                angle[i] = std::atan2(place[i].y_m, axis_m - place[i].x_m);
                 line << " " << sizes[i] << "\" at (" << place[i].x_m << ", " << place[i].y_m
-                     << ") " << std::atan2(place[i].y_m, player_m - place[i].x_m) * 180 / M_PI
-                     << " deg";
+                     << ") " << angle[i] * 180 / M_PI << " deg";
+            }
             WARN(line.str());
             INFO(line.str());
-            /* the middle place of an odd set stands at the origin; of an even one, none */
             if (n % 2) {
                 CHECK(front == (setup == TP_SETUP_GERMAN ? n - 1 - n / 2 : n / 2));
-                CHECK(place[front].x_m == 0.0);
                 CHECK(place[front].y_m == 0.0);
                 CHECK(place[front].towards_player[0] == 1.0);
+                if (sizes[front] == 26)
+                    CHECK(place[front].x_m == 0.0);
             } else {
                 CHECK(front == -1);
-                CHECK(place[n / 2 - 1].y_m * place[n / 2].y_m < 0);
+                int a = n / 2 - 1, b = n / 2;
+                CHECK(place[a].y_m * place[b].y_m < 0);
+                CHECK(angle[a] == Approx(-angle[b]));
             }
-            /* on one circle through the origin centred on the x axis behind the
-             * heads, at least as far as the player */
-            double arc_m = 0;
-            for (int i = 0; i < n; i++)
-                if (place[i].x_m > 1e-9)
-                    arc_m = (place[i].x_m * place[i].x_m + place[i].y_m * place[i].y_m) /
-                            (2 * place[i].x_m);
-            if (n > 1)
-                CHECK(arc_m >= player_m - 1e-9);
             for (int i = 0; i < n; i++) {
-                if (n % 2 == 0 || i != front)
-                    CHECK(std::hypot(arc_m - place[i].x_m, place[i].y_m) == Approx(arc_m));
-                /* in front of the arc's centre: within the half circle */
-                CHECK(place[i].x_m <= arc_m + 1e-9);
-                double to_player[2] = {player_m - place[i].x_m, -place[i].y_m};
-                double distance = std::hypot(to_player[0], to_player[1]);
-                CHECK(place[i].towards_player[0] == Approx(to_player[0] / distance));
+                double to_axis[2] = {axis_m - place[i].x_m, -place[i].y_m};
+                double distance = std::hypot(to_axis[0], to_axis[1]);
+                /* the beating spot at the paper's drum's spot's distance */
+                CHECK(distance - 0.667 * set.drums[i].radius_m == Approx(spot_m));
+                CHECK(place[i].towards_player[0] == Approx(to_axis[0] / distance));
                 CHECK(place[i].towards_player[1] ==
-                      Approx(to_player[1] / distance).margin(1e-12));
+                      Approx(to_axis[1] / distance).margin(1e-12));
                 for (int j = 0; j < i; j++) {
                     double apart =
                         std::hypot(place[i].x_m - place[j].x_m, place[i].y_m - place[j].y_m);
@@ -231,9 +228,9 @@ TEST_CASE("a set stands in an arc in front of the player, place 1 on the left in
                 }
                 /* +y is the player's right */
                 if (i > 0 && setup == TP_SETUP_AMERICAN)
-                    CHECK(place[i].y_m > place[i - 1].y_m);
+                    CHECK(angle[i] > angle[i - 1]);
                 if (i > 0 && setup == TP_SETUP_GERMAN)
-                    CHECK(place[i].y_m < place[i - 1].y_m);
+                    CHECK(angle[i] < angle[i - 1]);
             }
         }
 }
@@ -244,7 +241,7 @@ TEST_CASE("a mallet dropped on a side drum is a contact of that drum, in that dr
     tp_drum_config_default(&config);
     tp_drum_set set = set_of({32, 29, 26, 23}, TP_SETUP_AMERICAN);
     tp_drum_place place[TP_DRUM_SET_MAX];
-    tp_drum_set_place(&set, player_x_m(), place);
+    tp_drum_set_place(&set, axis_x_m(), place);
     for (int drum : {0, 1, 2, 3}) {
         /* 0.1 m towards the player and 0.05 m to the player's left of its centre */
         const double *u = place[drum].towards_player, v[2] = {-u[1], u[0]};
@@ -267,7 +264,7 @@ TEST_CASE("a mallet dropped on a side drum is a contact of that drum, in that dr
                                       place[0].y_m + along * dy, 0.05, 0.15, &set);
     CHECK(between.peaks.empty());
     tp_drum *drum = tp_drum_new(&config);
-    tp_drum_place_set(drum, &set, player_x_m());
+    tp_drum_place_set(drum, &set, axis_x_m());
     CHECK(tp_drum_head_count(drum) == 4);
     CHECK(tp_drum_pitch_hz(drum, 1) == set.drums[1].pitch_hz);
     double centre[2], radius_m;
