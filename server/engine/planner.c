@@ -88,6 +88,13 @@
  * sports). A minimum-jerk turn of D rad in T s peaks at 1.875 D / T. */
 #define TORSO_TURN_PEAK_RPS 3.0
 #define MIN_JERK_PEAK_FACTOR 1.875
+/* Each hand's natural spot: as far from the turning axis as the paper's
+ * drum's beating spot, straight in front of its shoulder (this fraction of
+ * the shoulder's distance from the middle, sideways; an estimate of how far
+ * the arm reaches sideways from the unit's stroke with small offsets: about
+ * 21 deg from straight ahead for a 1.78 m player). */
+#define HAND_SHARE_OF_SHOULDER 1.0
+#define BEATING_SPOT_R 0.667
 /* A drum this close to straight ahead is the drum in front. */
 #define FRONT_YAW_RAD 1e-9
 /* The saturation band below each joint limit, rad: 10 deg, narrowed (down to
@@ -162,6 +169,10 @@ struct tp_planner {
     int drum_count;
     double seat_m[2]; /* the torso's vertical axis in the head plane */
     int turns;        /* 1 when a planned stroke's yaw is not facing front */
+    /* the yaw of each hand's natural spot, seen from the axis (right -,
+     * left +): the hand's share of a turn */
+    double share_rad[TP_HAND_COUNT];
+    double needed_peak_rps; /* the fastest turn the plan's strokes ask for */
 };
 
 /* ---- interpolation of a unit ------------------------------------------- */
@@ -780,7 +791,12 @@ static int first_after(const struct stroke_list *list, double t_s)
  * The torso holds each stroke's yaw from the top of its preparation (its
  * downstroke's start) to its rebound, and turns between one stroke's rebound
  * and the next stroke's downstroke (of either hand, in the order of their
- * impacts) by a minimum-jerk turn. A stroke's yaw faces its drum when the
+ * impacts) by a minimum-jerk turn. The yaw a stroke asks for is its drum's
+ * (facing it) less its hand's share: the yaw of the hand's natural spot, so
+ * that a hand on a drum on its side turns the torso less (the right hand on
+ * a drum to the right stands the torso that much short of facing it) and a
+ * hand on a drum across turns it more; never past facing front, and not at
+ * all for the drum in front. A stroke gets that yaw when the
  * turn from the stroke before fits in that time at TORSO_TURN_PEAK_RPS;
  * else the torso turns only as far as it can towards it (not at all when
  * the two strokes' holds overlap: two hands striking close together on
@@ -817,6 +833,16 @@ static struct planned_stroke *next_in_time(struct tp_planner *planner, int k[TP_
     return &r->items[k[TP_RIGHT]++];
 }
 
+/* The yaw a stroke asks for: its drum's, less its hand's share (the hand
+ * reaches that far sideways, so the torso turns less); facing front for the
+ * drum in front, and where the share would turn it past front. */
+static double wanted_yaw_rad(const struct tp_planner *planner, const struct planned_stroke *ps)
+{
+    double drum = aimed_drum(planner, ps->stroke.drum)->yaw_rad;
+    double yaw = drum - planner->share_rad[ps->stroke.hand];
+    return yaw * drum > 0.0 ? yaw : 0.0;
+}
+
 /* Sets every stroke's yaw by the rule above; re-aims the strokes whose yaw
  * changed. */
 static void plan_torso(struct tp_planner *planner)
@@ -825,12 +851,18 @@ static void plan_torso(struct tp_planner *planner)
     const struct planned_stroke *before = NULL;
     struct planned_stroke *ps;
     planner->turns = 0;
+    planner->needed_peak_rps = 0.0;
     while ((ps = next_in_time(planner, k)) != NULL) {
-        double wanted = aimed_drum(planner, ps->stroke.drum)->yaw_rad, yaw = wanted;
+        double wanted = wanted_yaw_rad(planner, ps), yaw = wanted;
         if (before) {
             double window_s = hold_from_s(ps) - hold_to_s(before);
             double reach =
                 window_s > 0 ? TORSO_TURN_PEAK_RPS * window_s / MIN_JERK_PEAK_FACTOR : 0.0;
+            double turn = fabs(wanted - before->yaw_rad);
+            if (turn > 0.0)
+                planner->needed_peak_rps =
+                    fmax(planner->needed_peak_rps,
+                         window_s > 0 ? MIN_JERK_PEAK_FACTOR * turn / window_s : INFINITY);
             yaw = before->yaw_rad + clamp(wanted - before->yaw_rad, -reach, reach);
         }
         if (yaw != ps->yaw_rad) {
@@ -884,6 +916,11 @@ void tp_planner_torso(const struct tp_planner *planner, double t_s, struct tp_to
 int tp_planner_turns(const struct tp_planner *planner)
 {
     return planner->turns;
+}
+
+double tp_planner_needed_turn_rps(const struct tp_planner *planner)
+{
+    return planner->needed_peak_rps;
 }
 
 double tp_planner_turn_s(const struct tp_planner *planner, int from_drum, int to_drum)
@@ -1028,6 +1065,10 @@ struct tp_planner *tp_planner_new(const struct tp_gesture_db *db, int performer,
     tp_skeleton_build(&planner->skeleton, who->height_m, who->mass_kg, grip);
     planner->seat_m[0] = planner->skeleton.spine_m[0];
     planner->seat_m[1] = planner->skeleton.spine_m[1];
+    double spot_m = planner->seat_m[0] - BEATING_SPOT_R * head_radius_m;
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        planner->share_rad[h] =
+            -atan2(HAND_SHARE_OF_SHOULDER * planner->skeleton.shoulder_m[h][1], spot_m);
     const struct tp_gesture_unit *unit = ready_unit(db, performer, grip);
     if (unit) {
         memcpy(planner->ready_q[TP_RIGHT], unit->angles_rad, sizeof planner->ready_q[0]);

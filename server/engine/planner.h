@@ -117,6 +117,12 @@ void tp_planner_torso(const struct tp_planner *planner, double t_s,
 /* 1 when some planned stroke has the torso turned from facing front. */
 int tp_planner_turns(const struct tp_planner *planner);
 
+/* The peak rate of the fastest minimum-jerk turn the planned strokes ask
+ * for between one's rebound and the next one's downstroke, rad/s (0 when
+ * none turns; the plan turns no faster than 3 rad/s, the arms reaching the
+ * rest). */
+double tp_planner_needed_turn_rps(const struct tp_planner *planner);
+
 /* The time the torso needs to turn from facing one drum (0-based place) to
  * facing another, s. */
 double tp_planner_turn_s(const struct tp_planner *planner, int from_drum, int to_drum);

@@ -1467,20 +1467,23 @@ TEST_CASE("strokes of one hand at the shortest interval the rule allows strike l
 /* A passage on the standard four drums: every beat on the drum beside the
  * last (drums 1 2 3 4 3 2 ...) or between the outer two (1 4 1 4 ...), the
  * hands alternating. */
+/* A passage on the standard four, hands alternating from the left: slots
+ * counted from the player's left (the german setup's places mirrored). */
 static std::string four_drum_passage(const char *who, tp_grip grip, const char *setup,
-                                     int tempo_bpm, const std::vector<int> &drums)
+                                     int tempo_bpm, const std::vector<int> &slots)
 {
     std::string text = std::string("performer ") + who + "\ngrip " + tp_grip_name(grip) +
                        "\ndrums 32:D2 29:F2 26:A2 23:D3\nsetup " + setup + "\ntempo " +
                        std::to_string(tempo_bpm) + "\n";
-    for (size_t i = 0; i < drums.size(); i++)
-        text += std::string(i % 2 ? "L" : "R") + " legato one_third mf @" +
-                std::to_string(drums[i]) + "\n";
+    const bool german = std::string(setup) == "german";
+    for (size_t i = 0; i < slots.size(); i++)
+        text += std::string(i % 2 ? "R" : "L") + " legato one_third mf @" +
+                std::to_string(german ? 5 - slots[i] : slots[i]) + "\n";
     return text;
 }
 
 struct four_drum_figures {
-    double rms_s = 0, worst_s = 0, worst_r = 0;
+    double rms_s = 0, worst_s = 0, worst_r = 0, needed_rps = 0;
     int wrong_drum = 0, missing = 0, watchdogs = 0;
 };
 
@@ -1492,6 +1495,14 @@ static four_drum_figures play_four_drums(const std::string &text)
     tp_simulation_free(sim);
     four_drum_figures out;
     out.watchdogs = r.watchdogs;
+    /* the torso's fastest turn the passage asks for, as planned */
+    tp_planner *planner = tp_planner_new(&shipped_database(), passage.score.notes[0].performer,
+                                         passage.score.notes[0].grip, TP_DEFAULT_DRUM_RADIUS_M);
+    tp_planner_use_set(planner, &passage.score.set);
+    tp_error err;
+    REQUIRE(tp_planner_add_score(planner, &passage.score, nullptr, &err) == 0);
+    out.needed_rps = tp_planner_needed_turn_rps(planner);
+    tp_planner_free(planner);
     for (int n = 0; n < passage.score.note_count; n++) {
         const tp_impact &hit = r.primaries[n];
         if (hit.time_s < 0) {
@@ -1515,7 +1526,11 @@ static void check_four_drums(const char *who, tp_grip grip)
         int tempo_bpm;
         std::vector<int> drums;
     } passages[] = {
-        {"adjacent drums at 120 bpm", 120, {2, 3, 2, 1, 2, 3, 4, 3, 2, 1, 2, 3, 4, 3}},
+        /* the left hand on the left drum of each pair, the right on the right,
+         * the pair moving across the set and back */
+        {"adjacent drums at 120 bpm", 120, {1, 2, 1, 2, 2, 3, 2, 3, 3, 4,
+                                            3, 4, 2, 3, 2, 3, 1, 2, 1, 2}},
+        /* the left hand on the leftmost drum, the right on the rightmost */
         {"outer drums at 60 bpm", 60, {1, 4, 1, 4, 1, 4, 1, 4}},
     };
     for (const char *setup : {"american", "german"})
@@ -1524,7 +1539,8 @@ static void check_four_drums(const char *who, tp_grip grip)
                 play_four_drums(four_drum_passage(who, grip, setup, p.tempo_bpm, p.drums));
             INFO(who << " " << tp_grip_name(grip) << " " << setup << " " << p.name);
             WARN("four drums, " << p.name << ", " << setup << ", " << who << " "
-                                << tp_grip_name(grip) << ": " << f.missing << " missing, "
+                                << tp_grip_name(grip) << ": turn asked " << f.needed_rps
+                                << " rad/s at peak, " << f.missing << " missing, "
                                 << f.wrong_drum << " on another drum, largest r/a error "
                                 << f.worst_r << ", onset RMS " << 1000 * f.rms_s << " ms, max "
                                 << 1000 * f.worst_s << " ms, " << f.watchdogs
@@ -1539,9 +1555,11 @@ static void check_four_drums(const char *who, tp_grip grip)
 }
 
 /* The targets of issue 14 (every primary on its drum, r/a within 0.05,
- * onsets RMS 2 ms and max 5 ms, no reset) are not met yet on the outer drums
- * (drum_set.c places them beside and behind the player, about 100 deg round):
- * the figures are reported, the failures do not fail the suite. */
+ * onsets RMS 2 ms and max 5 ms, no reset) are not met yet: the passages ask
+ * the torso for turns peaking at 5 to 11 rad/s between one stroke's rebound
+ * and the next one's downstroke, the plan allows 3, and the arms reach the
+ * rest. The figures (and the peak turn asked) are reported, the failures do
+ * not fail the suite. */
 TEST_CASE("the torso carries every performer's strokes to every drum of the standard four",
           "[!mayfail]")
 {
