@@ -30,7 +30,32 @@ static void warn_beyond_full_scale(const struct tp_render_options *opt,
             is_float ? "" : ", or --audio-format float keeps them");
 }
 
-int tp_render_write_audio(const struct tp_render_options *opt, const struct tp_contact_log *log)
+/* An impact as the renderer's audio takes it. A score with a `drums` line
+ * plays each impact on its drum's voice, at its head's size and tuning and
+ * placed by its centre (stereo when there are several drums); without one,
+ * the drum fields stay 0 and the sound's own size and tuning play it, mono,
+ * as before sets existed (tps_render.h). */
+static struct tps_render_event audio_event(const struct tp_impact *c,
+                                           const struct tp_drum_set *set)
+{
+    struct tps_render_event e = {.time_s = c->time_s,
+                                 .r = c->r,
+                                 .theta_rad = c->theta_rad,
+                                 .velocity_mps = c->velocity_mps,
+                                 .force_n = c->force_n,
+                                 .contact_ms = c->contact_ms};
+    if (set && c->drum >= 1 && c->drum <= set->count) {
+        e.drum = c->drum;
+        e.pitch_hz = c->pitch_hz;
+        e.radius_m = set->drums[c->drum - 1].radius_m;
+        e.x_m = c->drum_x_m;
+        e.y_m = c->drum_y_m;
+    }
+    return e;
+}
+
+int tp_render_write_audio(const struct tp_render_options *opt, const struct tp_contact_log *log,
+                          const struct tp_score *score)
 {
     struct tps_render_options options;
     tps_render_options_default(&options);
@@ -43,11 +68,8 @@ int tp_render_write_audio(const struct tp_render_options *opt, const struct tp_c
         fprintf(stderr, "timpanistd render: out of memory for --audio\n");
         return 1;
     }
-    for (int i = 0; i < log->count; i++) {
-        const struct tp_impact *c = &log->rows[i];
-        events[i] = (struct tps_render_event){c->time_s,       c->r,       c->theta_rad,
-                                              c->velocity_mps, c->force_n, c->contact_ms};
-    }
+    for (int i = 0; i < log->count; i++)
+        events[i] = audio_event(&log->rows[i], score->set_line ? &score->set : NULL);
     char partial[4200];
     tp_render_track_output(opt->audio, partial, sizeof partial);
     struct tp_error err;

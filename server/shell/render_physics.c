@@ -226,7 +226,7 @@ static int write_outputs(const struct tp_render_options *opt, const struct tp_ge
     if (opt->motion)
         status |= write_motion(opt, db, score, runs);
     if (opt->audio)
-        status |= tp_render_write_audio(opt, &contacts);
+        status |= tp_render_write_audio(opt, &contacts, score);
     free(contacts.rows);
     return status ? 1 : 0;
 }
