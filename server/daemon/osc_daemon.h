@@ -36,10 +36,23 @@ struct tp_osc_loop_command {
                                     the simulated body is of another grip or performer */
     struct tp_prepared_score *prepared; /* its strokes, planned on the OSC thread */
     struct tp_prepared_body *body;      /* /grip: the new body, built on the OSC thread */
+    struct tp_drum_set drums;           /* /drums: the set, parsed on the OSC thread */
     int score_brings_body;  /* prepared holds a body of its own grip and performer */
     double received_mono_s; /* CLOCK_MONOTONIC when the message arrived */
     double wanted_mono_s;   /* a bundle's timetag on CLOCK_MONOTONIC, NAN for none */
     struct tp_osc_reply_to reply;
+};
+
+/* The live set of drums, owned by the step loop (osc_drums.c): the set the
+ * simulation's heads are, each drum's tuning and when its pedal has moved. */
+struct tp_osc_drums {
+    struct tp_drum_set set;
+    double pitch_hz[TP_DRUM_SET_MAX]; /* its tuning (the pedal's goal while it moves) */
+    double ready_s[TP_DRUM_SET_MAX];  /* simulated time when the pedal has moved */
+    int announce[TP_DRUM_SET_MAX];    /* its /drum is due at ready_s */
+    int hand_drum[TP_HAND_COUNT];     /* each hand's last drum, 0-based */
+    struct tp_drum_set loaded;        /* a loaded score's set, made live when idle */
+    int loaded_waits;
 };
 
 /* The daemon's state as /status reports it. */
@@ -66,6 +79,7 @@ struct tp_osc_status {
     double latency_ms[TP_VARIATION_COUNT];     /* the last measured one, < 0 none */
     long timetag_hits;                         /* timetagged hits that were on time */
     double timetag_error_ms, timetag_worst_ms; /* impact onset - timetag, wall clock */
+    struct tp_osc_drums drums;
 };
 
 enum tp_osc_outgoing_kind {
@@ -80,6 +94,7 @@ enum tp_osc_outgoing_kind {
     TP_OSC_OUT_FAULT,        /* /error to every subscriber and to `to` (if not one), logged */
     TP_OSC_OUT_HIT_CLEARED,  /* /hit/cleared to the sender */
     TP_OSC_OUT_LOG,          /* a line for stderr */
+    TP_OSC_OUT_DRUM,         /* /drum to `to`, or to every subscriber when to.host is "" */
     TP_OSC_OUT_RETIRE_SCORE  /* a score or body the loop no longer needs, to free */
 };
 
@@ -102,6 +117,10 @@ struct tp_osc_outgoing {
             double duration_s;
         } loaded;
         int cleared; /* hits cancelled by /hit/clear */
+        struct {
+            int index; /* 1-based */
+            double size_in, pitch_hz, x_m, y_m;
+        } drum;
         char text[sizeof(struct tp_error)];
         struct {
             struct tp_score *score;
@@ -118,6 +137,7 @@ struct tp_osc_pending_hit {
     int id; /* tp_hit.id: serial * TP_LIVE_STROKES_MAX + its slot here; -1 free */
     enum tp_hand hand;
     enum tp_variation variation;
+    int drum;             /* 0-based, in the live set */
     double received_s;    /* simulated time of the command's arrival */
     double wanted_mono_s; /* the timetag on CLOCK_MONOTONIC, NAN for none */
     double planned_s;     /* its planned impact, simulated time */
@@ -161,6 +181,7 @@ struct tp_osc_live {
     int watchdog_logged;                  /* a watchdog reset was logged ... */
     double watchdog_logged_s;             /* at this simulated time */
     long watchdog_unlogged;               /* resets since, counted but not logged */
+    struct tp_osc_drums drums;
 };
 
 struct tp_osc_daemon {
@@ -205,6 +226,46 @@ void tp_osc_free_retired(struct tp_score *score, struct tp_prepared_score *prepa
 
 /* Pushes a record for the sender thread; counts it dropped when full. */
 void tp_osc_push_outgoing(struct tp_osc_daemon *daemon, const struct tp_osc_outgoing *record);
+
+/* An /error "ADDRESS: message" to `to` (logged when to.host is ""). */
+void tp_osc_push_error(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
+                       const char *address, const struct tp_error *err);
+void tp_osc_push_message(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
+                         const char *address, const char *message);
+
+/* ---- the live drums (osc_drums.c), on the step loop ---------------------- */
+
+/* The default set (the paper's one drum) at its tuning. */
+void tp_osc_drums_init(struct tp_osc_drums *drums);
+
+/* One /drum per drum of the set to `to` (every subscriber when to->host is
+ * ""). */
+void tp_osc_drums_announce(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to);
+
+/* /drums: makes command->drums the live set, refused with /error while a
+ * score plays or live strokes are waiting. */
+void tp_osc_drums_set(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command);
+
+/* /tune: the pedal retunes a drum; its /drum is sent when it has moved. */
+void tp_osc_drums_tune(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command);
+
+/* The drum and tuning a /hit plays on (its pitch, @DRUM, or the hand's last
+ * drum), with wanted_s the earliest its impact may be (simulated time).
+ * Returns 0, or -1 with err: no drum tuned to the pitch, no such drum, one
+ * the performer cannot reach, or one whose pedal is still moving. */
+int tp_osc_drums_for_hit(struct tp_osc_daemon *daemon, const struct tp_osc_hit *hit,
+                         double wanted_s, int *drum, double *pitch_hz, struct tp_error *err);
+
+/* A score was loaded: its `drums` line, when it has one, makes its set the
+ * live one, at once when idle, else when idle again. */
+void tp_osc_drums_score_loaded(struct tp_osc_daemon *daemon, const struct tp_score *score);
+
+/* A score starts playing: its set is the simulation's from now on. */
+void tp_osc_drums_score_plays(struct tp_osc_daemon *daemon, const struct tp_score *score);
+
+/* After each step: the /drum of each pedal that has moved, and a loaded
+ * score's set once idle. */
+void tp_osc_drums_after_step(struct tp_osc_daemon *daemon);
 
 #ifdef __cplusplus
 }

@@ -50,14 +50,16 @@ static void reply_load_error(const struct tp_osc_dispatch *dispatch,
 
 /* ---- stage 1: what is answered here -------------------------------------- */
 
-static void handle_subscription(struct tp_osc_dispatch *dispatch,
-                                const struct tp_osc_command *command,
-                                const struct tp_osc_reply_to *from)
+/* Adds or removes a subscription. Returns 1 for a new subscriber (the step
+ * loop then sends it the drums: command->host is made its host), else 0. */
+static int handle_subscription(struct tp_osc_dispatch *dispatch, struct tp_osc_command *command,
+                               const struct tp_osc_reply_to *from)
 {
     const char *host = command->host[0] ? command->host : from->host;
     struct tp_subscribers *subscribers = &dispatch->daemon->subscribers;
     struct tp_error err;
     int subscribe = command->kind == TP_OSC_SUBSCRIBE;
+    int fresh = subscribe && !tp_subscribers_has(subscribers, host, command->port);
     int status;
     if (!subscribe && !dispatch->unsubscribe_others && strcmp(host, from->host) != 0)
         status = tp_error_set(&err, "", 0, 0,
@@ -73,10 +75,36 @@ static void handle_subscription(struct tp_osc_dispatch *dispatch,
         snprintf(text, sizeof text, "%s: %s", subscribe ? "/subscribe" : "/unsubscribe",
                  err.msg);
         reply_error(dispatch, from, text);
-        return;
+        return 0;
     }
     log_command(dispatch, "%s %s:%d", subscribe ? "subscribed" : "unsubscribed", host,
                 command->port);
+    if (fresh && host != command->host)
+        snprintf(command->host, sizeof command->host, "%s", host);
+    return fresh;
+}
+
+/* /drums: the spec parsed as a score's `drums` line (and `setup` line),
+ * here on the OSC thread. Returns 0 with *set, or -1 after answering /error. */
+static int parse_drums(const struct tp_osc_dispatch *dispatch,
+                       const struct tp_osc_command *command, struct tp_drum_set *set,
+                       const struct tp_osc_reply_to *from)
+{
+    static const char *const setups[] = {"american", "german"};
+    char text[TP_OSC_DRUMS_SPEC_MAX + 40];
+    snprintf(text, sizeof text, "drums %s\nsetup %s\n", command->text,
+             setups[command->setup == TP_SETUP_GERMAN]);
+    struct tp_score score;
+    struct tp_error err;
+    if (tp_score_parse(text, "spec", dispatch->performers, &score, &err) != 0) {
+        if (err.line == 1 && err.col > 6)
+            err.col -= 6; /* columns of the spec itself, without "drums " */
+        reply_load_error(dispatch, from, "/drums", &err);
+        return -1;
+    }
+    *set = score.set;
+    tp_score_free(&score);
+    return 0;
 }
 
 /* Reads (/score/load) or parses (/score/text) a score into a new heap score.
@@ -142,7 +170,12 @@ int tp_osc_dispatch_accept(struct tp_osc_dispatch *dispatch, const char *address
     switch (command.kind) {
     case TP_OSC_PING: dispatch->replies.pong(dispatch->replies.user, from); return 0;
     case TP_OSC_SUBSCRIBE:
-    case TP_OSC_UNSUBSCRIBE: handle_subscription(dispatch, &command, from); return 0;
+    case TP_OSC_UNSUBSCRIBE:
+        if (!handle_subscription(dispatch, &command, from))
+            return 0;
+        record->osc = command;
+        return 1;
+    case TP_OSC_DRUMS: return parse_drums(dispatch, &command, &record->drums, from) == 0;
     case TP_OSC_SCORE_LOAD:
     case TP_OSC_SCORE_TEXT:
         return (record->score = load_score(dispatch, &command, from)) != NULL;

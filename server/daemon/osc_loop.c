@@ -68,6 +68,7 @@ void tp_osc_live_init(struct tp_osc_live *live, int performer)
         live->latency_ms[v] = -1.0;
     for (int i = 0; i < TP_LIVE_STROKES_MAX; i++)
         live->pending[i].id = -1;
+    tp_osc_drums_init(&live->drums);
 }
 
 void tp_osc_push_outgoing(struct tp_osc_daemon *daemon, const struct tp_osc_outgoing *record)
@@ -79,7 +80,7 @@ void tp_osc_push_outgoing(struct tp_osc_daemon *daemon, const struct tp_osc_outg
     sem_post(&daemon->outgoing_ready);
 }
 
-static void push_error(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
+void tp_osc_push_error(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
                        const char *address, const struct tp_error *err)
 {
     struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_ERROR, .to = *to};
@@ -92,12 +93,12 @@ static void push_error(struct tp_osc_daemon *daemon, const struct tp_osc_reply_t
     tp_osc_push_outgoing(daemon, &record);
 }
 
-static void push_message(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
+void tp_osc_push_message(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
                          const char *address, const char *message)
 {
     struct tp_error err;
     tp_error_set(&err, "", 0, 0, "%s", message);
-    push_error(daemon, to, address, &err);
+    tp_osc_push_error(daemon, to, address, &err);
 }
 
 void tp_osc_free_retired(struct tp_score *score, struct tp_prepared_score *prepared,
@@ -191,7 +192,7 @@ static int check_timetag(struct tp_osc_daemon *daemon,
                  TP_OSC_HIT_LATE_MAX_S);
     else
         return 0;
-    push_message(daemon, &command->reply, "/hit", text);
+    tp_osc_push_message(daemon, &command->reply, "/hit", text);
     return -1;
 }
 
@@ -209,7 +210,7 @@ static int hold_for_grip(struct tp_osc_daemon *daemon,
                  "%d hits already wait for the grip to change (after the %d hits before "
                  "it): send /hit/clear to cancel them",
                  TP_OSC_HELD_HITS_MAX, live->pending_count);
-        push_message(daemon, &command->reply, "/hit", text);
+        tp_osc_push_message(daemon, &command->reply, "/hit", text);
         return 1;
     }
     live->held[(live->held_first + live->held_count++) % TP_OSC_HELD_HITS_MAX] = *command;
@@ -246,10 +247,15 @@ static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_comm
     int timed = !isnan(command->wanted_mono_s);
     if (timed) /* a timetag before the simulation's time 0 is as soon as possible */
         hit.impact_s = fmax(monotonic_to_sim_s(daemon, command->wanted_mono_s), 0.0);
-    struct tp_osc_pending_hit *pending = new_pending(live);
-    hit.id = pending ? pending->id : -1;
     double planned_s = 0;
     struct tp_error err;
+    if (tp_osc_drums_for_hit(daemon, asked, timed ? hit.impact_s : now_s(daemon), &hit.drum,
+                             &hit.pitch_hz, &err) != 0) {
+        tp_osc_push_error(daemon, &command->reply, "/hit", &err);
+        return;
+    }
+    struct tp_osc_pending_hit *pending = new_pending(live);
+    hit.id = pending ? pending->id : -1;
     if (!pending || tp_simulation_hit(daemon->sim, &hit, &planned_s, &err) != 0) {
         if (pending)
             pending->id = -1;
@@ -258,7 +264,7 @@ static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_comm
                          "%d live strokes are already waiting or under way (the most there "
                          "may be): wait for them to play or clear them",
                          TP_LIVE_STROKES_MAX);
-        push_error(daemon, &command->reply, "/hit", &err);
+        tp_osc_push_error(daemon, &command->reply, "/hit", &err);
         return;
     }
     double late_s =
@@ -267,6 +273,7 @@ static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_comm
         .id = hit.id,
         .hand = hit.hand,
         .variation = hit.variation,
+        .drum = hit.drum,
         .received_s = monotonic_to_sim_s(daemon, command->received_mono_s),
         .wanted_mono_s = command->wanted_mono_s,
         .planned_s = planned_s,
@@ -300,7 +307,7 @@ static void tell_cancelled(struct tp_osc_daemon *daemon, char *cancelled, const 
         char text[160];
         snprintf(text, sizeof text, "%d of your hits still to come cancelled by %s", count,
                  why);
-        push_message(daemon, &first->reply, "/hit", text);
+        tp_osc_push_message(daemon, &first->reply, "/hit", text);
     }
 }
 
@@ -322,7 +329,7 @@ int tp_osc_loop_clear_hits(struct tp_osc_daemon *daemon, const char *why)
         char text[160];
         snprintf(text, sizeof text, "a hit waiting for the grip to change cancelled by %s",
                  why);
-        push_message(daemon, &held->reply, "/hit", text);
+        tp_osc_push_message(daemon, &held->reply, "/hit", text);
     }
     return cleared;
 }
@@ -356,6 +363,7 @@ static void loop_score_loaded(struct tp_osc_daemon *daemon,
     record.u.loaded.notes = command->score->note_count;
     record.u.loaded.duration_s = command->score->end_s;
     tp_osc_push_outgoing(daemon, &record);
+    tp_osc_drums_score_loaded(daemon, command->score);
 }
 
 /* Stops the score being played and lets go of it: the simulation is told
@@ -382,6 +390,7 @@ static int start_score(struct tp_osc_daemon *daemon, struct tp_error *err)
         retire(daemon, live->playing, live->playing_prepared, NULL);
     live->playing = live->loaded;
     live->playing_prepared = live->loaded_prepared;
+    tp_osc_drums_score_plays(daemon, live->playing);
     live->score_offset_s = offset_s;
     live->next_onset_s = offset_s + live->loaded->end_s;
     return 0;
@@ -411,13 +420,13 @@ static void loop_score_play(struct tp_osc_daemon *daemon,
     if (command->score)
         replace_loaded(daemon, command);
     if (!live->loaded) {
-        push_message(daemon, &command->reply, "/score/play",
+        tp_osc_push_message(daemon, &command->reply, "/score/play",
                      "no score loaded: send /score/load or /score/text first");
         return;
     }
     int fits = body_fits_loaded(daemon);
     if (!fits && !live->loaded_has_body) {
-        push_message(daemon, &command->reply, "/score/play",
+        tp_osc_push_message(daemon, &command->reply, "/score/play",
                      "the body changed meanwhile: send /score/play again");
         return;
     }
@@ -428,7 +437,7 @@ static void loop_score_play(struct tp_osc_daemon *daemon,
     struct tp_error err;
     tp_osc_loop_clear_hits(daemon, "/score/play");
     if (start_score(daemon, &err) != 0) {
-        push_error(daemon, &command->reply, "/score/play", &err);
+        tp_osc_push_error(daemon, &command->reply, "/score/play", &err);
         return;
     }
     live->body_performer = performer;
@@ -456,7 +465,7 @@ static void queue_round(struct tp_osc_daemon *daemon)
         live->next_onset_s += length_s;
         return;
     }
-    push_message(daemon, &(struct tp_osc_reply_to){"", ""}, "/score/loop", err.msg);
+    tp_osc_push_message(daemon, &(struct tp_osc_reply_to){"", ""}, "/score/loop", err.msg);
     stop_playing(daemon);
 }
 
@@ -520,6 +529,7 @@ static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *stat
     status->timetag_hits = live->timetag_hits;
     status->timetag_error_ms = live->timetag_error_ms;
     status->timetag_worst_ms = live->timetag_worst_ms;
+    status->drums = live->drums;
 }
 
 static void loop_status(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
@@ -573,7 +583,7 @@ static void loop_settings(struct tp_osc_daemon *daemon,
                    live->body_performer == live->performer) {
             live->grip = osc->grip;
         } else {
-            push_message(daemon, &command->reply, "/grip",
+            tp_osc_push_message(daemon, &command->reply, "/grip",
                          "the body changed meanwhile: send /grip again");
         }
         break;
@@ -589,7 +599,7 @@ static void loop_settings(struct tp_osc_daemon *daemon,
     case TP_OSC_GAINS:
         live->motion_sender = command->reply;
         if (tp_simulation_set_gains(daemon->sim, osc->joint, osc->ks, osc->kd, &err) != 0)
-            push_error(daemon, &command->reply, "/gains", &err);
+            tp_osc_push_error(daemon, &command->reply, "/gains", &err);
         break;
     case TP_OSC_GAINS_AUTO: tp_simulation_auto_gains(daemon->sim); break;
     default: break;
@@ -612,6 +622,15 @@ static void loop_command(struct tp_osc_daemon *daemon,
         break;
     case TP_OSC_STATUS: loop_status(daemon, command); break;
     case TP_OSC_POSE: loop_pose(daemon, command); break;
+    case TP_OSC_DRUMS: tp_osc_drums_set(daemon, command); break;
+    case TP_OSC_TUNE: tp_osc_drums_tune(daemon, command); break;
+    case TP_OSC_SUBSCRIBE: {
+        struct tp_osc_reply_to to;
+        snprintf(to.host, sizeof to.host, "%s", command->osc.host);
+        snprintf(to.port, sizeof to.port, "%d", command->osc.port);
+        tp_osc_drums_announce(daemon, &to);
+        break;
+    }
     default: loop_settings(daemon, command); break;
     }
 }
@@ -641,7 +660,7 @@ static void note_live_impact(struct tp_osc_daemon *daemon, const struct tp_impac
                      "so far: the daemon was stalled or stopped)",
                      tp_hand_name(impact->hand), fabs(error_ms),
                      error_ms > 0 ? "after" : "before", daemon->clock.steps_skipped);
-            push_message(daemon, &pending->reply, "/hit", text);
+            tp_osc_push_message(daemon, &pending->reply, "/hit", text);
         }
     }
     end_pending(live, pending);
@@ -656,7 +675,7 @@ static void note_unplayed(struct tp_osc_daemon *daemon, const struct tp_event *e
     char text[240];
     snprintf(text, sizeof text, "the %s hand's hit planned for %.3f s was not played: %s",
              tp_hand_name(pending->hand), pending->planned_s, event->message);
-    push_message(daemon, &pending->reply, "/hit", text);
+    tp_osc_push_message(daemon, &pending->reply, "/hit", text);
     end_pending(&daemon->live, pending);
 }
 
@@ -817,6 +836,7 @@ void tp_osc_loop_after_step(struct tp_osc_daemon *daemon)
     watchdog_flush(daemon);
     sweep_pending(daemon);
     loop_score_progress(daemon);
+    tp_osc_drums_after_step(daemon);
 }
 
 void tp_osc_loop_run(struct tp_osc_daemon *daemon)

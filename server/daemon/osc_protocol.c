@@ -16,8 +16,10 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "drum_set.h"
 #include "skeleton.h"
 
 typedef int (*tp_osc_parser)(lo_arg **argv, const char *types, int argc,
@@ -252,6 +254,34 @@ static int parse_tempo(lo_arg **argv, const char *types, int argc,
     return 0;
 }
 
+/* A /hit's last argument when it names a drum: a pitch (F2, 110Hz) or
+ * @DRUM (its place or size, as in a score). Returns 1 when it does (with
+ * *choice set, or -1 with err when it is malformed), 0 when it is none. */
+static int parse_drum_word(const char *word, struct tp_osc_drum_choice *choice,
+                           struct tp_error *err)
+{
+    if (word[0] == '@') {
+        char *end = NULL;
+        double number = strtod(word + 1, &end);
+        if (end == word + 1 || *end || number != floor(number) || number < 1)
+            return tp_error_set(err, "", 0, 0,
+                                "drum '%.40s': expected @ and a place in the set (1..) or a "
+                                "size in inches",
+                                word);
+        *choice = (struct tp_osc_drum_choice){TP_OSC_DRUM_NUMBER, number};
+        return 1;
+    }
+    if (!tp_pitch_looks_like(word))
+        return 0;
+    if (tp_pitch_parse(word, &choice->value) != 0)
+        return tp_error_set(err, "", 0, 0,
+                            "pitch '%.40s': expected a note name with octave (F2, C#3, Bb2) "
+                            "or Hz (110Hz)",
+                            word);
+    choice->by = TP_OSC_DRUM_PITCH;
+    return 1;
+}
+
 static int parse_hit(lo_arg **argv, const char *types, int argc, struct tp_osc_command *command,
                      struct tp_error *err)
 {
@@ -261,12 +291,80 @@ static int parse_hit(lo_arg **argv, const char *types, int argc, struct tp_osc_c
         return tp_error_set(err, "", 0, 0, "unknown hand '%.40s': expected L, R, left or right",
                             string_arg(argv, 0));
     hit->variation = hit->location = hit->dynamic = -1;
+    hit->drum.by = TP_OSC_DRUM_NONE;
+    if (argc > 1) {
+        int names = parse_drum_word(string_arg(argv, argc - 1), &hit->drum, err);
+        if (names < 0)
+            return -1;
+        argc -= names;
+    }
+    if (argc > 4)
+        return tp_error_set(err, "", 0, 0,
+                            "'%.40s': expected a pitch or @DRUM after the dynamic",
+                            string_arg(argv, argc - 1));
     if (argc > 1 && parse_variation_word(string_arg(argv, 1), &hit->variation, err) != 0)
         return -1;
     if (argc > 2 && parse_location_word(string_arg(argv, 2), &hit->location, err) != 0)
         return -1;
     if (argc > 3 && parse_dynamic_word(string_arg(argv, 3), &hit->dynamic, err) != 0)
         return -1;
+    return 0;
+}
+
+/* /drums: the spec is parsed as a score's `drums` line by the OSC thread
+ * (osc_dispatch.c); here its length, and the setup word. */
+static int parse_drums(lo_arg **argv, const char *types, int argc,
+                       struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)types;
+    const char *spec = string_arg(argv, 0);
+    size_t length = strlen(spec);
+    if (length == 0 || length >= TP_OSC_DRUMS_SPEC_MAX || strpbrk(spec, "\n#"))
+        return tp_error_set(err, "", 0, 0,
+                            "expected SIZE:PITCH ... on one line of 1..%d bytes, as a "
+                            "score's drums line (32:D2 29:F2 26:A2 23:D3)",
+                            TP_OSC_DRUMS_SPEC_MAX - 1);
+    command->text = spec;
+    command->setup = -1;
+    if (argc > 1) {
+        const char *word = string_arg(argv, 1);
+        if (strcmp(word, "american") == 0)
+            command->setup = TP_SETUP_AMERICAN;
+        else if (strcmp(word, "german") == 0)
+            command->setup = TP_SETUP_GERMAN;
+        else
+            return tp_error_set(err, "", 0, 0,
+                                "unknown setup '%.40s': expected american or german", word);
+    }
+    return 0;
+}
+
+/* /tune i drum, s pitch | f hz: the drum by its place or size (checked
+ * against the set by the step loop), the pitch parsed here. */
+static int parse_tune(lo_arg **argv, const char *types, int argc,
+                      struct tp_osc_command *command, struct tp_error *err)
+{
+    (void)argc;
+    double drum = number_arg(argv, types, 0);
+    if (drum < 1 || drum > TP_DRUM_SIZE_MAX_IN)
+        return tp_error_set(err, "", 0, 0,
+                            "drum %g: expected a place in the set (1..%d) or a size in "
+                            "inches (%g..%g)",
+                            drum, TP_DRUM_SET_MAX, TP_DRUM_SIZE_MIN_IN, TP_DRUM_SIZE_MAX_IN);
+    command->tune.drum = (struct tp_osc_drum_choice){TP_OSC_DRUM_NUMBER, drum};
+    if (types[1] == 's' || types[1] == 'S') {
+        const char *word = string_arg(argv, 1);
+        if (tp_pitch_parse(word, &command->tune.pitch_hz) != 0)
+            return tp_error_set(err, "", 0, 0,
+                                "pitch '%.40s': expected a note name with octave (F2, C#3, "
+                                "Bb2) or Hz (110Hz)",
+                                word);
+    } else {
+        command->tune.pitch_hz = number_arg(argv, types, 1);
+        if (!(command->tune.pitch_hz > 0))
+            return tp_error_set(err, "", 0, 0, "pitch %g Hz: expected more than 0",
+                                command->tune.pitch_hz);
+    }
     return 0;
 }
 
@@ -357,8 +455,10 @@ static const struct tp_osc_row tp_osc_rows[] = {
     {TP_OSC_DYNAMIC, "/dynamic", "s", "", parse_dynamic, "s pp..ff", "default for live hits"},
     {TP_OSC_TEMPO, "/tempo", "n", "", parse_tempo, "f bpm",
      "tempo of live strokes and looping rounds"},
-    {TP_OSC_HIT, "/hit", "s", "sss", parse_hit, "s hand [s variation] [s location] [s dynamic]",
-     "strikes now, or at a bundle's timetag; replies /hit/planned"},
+    {TP_OSC_HIT, "/hit", "s", "ssss", parse_hit,
+     "s hand [s variation] [s location] [s dynamic] [s pitch|@DRUM]",
+     "strikes now, or at a bundle's timetag, on the drum tuned to pitch, or @DRUM (place or "
+     "size), or the hand's last; replies /hit/planned"},
     {TP_OSC_HIT_CLEAR, "/hit/clear", "", "", no_arguments, "",
      "cancels the hits still to come; replies /hit/cleared"},
     {TP_OSC_SCORE_LOAD, "/score/load", "s", "", parse_score_path, "s path",
@@ -375,6 +475,11 @@ static const struct tp_osc_row tp_osc_rows[] = {
     {TP_OSC_TIPS, "/tips", "i", "", parse_on_off, "i 0|1", "streams /tip at 100 Hz"},
     {TP_OSC_STATUS, "/status", "", "", no_arguments, "", "replies /status with the state"},
     {TP_OSC_POSE, "/pose", "", "", no_arguments, "", "replies /pose, one message per arm"},
+    {TP_OSC_DRUMS, "/drums", "s", "s", parse_drums, "s spec [s american|german]",
+     "sets the drums (as a score's drums line) while idle; /drum to subscribers"},
+    {TP_OSC_TUNE, "/tune", "is", "", parse_tune, "i drum s pitch",
+     "retunes a drum (place or size) with the pedal's time; /drum when done"},
+    {TP_OSC_TUNE, "/tune", "in", "", parse_tune, "i drum f hz", "the same, in Hz"},
 };
 
 #define TP_OSC_ROW_COUNT ((int)(sizeof tp_osc_rows / sizeof tp_osc_rows[0]))
@@ -432,11 +537,13 @@ const char *tp_osc_address(enum tp_osc_command_kind kind)
 static const struct {
     const char *address, *arguments, *meaning;
 } tp_osc_out_rows[] = {
-    {"/impact", "s hand f x f y f r f theta f velocity f force i note",
+    {"/impact", "s hand f x f y f r f theta f velocity f force i note i drum f pitch_hz",
      "to subscribers, a stroke's first contact with the head"},
-    {"/rebound", "s hand f x f y f r f theta f velocity f force i note",
+    {"/rebound", "s hand f x f y f r f theta f velocity f force i note i drum f pitch_hz",
      "to subscribers, a later contact of the same stroke"},
     {"/contact/end", "s hand f contact_ms f impulse", "to subscribers, when it ends"},
+    {"/drum", "i index f size_in f pitch_hz f x f y",
+     "to subscribers, one per drum on subscribing and on a change; one on a retuning"},
     {"/tip", "s hand f x f y f z", "to subscribers at 100 Hz while /tips 1"},
     {"/pose", "s hand f*15", "reply: shoulder, elbow, wrist, fulcrum, tip (x y z)"},
     {"/hit/planned", "s hand f in_ms f late_ms", "reply to /hit"},

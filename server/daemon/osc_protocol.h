@@ -48,7 +48,21 @@ enum tp_osc_command_kind {
     TP_OSC_GAINS_AUTO,
     TP_OSC_TIPS,
     TP_OSC_STATUS,
-    TP_OSC_POSE
+    TP_OSC_POSE,
+    TP_OSC_DRUMS,
+    TP_OSC_TUNE
+};
+
+#define TP_OSC_DRUMS_SPEC_MAX 256 /* bytes of a /drums spec, with the NUL */
+
+/* The drum a /hit or /tune names, resolved against the live set by the step
+ * loop: none given, a pitch (the drum tuned to it), or a drum by its 1-based
+ * place in the set or its size in inches (@N, or /tune's number). */
+enum tp_osc_drum_by { TP_OSC_DRUM_NONE, TP_OSC_DRUM_PITCH, TP_OSC_DRUM_NUMBER };
+
+struct tp_osc_drum_choice {
+    enum tp_osc_drum_by by;
+    double value; /* Hz for a pitch, else the place or the size */
 };
 
 /* A /hit: the hand, and the variation, location and dynamic when given
@@ -56,6 +70,13 @@ enum tp_osc_command_kind {
 struct tp_osc_hit {
     enum tp_hand hand;
     int variation, location, dynamic;
+    struct tp_osc_drum_choice drum; /* its last argument, a pitch or @DRUM */
+};
+
+/* A /tune: the drum (TP_OSC_DRUM_NUMBER) and the pitch it goes to. */
+struct tp_osc_tune {
+    struct tp_osc_drum_choice drum;
+    double pitch_hz;
 };
 
 struct tp_osc_command {
@@ -71,7 +92,10 @@ struct tp_osc_command {
     struct tp_osc_hit hit;
     char joint[TP_OSC_JOINT_MAX]; /* /gains: a name of tp_arm_dof_name */
     double ks, kd;                /* /gains: N·m/rad, N·m·s/rad */
-    const char *text; /* /score/load path, /score/text score: points into the message */
+    struct tp_osc_tune tune;
+    int setup;        /* /drums: its setup word (enum tp_setup), -1 when none was given */
+    const char *text; /* /score/load path, /score/text score, /drums spec: points into the
+                         message */
 };
 
 /* Parses one message. Returns 0 with *command filled, or -1 with err->msg

@@ -1,6 +1,6 @@
 /* osc_sender.c — the daemon's sender thread (serve.h): the step loop's
  * outgoing records turned into OSC messages (/impact, /contact/end, /tip,
- * /pose, /status, /hit/planned, /score/loaded, /error) and sent to a
+ * /pose, /status, /hit/planned, /score/loaded, /drum, /error) and sent to a
  * command's sender or to every subscriber; the scores and bodies the loop
  * retires freed here, off the loop.
  */
@@ -27,6 +27,23 @@ static void add_pair_s(lo_message message, const char *key, const char *value)
 {
     lo_message_add_string(message, key);
     lo_message_add_string(message, value);
+}
+
+/* The live set in /status: drums N, setup, then for each drum
+ * drum "I:SIZE:PITCH", its pitch_hz and how long until its pedal has moved. */
+static void add_drums(lo_message message, const struct tp_osc_drums *drums, double time_s)
+{
+    add_pair_i(message, "drums", drums->set.count);
+    add_pair_s(message, "setup", drums->set.setup == TP_SETUP_GERMAN ? "german" : "american");
+    for (int d = 0; d < drums->set.count; d++) {
+        char name[24], text[48];
+        snprintf(text, sizeof text, "%d:%g:%s", d + 1, drums->set.drums[d].size_in,
+                 tp_pitch_name(drums->pitch_hz[d], name, sizeof name));
+        add_pair_s(message, "drum", text);
+        add_pair_f(message, "drum_pitch_hz", drums->pitch_hz[d]);
+        add_pair_f(message, "drum_ready_in_ms",
+                   drums->ready_s[d] > time_s ? (drums->ready_s[d] - time_s) * 1e3 : 0.0);
+    }
 }
 
 /* /status: key value pairs, in this order (timpanistd(1)). */
@@ -79,6 +96,7 @@ static lo_message status_message(struct serve *serve, const struct tp_osc_status
     add_pair_i(message, "timetag_hits", status->timetag_hits);
     add_pair_f(message, "timetag_error_ms", status->timetag_error_ms);
     add_pair_f(message, "timetag_worst_ms", status->timetag_worst_ms);
+    add_drums(message, &status->drums, status->time_s);
     return message;
 }
 
@@ -101,6 +119,8 @@ static void send_impact(struct serve *serve, const struct tp_osc_outgoing *recor
         lo_message_add_float(message, (float)impact->velocity_mps);
         lo_message_add_float(message, (float)impact->force_n);
         lo_message_add_int32(message, impact->note);
+        lo_message_add_int32(message, impact->drum);
+        lo_message_add_float(message, (float)impact->pitch_hz);
     } else {
         lo_message_add_float(message, (float)impact->contact_ms);
         lo_message_add_float(message, (float)impact->impulse_ns);
@@ -111,6 +131,21 @@ static void send_impact(struct serve *serve, const struct tp_osc_outgoing *recor
     tp_subscribers_send(&serve->daemon.subscribers, address, message);
     lo_message_free(message);
     tp_serve_log(serve, 2, "%s %s", address, tp_hand_name(impact->hand));
+}
+
+static void send_drum(struct serve *serve, const struct tp_osc_outgoing *record)
+{
+    lo_message message = lo_message_new();
+    lo_message_add_int32(message, record->u.drum.index);
+    lo_message_add_float(message, (float)record->u.drum.size_in);
+    lo_message_add_float(message, (float)record->u.drum.pitch_hz);
+    lo_message_add_float(message, (float)record->u.drum.x_m);
+    lo_message_add_float(message, (float)record->u.drum.y_m);
+    if (record->to.host[0])
+        tp_serve_send_to(serve, &record->to, "/drum", message);
+    else
+        tp_subscribers_send(&serve->daemon.subscribers, "/drum", message);
+    lo_message_free(message);
 }
 
 static void send_per_hand(struct serve *serve, const struct tp_osc_outgoing *record)
@@ -190,6 +225,7 @@ static void deliver(struct serve *serve, const struct tp_osc_outgoing *record)
         break;
     case TP_OSC_OUT_FAULT: send_fault(serve, record); break;
     case TP_OSC_OUT_LOG: tp_serve_log(serve, 0, "%s", record->u.text); break;
+    case TP_OSC_OUT_DRUM: send_drum(serve, record); break;
     case TP_OSC_OUT_RETIRE_SCORE:
         tp_osc_free_retired(record->u.retired.score, record->u.retired.prepared,
                             record->u.retired.body);

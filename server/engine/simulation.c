@@ -368,6 +368,9 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
     if (check_hit(hit, err) != 0 || tp_simulation_prepare_live(sim, err) != 0)
         return -1;
     struct engine *e = sim->engine;
+    if (hit->drum < 0 || hit->drum >= e->set.count)
+        return tp_error_set(err, "", 0, 0, "hit: drum %d of a set of %d", hit->drum + 1,
+                            e->set.count);
     const struct tp_gesture_unit *unit = tp_gesture_db_find(
         sim->config.db, e->grip, hit->variation, hit->location, e->performer);
     if (!unit)
@@ -387,7 +390,9 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
         .tempo_bpm = hit->tempo_bpm,
         .dynamic = hit->dynamic,
         .target_r = tp_location_radius(hit->location),
-        .note = -1};
+        .note = -1,
+        .drum = hit->drum,
+        .pitch_hz = hit->pitch_hz};
     r->onset_s = impact;
     if (check_room(sim, hit, &r->stroke, impact, err) != 0 ||
         tp_live_add(e, r, hit->id, err) != 0)
@@ -395,6 +400,11 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
     if (planned_impact_s)
         *planned_impact_s = impact;
     return 0;
+}
+
+void tp_simulation_use_set(struct tp_simulation *sim, const struct tp_drum_set *set)
+{
+    tp_engine_use_set(sim->engine, set);
 }
 
 int tp_simulation_live_pending(const struct tp_simulation *sim)

@@ -140,6 +140,8 @@ struct tp_hit {
     double tempo_bpm;
     double impact_s; /* when the impact is wanted; < 0: as soon as possible */
     int id;          /* the caller's, given back in the impact (tp_impact.hit) */
+    int drum;        /* the drum, 0-based place in the simulation's set */
+    double pitch_hz; /* its tuning, Hz (0: its tuning in the set) */
 };
 
 /* Live strokes waiting or under way at most: a hit beyond is refused. They
@@ -186,6 +188,12 @@ double tp_simulation_hit_latency_s(const struct tp_simulation *sim, enum tp_vari
 double tp_simulation_hand_free_s(struct tp_simulation *sim, enum tp_hand hand,
                                  enum tp_variation variation, enum tp_dynamic dynamic,
                                  double tempo_bpm);
+
+/* Makes the drums' heads those of set (as a score's set, placed in front of
+ * the player), in O(set->count), no allocation. For an idle simulation: no
+ * score playing, no live stroke waiting (a playing score's own set replaces
+ * it). */
+void tp_simulation_use_set(struct tp_simulation *sim, const struct tp_drum_set *set);
 
 /* The grip for strokes from the next one on (rebuilds the body when idle). */
 int tp_simulation_set_grip(struct tp_simulation *sim, enum tp_grip grip, struct tp_error *err);
