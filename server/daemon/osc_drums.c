@@ -72,7 +72,8 @@ static const char *busy_reason(const struct tp_osc_daemon *daemon, char *buf, si
     if (live->playing)
         snprintf(buf, size, "a score is playing: send /score/stop first");
     else if (pending > 0)
-        snprintf(buf, size, "%d live strokes are still to come: wait for them or send /hit/clear",
+        snprintf(buf, size,
+                 "%d live strokes are still to come: wait for them or send /hit/clear",
                  pending);
     else
         return NULL;
@@ -207,10 +208,10 @@ int tp_osc_drums_for_hit(struct tp_osc_daemon *daemon, const struct tp_osc_hit *
                          double wanted_s, int *drum, double *pitch_hz, struct tp_error *err)
 {
     struct tp_osc_drums *drums = &daemon->live.drums;
-    int d = hit->drum.by == TP_OSC_DRUM_PITCH    ? drum_by_pitch(drums, hit->drum.value, err)
-            : hit->drum.by == TP_OSC_DRUM_NUMBER ? drum_by_number(&drums->set, hit->drum.value,
-                                                                  err)
-                                                 : drums->hand_drum[hit->hand];
+    int d = hit->drum.by == TP_OSC_DRUM_PITCH ? drum_by_pitch(drums, hit->drum.value, err)
+            : hit->drum.by == TP_OSC_DRUM_NUMBER
+                ? drum_by_number(&drums->set, hit->drum.value, err)
+                : drums->hand_drum[hit->hand];
     if (d < 0 || check_reachable(&drums->set, d, err) != 0)
         return -1;
     if (wanted_s < drums->ready_s[d]) {

@@ -421,13 +421,13 @@ static void loop_score_play(struct tp_osc_daemon *daemon,
         replace_loaded(daemon, command);
     if (!live->loaded) {
         tp_osc_push_message(daemon, &command->reply, "/score/play",
-                     "no score loaded: send /score/load or /score/text first");
+                            "no score loaded: send /score/load or /score/text first");
         return;
     }
     int fits = body_fits_loaded(daemon);
     if (!fits && !live->loaded_has_body) {
         tp_osc_push_message(daemon, &command->reply, "/score/play",
-                     "the body changed meanwhile: send /score/play again");
+                            "the body changed meanwhile: send /score/play again");
         return;
     }
     enum tp_grip grip = tp_simulation_grip(daemon->sim);
@@ -584,7 +584,7 @@ static void loop_settings(struct tp_osc_daemon *daemon,
             live->grip = osc->grip;
         } else {
             tp_osc_push_message(daemon, &command->reply, "/grip",
-                         "the body changed meanwhile: send /grip again");
+                                "the body changed meanwhile: send /grip again");
         }
         break;
     case TP_OSC_VARIATION: live->variation = osc->variation; break;

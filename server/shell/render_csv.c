@@ -76,8 +76,8 @@ int tp_render_write_events(const struct tp_contact_log *log, const char *path)
         /* stroke: every note is one stroke (0) until rolls number theirs */
         fprintf(file, "%.4f,%s,%d,%d,%.5f,%.5f,%.4f,%.4f,%.4f,%.3f,%.2f,%.6f,%d,%.3f,0\n",
                 c->time_s, tp_hand_name(c->hand), c->note, c->primary, c->x_m, c->y_m, c->r,
-                c->theta_rad, c->velocity_mps, c->force_n, c->contact_ms, c->impulse_ns, c->drum,
-                c->pitch_hz);
+                c->theta_rad, c->velocity_mps, c->force_n, c->contact_ms, c->impulse_ns,
+                c->drum, c->pitch_hz);
     }
     return tp_render_close_output(file, path);
 }
