@@ -83,8 +83,8 @@ sleep 0.3
 oscsend 127.0.0.1 "$PORT" /subscribe i "$dump_port"
 oscsend 127.0.0.1 "$PORT" /hit s R
 for _ in $(seq 100); do grep -q '/contact/end' "$OUT/oscdump.txt" && break; sleep 0.05; done
-check "oscsend's /hit reaches oscdump's subscription as /impact sffffffi" \
-    grep -qE '/impact sffffffi "right" .* -1$' "$OUT/oscdump.txt"
+check "oscsend's /hit reaches oscdump's subscription as /impact sffffffiif (note -1, drum 1 at 150 Hz)" \
+    grep -qE '/impact sffffffiif "right" .* -1 1 150(\.0+)?$' "$OUT/oscdump.txt"
 check "the contact's end follows as /contact/end sff" grep -qE '/contact/end sff "right"' "$OUT/oscdump.txt"
 oscsend 127.0.0.1 "$PORT" /unsubscribe i "$dump_port"
 kill -TERM "$dump_pid" 2>/dev/null
@@ -196,7 +196,7 @@ EOF
 )
 check "/score/text loads a score and replies /score/loaded with its notes" \
     grep -qE '^recv /score/loaded 1 ' <<<"$out"
-check "/score/play plays it: its note 0 arrives as /impact" grep -qE '^recv /impact right .* 0( |$)' <<<"$out"
+check "/score/play plays it: its note 0 arrives as /impact" grep -qE '^recv /impact right .* 0 1 150( |$)' <<<"$out"
 
 out=$(client <<'EOF'
 send /subscribe i $PORT

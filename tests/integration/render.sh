@@ -153,7 +153,16 @@ run render "$work/two-hands.score" --events "$events" --trajectory "$work/sim.cs
     --motion "$work/sim.bvh" --audio "$work/sim.wav"
 check "render with the physics exits 0" test $? -eq 0
 check "the events have the contract's columns" \
-    test "$(head -n 1 "$events")" = "time,hand,note,primary,x,y,r,theta,velocity,force,contact_ms,impulse"
+    test "$(head -n 1 "$events")" = "time,hand,note,primary,x,y,r,theta,velocity,force,contact_ms,impulse,drum,pitch_hz,stroke"
+check "without a drums line every contact is on drum 1 at 150 Hz, each note one stroke (0)" awk -F, '
+    NR > 1 && ($13 != 1 || $14 != 150 || $15 != 0) { bad = 1 }
+    END { exit bad || NR < 2 }' "$events"
+printf '%s\n' 'drums 29:F2 26:A2 23:D3' 'R legato one_third mf 1 A2' 'L legato one_third mf 1 A2' \
+    'tune 2 Bb2' 'rest 2' 'R legato one_third mf 1 Bb2' >"$work/set.score"
+run render "$work/set.score" --events "$work/set-events.csv"
+check "on a set of three, each note's contacts are on its drum (2) at its tuning, the tune line's from then on" \
+    test "$(awk -F, 'NR > 1 && $4 == 1 { printf "%s:%s:%s ", $13, $14, $15 }' "$work/set-events.csv")" = \
+    "2:110.000:0 2:110.000:0 2:116.541:0 "
 check "every note has exactly one primary contact" awk -F, '
     NR > 1 && $4 == 1 && $3 >= 0 { seen[$3]++ }
     END { for (n = 0; n < 6; n++) if (seen[n] != 1) exit 1 }' "$events"

@@ -26,7 +26,7 @@ sleep 1
 oscsend localhost "$listen_port" /pong
 sleep 0.5
 oscsend localhost "$listen_port" /error s "/hit: test error"
-oscsend localhost "$listen_port" /impact sffffffi right 0.1 0.02 0.667 0.2 4.0 60.0 0
+oscsend localhost "$listen_port" /impact sffffffiif right 0.1 0.02 0.667 0.2 4.0 60.0 0 1 150.0
 wait "$pd_pid"
 pd_status=$?
 sleep 0.2
