@@ -69,7 +69,7 @@ send /ping
 expect /pong 1000
 EOF
 )
-notes=$(grep -E '^recv /impact ' <<<"$out" | awk '{print $NF}' | grep -E '^[0-9]+$' | sort -u | wc -l)
+notes=$(grep -E '^recv /impact ' <<<"$out" | awk '{print $10}' | grep -E '^[0-9]+$' | sort -u | wc -l)
 echo "# a closed subscriber port: $notes of 6 notes arrived at the other subscriber;" \
     "sends_failed $(status_value sends_failed "$out"), loop worst lateness" \
     "$(status_value late_worst_ms "$out") ms, $(status_value steps_late "$out") steps late"

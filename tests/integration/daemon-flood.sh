@@ -103,7 +103,7 @@ send /unsubscribe i $PORT
 EOF
 )
 check "after the flood a /hit still brings its /impact" \
-    grep -q '^recv /impact right .* -1$' <<<"$(sed -n '/^recv \/hit\/planned right/,$p' <<<"$out")"
+    grep -qE '^recv /impact right .* -1 1 150$' <<<"$(sed -n '/^recv \/hit\/planned right/,$p' <<<"$out")"
 
 kill -TERM "$DPID"
 wait "$DPID"

@@ -29,7 +29,7 @@ failed=0
 log=$out/pd.log
 check "the daemon answers tp-client's /ping" grep -q '^from-daemon: pong' "$log"
 check "the stroke's /impact reaches Pd through tp-client" \
-    grep -qE '^from-daemon: impact right( [-0-9.e]+){6} -?[0-9]+$' "$log"
+    grep -qE '^from-daemon: impact right( [-0-9.e]+){6} -?[0-9]+ 1 150$' "$log"
 check "tp-mapping turns it into a strike with r in 0..1 and positive velocity and force" \
     awk '/^mapped: strike / { ok = ($3 >= 0 && $3 <= 1 && $5 > 0 && $6 > 0) } END { exit !ok }' "$log"
 peak=$(sed -nE 's/^peak: ([-0-9.e]+).*/\1/p' "$log" | head -n 1)

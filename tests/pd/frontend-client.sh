@@ -45,7 +45,7 @@ check "tp-client sends /tempo as a float" grep -qE '/tempo f 90\.0+' "$sent"
 check "tp-client sends /tips and /score/loop as integers" \
     bash -c "grep -qE '/tips i 0' '$sent' && grep -qE '/score/loop i 0' '$sent'"
 check "tp-client puts out the daemon's /impact as a list" \
-    grep -qE '^from-daemon: impact right 0\.1 0\.02 0\.667 0\.2 4 60 0' "$log"
+    grep -qE '^from-daemon: impact right 0\.1 0\.02 0\.667 0\.2 4 60 0 1 150$' "$log"
 check "tp-client shows and prints the daemon's /error" grep -qE '^timpanistd: /hit:.*test' "$log"
 check "tp-mapping maps the impact one-to-one to a strike" \
     grep -qE '^mapped: strike 0\.667 0\.2 4 60$' "$log"

@@ -43,9 +43,9 @@ check "the main patch's client listens on tp-listen-port ($listen_port)" \
 check "the score editor's client listens on the next port ($editor_port)" \
     grep -qE ":$editor_port .*\"pd\"" "$out/sockets.txt"
 check "the main patch receives the daemon's /impact" \
-    grep -qE '^main-impact: impact right( [-0-9.e]+){6} -?[0-9]+$' "$log"
+    grep -qE '^main-impact: impact right( [-0-9.e]+){6} -?[0-9]+ 1 150$' "$log"
 check "the score editor receives the same /impact" \
-    grep -qE '^editor-impact: impact right( [-0-9.e]+){6} -?[0-9]+$' "$log"
+    grep -qE '^editor-impact: impact right( [-0-9.e]+){6} -?[0-9]+ 1 150$' "$log"
 check "the daemon counts both patches as subscribers" grep -qE '^main-status: .*subscribers 2( |$)' "$log"
 check "the test ends by itself before its 15 s bound" \
     bash -c "[ $pd_status -eq 0 ] && ! grep -q 'two-clients: timeout' '$log'"

@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 #include <string>
 #include <time.h>
 #include <unistd.h>
 
 extern "C" {
+#include "drum_set.h"
 #include "osc_clock.h"
 #include "file_read.h"
 #include "osc_paths.h"
@@ -147,6 +149,104 @@ TEST_CASE("a hit with an unknown word or too many arguments is refused")
     CHECK(parse("/hit", many, &command, &err) == -1);
 }
 
+/* A /hit of the given words. */
+static int parse_hit_words(std::initializer_list<const char *> words, tp_osc_command *command,
+                           tp_error *err)
+{
+    lo_message message = lo_message_new();
+    for (const char *word : words)
+        lo_message_add_string(message, word);
+    return parse("/hit", message, command, err);
+}
+
+TEST_CASE("a hit's last word may name its drum by pitch or as @DRUM")
+{
+    tp_osc_command command;
+    tp_error err;
+    REQUIRE(parse_hit_words({"R", "A2"}, &command, &err) == 0);
+    CHECK(command.hit.drum.by == TP_OSC_DRUM_PITCH);
+    CHECK(command.hit.drum.value == Approx(110.0));
+    CHECK(command.hit.variation == -1);
+    REQUIRE(parse_hit_words({"L", "accent", "rim", "ff", "146.8Hz"}, &command, &err) == 0);
+    CHECK(command.hit.drum.value == Approx(146.8));
+    CHECK(command.hit.dynamic == TP_FF);
+    REQUIRE(parse_hit_words({"R", "legato", "@29"}, &command, &err) == 0);
+    CHECK(command.hit.drum.by == TP_OSC_DRUM_NUMBER);
+    CHECK(command.hit.drum.value == 29);
+    CHECK(command.hit.variation == TP_LEGATO);
+    REQUIRE(parse_hit_words({"R", "legato", "one_third", "f"}, &command, &err) == 0);
+    CHECK(command.hit.drum.by == TP_OSC_DRUM_NONE);
+    CHECK(command.hit.dynamic == TP_F);
+}
+
+TEST_CASE("a hit's malformed pitch or drum is refused, saying what was expected")
+{
+    tp_osc_command command;
+    tp_error err;
+    CHECK(parse_hit_words({"R", "Cx2"}, &command, &err) == -1);
+    CHECK(std::string(err.msg).find("pitch 'Cx2': expected a note name") != std::string::npos);
+    CHECK(parse_hit_words({"R", "@0"}, &command, &err) == -1);
+    CHECK(std::string(err.msg).find("drum '@0': expected @ and a place") != std::string::npos);
+    CHECK(parse_hit_words({"R", "@2.5"}, &command, &err) == -1);
+    CHECK(parse_hit_words({"R", "legato", "rim", "ff", "staccato"}, &command, &err) == -1);
+}
+
+TEST_CASE("a tune takes a drum as an int or a whole float, and a pitch or Hz")
+{
+    tp_osc_command command;
+    tp_error err;
+    lo_message named = lo_message_new();
+    lo_message_add_float(named, 2.0f);
+    lo_message_add_string(named, "Bb2");
+    REQUIRE(parse("/tune", named, &command, &err) == 0);
+    CHECK(command.kind == TP_OSC_TUNE);
+    CHECK(command.tune.drum.value == 2);
+    CHECK(command.tune.pitch_hz == Approx(116.54).epsilon(1e-4));
+    lo_message hz = lo_message_new();
+    lo_message_add_int32(hz, 29);
+    lo_message_add_float(hz, 98.0f);
+    REQUIRE(parse("/tune", hz, &command, &err) == 0);
+    CHECK(command.tune.drum.value == 29);
+    CHECK(command.tune.pitch_hz == Approx(98.0));
+    lo_message fraction = lo_message_new();
+    lo_message_add_float(fraction, 2.5f);
+    lo_message_add_string(fraction, "A2");
+    CHECK(parse("/tune", fraction, &command, &err) == -1);
+    lo_message nonsense = lo_message_new();
+    lo_message_add_int32(nonsense, 1);
+    lo_message_add_string(nonsense, "loud");
+    CHECK(parse("/tune", nonsense, &command, &err) == -1);
+    CHECK(std::string(err.msg).find("pitch 'loud'") != std::string::npos);
+    lo_message beyond = lo_message_new();
+    lo_message_add_int32(beyond, 40);
+    lo_message_add_string(beyond, "A2");
+    CHECK(parse("/tune", beyond, &command, &err) == -1);
+}
+
+TEST_CASE("a drums spec is one line, with an optional setup word")
+{
+    tp_osc_command command;
+    tp_error err;
+    lo_message plain = lo_message_new();
+    lo_message_add_string(plain, "29:F2 26:A2 23:D3");
+    REQUIRE(parse("/drums", plain, &command, &err) == 0);
+    CHECK(command.kind == TP_OSC_DRUMS);
+    CHECK(command.setup == -1);
+    lo_message german = lo_message_new();
+    lo_message_add_string(german, "29:F2 26:A2");
+    lo_message_add_string(german, "german");
+    REQUIRE(parse("/drums", german, &command, &err) == 0);
+    CHECK(command.setup == TP_SETUP_GERMAN);
+    lo_message lines = lo_message_new();
+    lo_message_add_string(lines, "26:A2\nR legato centre");
+    CHECK(parse("/drums", lines, &command, &err) == -1);
+    lo_message sideways = lo_message_new();
+    lo_message_add_string(sideways, "26:A2");
+    lo_message_add_string(sideways, "sideways");
+    CHECK(parse("/drums", sideways, &command, &err) == -1);
+    CHECK(std::string(err.msg).find("unknown setup 'sideways'") != std::string::npos);
+}
+
 TEST_CASE("a tempo is a number in range, int or float")
 {
     tp_osc_command command;
@@ -242,9 +342,11 @@ TEST_CASE("every address of the contract is described for --help")
     char text[4096];
     tp_osc_describe(text, sizeof text);
     for (const char *address :
-         {"/ping", "/subscribe", "/unsubscribe", "/grip", "/variation", "/location", "/dynamic",
-          "/tempo", "/hit", "/score/load", "/score/text", "/score/play", "/score/stop",
-          "/score/loop", "/gains", "/gains/auto", "/tips", "/status", "/pose"})
+         {"/ping",       "/subscribe",  "/unsubscribe", "/grip",       "/variation",
+          "/location",   "/dynamic",    "/tempo",       "/hit",        "/score/load",
+          "/score/text", "/score/play", "/score/stop",  "/score/loop", "/gains",
+          "/gains/auto", "/tips",       "/status",      "/pose",       "/drums",
+          "/tune"})
         CHECK(std::string(text).find(std::string("  ") + address + " ") != std::string::npos);
 }
 
@@ -496,4 +598,6 @@ TEST_CASE("each command kind names its address")
     CHECK(std::string(tp_osc_address(TP_OSC_HIT)) == "/hit");
     CHECK(std::string(tp_osc_address(TP_OSC_SUBSCRIBE)) == "/subscribe");
     CHECK(std::string(tp_osc_address(TP_OSC_POSE)) == "/pose");
+    CHECK(std::string(tp_osc_address(TP_OSC_DRUMS)) == "/drums");
+    CHECK(std::string(tp_osc_address(TP_OSC_TUNE)) == "/tune");
 }
