@@ -24,7 +24,7 @@ sleep 1
 oscsend localhost "$listen_port" /pong
 sleep 0.5
 oscsend localhost "$listen_port" /error s "/hit: test error"
-oscsend localhost "$listen_port" /impact sffffffi right 0.1 0.02 0.667 0.2 4.0 60.0 0
+oscsend localhost "$listen_port" /impact sffffffiif right 0.1 0.02 0.667 0.2 4.0 60.0 0 1 150.0
 wait "$pd_pid"
 pd_status=$?
 sleep 0.2
@@ -43,7 +43,7 @@ check "tp-client sends /tempo as a float" grep -qE '/tempo f 90\.0+' "$sent"
 check "tp-client sends /tips and /score/loop as integers" \
     bash -c "grep -qE '/tips i 0' '$sent' && grep -qE '/score/loop i 0' '$sent'"
 check "tp-client puts out the daemon's /impact as a list" \
-    grep -qE '^from-daemon: impact right 0\.1 0\.02 0\.667 0\.2 4 60 0' "$log"
+    grep -qE '^from-daemon: impact right 0\.1 0\.02 0\.667 0\.2 4 60 0 1 150$' "$log"
 check "tp-client shows and prints the daemon's /error" grep -qE '^timpanistd: /hit:.*test' "$log"
 check "tp-mapping maps the impact one-to-one to a strike" \
     grep -qE '^mapped: strike 0\.667 0\.2 4 60$' "$log"
