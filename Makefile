@@ -47,6 +47,10 @@ PKG_CFLAGS := $(shell pkg-config --cflags ode liblo sndfile 2>/dev/null)
 ENGINE_LIBS := -lode -lpthread -lm
 DAEMON_LIBS := -llo
 SYNTH_LIBS := -lsndfile -lm
+# Standard MIDI Files are read by libsmf (server/doc/score-format.md, "MIDI
+# files"), in the shell only: its GLib include path is given to midi_read.c.
+SMF_CFLAGS := $(shell pkg-config --cflags smf 2>/dev/null)
+SHELL_LIBS := $(or $(shell pkg-config --libs smf 2>/dev/null),-lsmf -lglib-2.0)
 TP_DATADIR_FLAG := -DTP_DATADIR='"$(PREFIX)/share/timpanist"'
 
 # ---------------------------------------------------------------------------
@@ -105,7 +109,7 @@ all: $(DAEMON) externals
 # Debian 12 packages: the contract's, and what the tests and tools use besides.
 DEB_PACKAGES := libode-dev liblo-dev liblo-tools puredata-core puredata-dev \
 	libsndfile1-dev catch2 pd-lib-builder gnuplot-nox fluidsynth fluid-soundfont-gm \
-	pkg-config xvfb xauth imagemagick clang libclang-rt-14-dev valgrind clang-format-14 gem \
+	libsmf-dev pkg-config xvfb xauth imagemagick clang libclang-rt-14-dev valgrind clang-format-14 gem \
 	python3-venv
 
 deps:
@@ -146,6 +150,7 @@ $(BUILD)/pic/%.o: %.c | $(DEPS_STAMP)
 	  $(SYNTH_NUMERICS) -fPIC $(DEPFLAGS) -c $< -o $@
 
 $(OBJ)/server/shell/main.o: CPPFLAGS += $(TP_DATADIR_FLAG)
+$(OBJ)/server/shell/midi_read.o: CPPFLAGS += $(SMF_CFLAGS)
 $(OBJ)/server/shell/usage.o: CPPFLAGS += $(TP_DATADIR_FLAG)
 
 archive = @mkdir -p $(@D) && rm -f $@ && ar rcs $@ $^ && echo "ar $@"
@@ -161,7 +166,7 @@ $(SYNTH_PIC_LIB): $(SYNTH_PIC_OBJ)
 
 $(DAEMON): $(SHELL_OBJ) $(DAEMON_LIB) $(ENGINE_LIB) $(SYNTH_LIB)
 	$(CC) $(CFLAGS) -o $@ $(SHELL_OBJ) $(DAEMON_LIB) $(ENGINE_LIB) $(SYNTH_LIB) \
-	  $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
+	  $(SHELL_LIBS) $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
 
 # The unit tests count the libraries' heap calls (tests/unit/allocation_count.cpp).
 WRAP_HEAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc
@@ -265,6 +270,7 @@ $(ASAN_OBJ)/%.o: %.cpp | $(DEPS_STAMP)
 	  $(ASAN_CXX_EXTRA) $(DEPFLAGS) -c $< -o $@
 
 $(ASAN_OBJ)/server/shell/main.o $(ASAN_OBJ)/server/shell/usage.o: CPPFLAGS += $(TP_DATADIR_FLAG)
+$(ASAN_OBJ)/server/shell/midi_read.o: CPPFLAGS += $(SMF_CFLAGS)
 
 $(ASAN_DAEMON): $(call objects_in,$(ASAN_OBJ),$(SHELL_SRC)) $(ASAN_LIBS_OBJ)
 	@mkdir -p $(@D)

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "gesture_db.h"
+#include "midi_import.h"
 #include "playable.h"
 #include "score.h"
 #include "shells.h"
@@ -116,7 +117,7 @@ static int check_score(const char *path, const struct tp_gesture_db *db, int ver
     struct tp_performer_names performers = {names, db->performer_count};
     struct tp_score score;
     struct tp_error err;
-    int status = tp_score_load(path, &performers, &score, &err);
+    int status = tp_input_load(path, &performers, &score, &err);
     free(names);
     if (status == 0 && tp_score_validate(&score, db, path, &err) < 0) {
         tp_score_free(&score);

@@ -131,6 +131,8 @@ static int run_command(struct command_line *line, struct tp_cli *cli)
         return tp_check_command(line->count, line->args, cli);
     if (word && strcmp(word, "render") == 0)
         return tp_render_command(line->count, line->args, cli);
+    if (word && strcmp(word, "import") == 0)
+        return tp_import_command(line->count, line->args, cli);
     if (word && strcmp(word, "serve") == 0)
         return tp_serve_command(line->count, line->args, cli);
     if (word && word[0] != '-')

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "midi_import.h"
 #include "render.h"
 
 void tp_render_print_error(const struct tp_error *err)
@@ -44,7 +45,7 @@ static int load_inputs(const struct tp_render_options *opt, struct tp_gesture_db
     }
     tp_gesture_db_performer_names(db, names);
     struct tp_performer_names performers = {names, db->performer_count};
-    int status = tp_score_load(opt->score, &performers, score, &err);
+    int status = tp_input_load(opt->score, &performers, score, &err);
     free(names);
     if (status != 0) {
         tp_render_print_error(&err);

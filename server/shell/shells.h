@@ -1,7 +1,7 @@
 /* shells.h — the commands of timpanistd, each a thin shell around the engine
  * (server/engine/) or the daemon (server/daemon/): main.c parses the command
  * word and the options common to all, check.c validates a score, render.c
- * writes files (the offline renderer), serve.c runs the live daemon.
+ * writes files (the offline renderer), import.c turns a MIDI file into a score, serve.c runs the live daemon.
  */
 #ifndef TP_SHELLS_H
 #define TP_SHELLS_H
@@ -28,6 +28,9 @@ int tp_check_command(int argc, char **argv, struct tp_cli *cli);
 
 /* `timpanistd render ...`: argv[0] is "render". Returns the exit code. */
 int tp_render_command(int argc, char **argv, struct tp_cli *cli);
+
+/* `timpanistd import ...`: argv[0] is "import". Returns the exit code. */
+int tp_import_command(int argc, char **argv, struct tp_cli *cli);
 
 /* `timpanistd [serve] ...`: argv[0] is "serve". Returns the exit code. */
 int tp_serve_command(int argc, char **argv, struct tp_cli *cli);

@@ -86,11 +86,25 @@ void tp_usage_render(FILE *out)
 
 void tp_usage_check(FILE *out)
 {
-    fputs("timpanistd check SCORE\n"
+    fputs("timpanistd check SCORE|FILE.mid\n"
           "  Validates SCORE (its syntax, and a gesture unit in the database for every\n"
           "  note) and prints a summary: notes per hand, rests, first onset, end,\n"
           "  duration, tempo range. With --verbose, one line per note: index, onset\n"
           "  (s), hand, variation, location, dynamic, beats, tempo.\n",
+          out);
+}
+
+void tp_usage_import(FILE *out)
+{
+    fputs("timpanistd import FILE.mid [--track N] [--channel N] [-o FILE.score]\n"
+          "  Writes a Standard MIDI File (format 0 or 1) as a gesture score: the tempo\n"
+          "  map as tempo lines, a set of drums and tune lines chosen for the part,\n"
+          "  velocities as dynamics, hands alternating. check and render take a MIDI\n"
+          "  file directly, imported with the defaults.\n"
+          "    --track N      only track N (1..; default every track)\n"
+          "    --channel N    only channel N, 1..16 (default every channel but 10,\n"
+          "                   General MIDI's drums)\n"
+          "    -o FILE.score  write the score there (default standard output)\n",
           out);
 }
 
@@ -123,6 +137,8 @@ void tp_usage_all(FILE *out)
     tp_usage_render(out);
     fputc('\n', out);
     tp_usage_check(out);
+    fputc('\n', out);
+    tp_usage_import(out);
     fputs("\ntimpanistd --help | -h | --version\n\n", out);
     tp_usage_common(out);
     fputs("\nexit status: 0 success, 1 runtime failure, 2 bad usage or bad input; errors\n"

@@ -18,6 +18,7 @@ void tp_usage_render(FILE *out);
 void tp_usage_check(FILE *out);
 
 /* The options main.c takes for every command. */
+void tp_usage_import(FILE *out);
 void tp_usage_common(FILE *out);
 
 /* The OSC address space the daemon takes and sends (its own tables). */

@@ -1,0 +1,467 @@
+/* midi_import.c — tp_midi_import: the part of midi_read.c laid out as the
+ * score's events (midi_import.h), and written as text.
+ *
+ * The timeline: an event begins at every note-on and at every tempo change
+ * between two notes (a rest then fills the note's time after the change,
+ * since a score's event keeps the tempo of its onset); an event longer than
+ * a score's 64 beats goes on in rests. The last note lasts until its
+ * note-off.
+ */
+#include "midi_import.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "midi_drums.h"
+#include "midi_tremolo.h"
+
+#define MAX_EVENT_BEATS 64.0
+#define TEMPO_MIN_BPM 30.0
+#define TEMPO_MAX_BPM 300.0
+
+struct event {
+    long pulse;
+    double beats;
+    double bpm;
+    double onset_s;
+    int note; /* its note's index, -1 for a rest */
+};
+
+struct timeline {
+    struct event *events;
+    int count, capacity;
+    int *event_of; /* [note] its event */
+};
+
+/* ---- the timeline ---------------------------------------------------------- */
+
+static double tempo_at(const struct tp_midi_part *p, long pulse)
+{
+    double bpm = p->tempos[0].bpm;
+    for (int i = 0; i < p->tempo_count && p->tempos[i].pulse <= pulse; i++)
+        bpm = p->tempos[i].bpm;
+    return bpm;
+}
+
+static int where_error(const struct tp_midi_part *p, long pulse, const char *path,
+                       struct tp_error *err, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+
+static int where_error(const struct tp_midi_part *p, long pulse, const char *path,
+                       struct tp_error *err, const char *fmt, ...)
+{
+    int bar;
+    double beat;
+    char what[160];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(what, sizeof what, fmt, args);
+    va_end(args);
+    tp_midi_bar_beat(p, pulse, &bar, &beat);
+    return tp_error_set(err, path, 0, 0, "bar %d beat %.4g: %s", bar, beat, what);
+}
+
+static void key_name(int key, char *buf, size_t size)
+{
+    static const char *const names[] = {"C",  "Db", "D",  "Eb", "E",  "F",
+                                        "Gb", "G",  "Ab", "A",  "Bb", "B"};
+    key &= 127;
+    snprintf(buf, size, "%s%d", names[key % 12], key / 12 - 1);
+}
+
+static int push_event(struct timeline *tl, long pulse, double beats, double bpm, int note)
+{
+    if (tl->count == tl->capacity) {
+        int wanted = tl->capacity ? tl->capacity * 2 : 256;
+        struct event *more = realloc(tl->events, (size_t)wanted * sizeof *more);
+        if (!more)
+            return -1;
+        tl->events = more;
+        tl->capacity = wanted;
+    }
+    double onset = TP_MIDI_START_S;
+    if (tl->count > 0) {
+        const struct event *e = &tl->events[tl->count - 1];
+        onset = e->onset_s + 60.0 * e->beats / e->bpm;
+    }
+    tl->events[tl->count++] = (struct event){pulse, beats, bpm, onset, note};
+    return 0;
+}
+
+/* One point of the timeline: its note (or a rest) for `pulses`, in events of
+ * at most 64 beats. */
+static int push_point(struct timeline *tl, const struct tp_midi_part *p, long pulse,
+                      long pulses, int note)
+{
+    double bpm = tempo_at(p, pulse);
+    double beats = (double)pulses / p->ppqn;
+    if (note >= 0)
+        tl->event_of[note] = tl->count;
+    do {
+        double now = beats > MAX_EVENT_BEATS ? MAX_EVENT_BEATS : beats;
+        if (push_event(tl, pulse, now, bpm, note))
+            return -1;
+        note = -1;
+        beats -= now;
+    } while (beats > 1e-9);
+    return 0;
+}
+
+static int check_part(const struct tp_midi_part *p, const char *path, struct tp_error *err)
+{
+    for (int i = 1; i < p->note_count; i++)
+        if (p->notes[i].pulse == p->notes[i - 1].pulse) {
+            char a[16], b[16];
+            key_name(p->notes[i - 1].key, a, sizeof a);
+            key_name(p->notes[i].key, b, sizeof b);
+            return where_error(p, p->notes[i].pulse, path, err,
+                               "%s and %s at once: the score plays one note at a time "
+                               "(take one track or channel with --track, --channel)",
+                               a, b);
+        }
+    for (int i = 0; i < p->tempo_count; i++) {
+        double bpm = p->tempos[i].bpm;
+        long at = p->tempos[i].pulse;
+        int used = at <= p->notes[p->note_count - 1].pulse &&
+                   (i + 1 == p->tempo_count || p->tempos[i + 1].pulse > p->notes[0].pulse);
+        if (used && (bpm < TEMPO_MIN_BPM || bpm > TEMPO_MAX_BPM))
+            return where_error(p, at > p->notes[0].pulse ? at : p->notes[0].pulse, path, err,
+                               "tempo %.2f bpm: a score's tempo is %g to %g bpm", bpm,
+                               TEMPO_MIN_BPM, TEMPO_MAX_BPM);
+    }
+    return 0;
+}
+
+static long last_note_pulses(const struct tp_midi_part *p)
+{
+    const struct tp_midi_note *n = &p->notes[p->note_count - 1];
+    long pulses = n->end_pulse - n->pulse;
+    long most = (long)(MAX_EVENT_BEATS * p->ppqn);
+    return pulses <= 0 ? p->ppqn : pulses > most ? most : pulses;
+}
+
+static int build_timeline(const struct tp_midi_part *p, struct timeline *tl)
+{
+    tl->event_of = malloc((size_t)p->note_count * sizeof *tl->event_of);
+    if (!tl->event_of)
+        return -1;
+    int t = 0;
+    for (int i = 0; i < p->note_count; i++) {
+        long at = p->notes[i].pulse;
+        long next = i + 1 < p->note_count ? p->notes[i + 1].pulse : -1;
+        while (t < p->tempo_count && p->tempos[t].pulse <= at)
+            t++;
+        long until = next;
+        if (next >= 0 && t < p->tempo_count && p->tempos[t].pulse < next)
+            until = p->tempos[t].pulse;
+        if (push_point(tl, p, at, next < 0 ? last_note_pulses(p) : until - at, i))
+            return -1;
+        while (next >= 0 && until < next) { /* the tempo changes before the next note */
+            long from = until;
+            while (t < p->tempo_count && p->tempos[t].pulse <= from)
+                t++;
+            until = t < p->tempo_count && p->tempos[t].pulse < next ? p->tempos[t].pulse : next;
+            if (push_point(tl, p, from, until - from, -1))
+                return -1;
+        }
+    }
+    return 0;
+}
+
+/* ---- the drums ---------------------------------------------------------------- */
+
+static int choose_drums(const struct tp_midi_part *p, const struct timeline *tl,
+                        struct tp_drums_plan *plan, const char *path, struct tp_error *err)
+{
+    struct tp_drums_note *notes = malloc((size_t)p->note_count * sizeof *notes);
+    if (!notes)
+        return tp_error_set(err, path, 0, 0, "out of memory");
+    for (int i = 0; i < p->note_count; i++) {
+        int e = tl->event_of[i];
+        const struct event *next = e + 1 < tl->count ? &tl->events[e + 1] : NULL;
+        double end = tl->events[e].onset_s + 60.0 * tl->events[e].beats / tl->events[e].bpm;
+        notes[i] = (struct tp_drums_note){p->notes[i].key, tl->events[e].onset_s,
+                                          next ? next->onset_s : end};
+    }
+    struct tp_drums_failure failure;
+    int status = tp_drums_choose(notes, p->note_count, plan, &failure);
+    free(notes);
+    if (status == 0)
+        return 0;
+    const struct tp_midi_note *n = &p->notes[failure.note];
+    char name[16], wanted[64] = "";
+    key_name(n->key, name, sizeof name);
+    if (failure.out_of_range)
+        return where_error(p, n->pulse, path, err,
+                           "%s (%.1f Hz) is outside every drum's range (32-inch C#2 to "
+                           "20-inch C4)",
+                           name, tp_key_hz(n->key));
+    for (int i = failure.note > 4 ? failure.note - 4 : 0; i < failure.note; i++) {
+        char k[16];
+        key_name(p->notes[i].key, k, sizeof k);
+        snprintf(wanted + strlen(wanted), sizeof wanted - strlen(wanted), "%s ", k);
+    }
+    return where_error(p, n->pulse, path, err,
+                       "no set of up to five drums can be tuned to %s in time (after %s"
+                       "the pedals need more time than the music leaves)",
+                       name, wanted);
+}
+
+/* ---- the text ----------------------------------------------------------------- */
+
+struct text {
+    char *s;
+    size_t length, capacity;
+    int failed;
+};
+
+static void add(struct text *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+static void add(struct text *t, const char *fmt, ...)
+{
+    for (;;) {
+        va_list args;
+        va_start(args, fmt);
+        size_t room = t->capacity - t->length;
+        int n = t->failed ? 0 : vsnprintf(t->s + t->length, room, fmt, args);
+        va_end(args);
+        if (t->failed || (size_t)n < room) {
+            t->length += (size_t)n;
+            return;
+        }
+        size_t wanted = (t->capacity + (size_t)n) * 2;
+        char *more = realloc(t->s, wanted);
+        if (!more) {
+            t->failed = 1;
+            return;
+        }
+        t->s = more;
+        t->capacity = wanted;
+    }
+}
+
+/* The dynamic of a velocity: the nearest of the velocities notation
+ * programs play the marks at (pp 33, p 49, mp 64, mf 80, f 96, ff 112). */
+static const char *dynamic_of(int velocity)
+{
+    static const int at[] = {33, 49, 64, 80, 96, 112};
+    static const char *const names[] = {"pp", "p", "mp", "mf", "f", "ff"};
+    int best = 0;
+    for (int i = 1; i < 6; i++)
+        if (abs(velocity - at[i]) <= abs(velocity - at[best]))
+            best = i;
+    return names[best];
+}
+
+static void write_header(struct text *t, const struct tp_midi_part *p, const char *path,
+                         const struct tp_midi_select *s, const struct tp_drums_plan *plan)
+{
+    add(t, "# %s: MIDI format %d, %d track%s, %d pulses a quarter note\n", path, p->format,
+        p->track_count, p->track_count == 1 ? "" : "s", p->ppqn);
+    if (s->track)
+        add(t, "# track %d", s->track);
+    else
+        add(t, "# every track");
+    if (s->channel)
+        add(t, ", channel %d; %d notes\n", s->channel, p->note_count);
+    else
+        add(t, ", every channel but %d (drums); %d notes\n", TP_MIDI_DRUM_CHANNEL,
+            p->note_count);
+    add(t, "# written by timpanistd import; the first note sounds at %g s\n", TP_MIDI_START_S);
+    add(t, "drums");
+    for (int d = 0; d < plan->count; d++) {
+        char name[16];
+        key_name(plan->first_key[d], name, sizeof name);
+        add(t, " %g:%s", plan->size_in[d], name);
+    }
+    add(t, "\nsetup american\nstart %g\n", TP_MIDI_START_S);
+}
+
+struct writer {
+    const struct tp_midi_part *part;
+    const struct tp_drums_plan *plan;
+    const struct tp_tremolo *runs;
+    int run_count, next_run;
+    int next_retune;
+    int bar;
+    double bpm;
+    const char *dynamic;
+    int hand; /* 0 right, 1 left: the next note's */
+};
+
+static void write_note(struct text *t, struct writer *w, int i, double beats)
+{
+    const struct tp_midi_note *n = &w->part->notes[i];
+    if (w->next_run < w->run_count && w->runs[w->next_run].first == i) {
+        char name[16];
+        key_name(n->key, name, sizeof name);
+        add(t, "# a tremolo of %d notes of %s (written note by note: the score has no roll)\n",
+            w->runs[w->next_run].count, name);
+        w->next_run++;
+    }
+    const char *dynamic = dynamic_of(n->velocity);
+    if (!w->dynamic || strcmp(dynamic, w->dynamic) != 0)
+        add(t, "dynamic %s\n", dynamic);
+    w->dynamic = dynamic;
+    char name[16];
+    key_name(n->key, name, sizeof name);
+    add(t, "%s legato one_third %.10g %s\n", w->hand ? "L" : "R", beats, name);
+    w->hand = !w->hand;
+    while (w->next_retune < w->plan->retune_count && w->plan->retunes[w->next_retune].after == i) {
+        const struct tp_drums_retune *r = &w->plan->retunes[w->next_retune++];
+        key_name(r->key, name, sizeof name);
+        add(t, "tune %d %s\n", r->drum + 1, name);
+    }
+}
+
+static void write_event(struct text *t, struct writer *w, const struct event *e)
+{
+    int bar;
+    double beat;
+    tp_midi_bar_beat(w->part, e->pulse, &bar, &beat);
+    if (bar != w->bar)
+        add(t, "# bar %d\n", bar);
+    w->bar = bar;
+    if (e->bpm != w->bpm)
+        add(t, "tempo %.10g\n", e->bpm);
+    w->bpm = e->bpm;
+    if (e->note >= 0)
+        write_note(t, w, e->note, e->beats);
+    else
+        add(t, "rest %.10g\n", e->beats);
+}
+
+static int by_after(const void *a, const void *b)
+{
+    const struct tp_drums_retune *x = a, *y = b;
+    return x->after != y->after ? (x->after < y->after ? -1 : 1) : x->drum - y->drum;
+}
+
+static int write_score(const struct tp_midi_part *p, const struct timeline *tl,
+                       const struct tp_drums_plan *plan, const char *path,
+                       const struct tp_midi_select *s, char **out)
+{
+    int *keys = malloc((size_t)p->note_count * sizeof *keys);
+    double *onsets = malloc((size_t)p->note_count * sizeof *onsets);
+    struct tp_tremolo *runs = malloc((size_t)(p->note_count / TP_TREMOLO_MIN_NOTES + 1) *
+                                     sizeof *runs);
+    struct text t = {0};
+    if (keys && onsets && runs) {
+        for (int i = 0; i < p->note_count; i++) {
+            keys[i] = p->notes[i].key;
+            onsets[i] = tl->events[tl->event_of[i]].onset_s;
+        }
+        struct writer w = {.part = p, .plan = plan, .runs = runs};
+        w.run_count = tp_tremolo_find(keys, onsets, p->note_count, runs);
+        qsort(plan->retunes, (size_t)plan->retune_count, sizeof *plan->retunes, by_after);
+        write_header(&t, p, path, s, plan);
+        for (int e = 0; e < tl->count; e++)
+            write_event(&t, &w, &tl->events[e]);
+    } else
+        t.failed = 1;
+    free(keys);
+    free(onsets);
+    free(runs);
+    if (t.failed || !t.s) {
+        free(t.s);
+        return -1;
+    }
+    *out = t.s;
+    return 0;
+}
+
+int tp_midi_import(const unsigned char *bytes, size_t size, const char *path,
+                   const struct tp_midi_select *select, char **text, struct tp_error *err)
+{
+    struct tp_midi_part part;
+    if (tp_midi_read(bytes, size, path, select, &part, err))
+        return -1;
+    struct timeline tl = {0};
+    struct tp_drums_plan plan = {0};
+    int status = check_part(&part, path, err);
+    if (status == 0 && build_timeline(&part, &tl))
+        status = tp_error_set(err, path, 0, 0, "out of memory");
+    if (status == 0)
+        status = choose_drums(&part, &tl, &plan, path, err);
+    if (status == 0 && write_score(&part, &tl, &plan, path, select, text))
+        status = tp_error_set(err, path, 0, 0, "out of memory");
+    tp_drums_plan_free(&plan);
+    free(tl.events);
+    free(tl.event_of);
+    tp_midi_part_free(&part);
+    return status;
+}
+
+/* ---- the input of check and render -------------------------------------------- */
+
+int tp_input_read(const char *path, unsigned char **bytes, size_t *size, struct tp_error *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return tp_error_set(err, path, 0, 0, "cannot open: %s", strerror(errno));
+    unsigned char *buf = NULL;
+    size_t used = 0, capacity = 0;
+    for (;;) {
+        if (used == capacity) {
+            size_t wanted = capacity ? capacity * 2 : 65536;
+            unsigned char *more = wanted > TP_INPUT_MAX_BYTES + 1u ? NULL : realloc(buf, wanted + 1);
+            if (!more) {
+                free(buf);
+                fclose(f);
+                return tp_error_set(err, path, 0, 0, "larger than %u MiB",
+                                    TP_INPUT_MAX_BYTES >> 20);
+            }
+            buf = more;
+            capacity = wanted;
+        }
+        size_t n = fread(buf + used, 1, capacity - used, f);
+        used += n;
+        if (n == 0)
+            break;
+    }
+    int failed = ferror(f);
+    fclose(f);
+    if (failed) {
+        free(buf);
+        return tp_error_set(err, path, 0, 0, "cannot read: %s", strerror(errno));
+    }
+    buf[used] = '\0';
+    *bytes = buf;
+    *size = used;
+    return 0;
+}
+
+/* 1 when the file begins with a MIDI header. */
+static int file_is_midi(const char *path)
+{
+    unsigned char head[4];
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    size_t n = fread(head, 1, sizeof head, f);
+    fclose(f);
+    return tp_midi_looks_like(head, n);
+}
+
+int tp_input_load(const char *path, const struct tp_performer_names *performers,
+                  struct tp_score *score, struct tp_error *err)
+{
+    if (!file_is_midi(path))
+        return tp_score_load(path, performers, score, err);
+    unsigned char *bytes;
+    size_t size;
+    if (tp_input_read(path, &bytes, &size, err))
+        return -1;
+    struct tp_midi_select every = {0, 0};
+    char *text = NULL;
+    int status = tp_midi_import(bytes, size, path, &every, &text, err);
+    free(bytes);
+    if (status == 0)
+        status = tp_score_parse(text, path, performers, score, err);
+    free(text);
+    return status;
+}
