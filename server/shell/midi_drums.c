@@ -27,7 +27,7 @@ double tp_key_hz(int key)
 struct trial {
     int count;
     double size_in[TP_DRUM_SET_MAX];
-    int key[TP_DRUM_SET_MAX];      /* current tuning, -1 before the drum's first note */
+    int key[TP_DRUM_SET_MAX]; /* current tuning, -1 before the drum's first note */
     int first_key[TP_DRUM_SET_MAX];
     int last_note[TP_DRUM_SET_MAX];
     int *drum_of;

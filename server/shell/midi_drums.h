@@ -16,9 +16,9 @@ extern "C" {
 #endif
 
 struct tp_drums_note {
-    int key;              /* MIDI note number */
-    double onset_s;       /* when it sounds */
-    double next_onset_s;  /* when the event after it begins: a pedal may move from then */
+    int key;             /* MIDI note number */
+    double onset_s;      /* when it sounds */
+    double next_onset_s; /* when the event after it begins: a pedal may move from then */
 };
 
 /* A retuning: after note `after` the pedal moves drum `drum` to `key`. */
@@ -29,10 +29,10 @@ struct tp_drums_retune {
 };
 
 struct tp_drums_plan {
-    int count;                   /* drums, place 1 first, largest first */
+    int count; /* drums, place 1 first, largest first */
     double size_in[TP_DRUM_SET_MAX];
     int first_key[TP_DRUM_SET_MAX];
-    int *drum_of;                /* [note] the 0-based place it plays */
+    int *drum_of;                    /* [note] the 0-based place it plays */
     struct tp_drums_retune *retunes; /* in the order of `after` */
     int retune_count;
 };

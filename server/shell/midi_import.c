@@ -311,7 +311,8 @@ static void write_note(struct text *t, struct writer *w, int i, double beats)
     key_name(n->key, name, sizeof name);
     add(t, "%s legato one_third %.10g %s\n", w->hand ? "L" : "R", beats, name);
     w->hand = !w->hand;
-    while (w->next_retune < w->plan->retune_count && w->plan->retunes[w->next_retune].after == i) {
+    while (w->next_retune < w->plan->retune_count &&
+           w->plan->retunes[w->next_retune].after == i) {
         const struct tp_drums_retune *r = &w->plan->retunes[w->next_retune++];
         key_name(r->key, name, sizeof name);
         add(t, "tune %d %s\n", r->drum + 1, name);
@@ -347,8 +348,8 @@ static int write_score(const struct tp_midi_part *p, const struct timeline *tl,
 {
     int *keys = malloc((size_t)p->note_count * sizeof *keys);
     double *onsets = malloc((size_t)p->note_count * sizeof *onsets);
-    struct tp_tremolo *runs = malloc((size_t)(p->note_count / TP_TREMOLO_MIN_NOTES + 1) *
-                                     sizeof *runs);
+    struct tp_tremolo *runs =
+        malloc((size_t)(p->note_count / TP_TREMOLO_MIN_NOTES + 1) * sizeof *runs);
     struct text t = {0};
     if (keys && onsets && runs) {
         for (int i = 0; i < p->note_count; i++) {
@@ -408,7 +409,8 @@ int tp_input_read(const char *path, unsigned char **bytes, size_t *size, struct 
     for (;;) {
         if (used == capacity) {
             size_t wanted = capacity ? capacity * 2 : 65536;
-            unsigned char *more = wanted > TP_INPUT_MAX_BYTES + 1u ? NULL : realloc(buf, wanted + 1);
+            unsigned char *more =
+                wanted > TP_INPUT_MAX_BYTES + 1u ? NULL : realloc(buf, wanted + 1);
             if (!more) {
                 free(buf);
                 fclose(f);

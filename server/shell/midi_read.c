@@ -1,9 +1,9 @@
 /* midi_read.c — tp_midi_read: a Standard MIDI File's chunks checked here,
  * its events read by libsmf (server/doc/score-format.md, "MIDI files").
  *
- * libsmf reports a malformed event through GLib's log, not as a value; its
- * message is caught while it reads and becomes the error, with the track
- * it was reading.
+ * libsmf reports a malformed event through GLib's log, not as a value, and
+ * drops the rest of that track; its first message is caught while it reads
+ * and becomes the error, with the track chunk it is about.
  */
 #include "midi_read.h"
 
@@ -55,14 +55,16 @@ static int check_header(const unsigned char *b, size_t size, const char *path,
         return tp_error_set(err, path, 0, 0,
                             "format %u at byte 8: expected 0 (one track) or 1 (tracks "
                             "played together)%s",
-                            format, format == 2 ? "; format 2 (independent sequences) is not "
-                                                  "supported"
-                                                : "");
+                            format,
+                            format == 2 ? "; format 2 (independent sequences) is not "
+                                          "supported"
+                                        : "");
     if (tracks == 0)
         return tp_error_set(err, path, 0, 0, "the header at byte 10 announces no tracks");
     if (division == 0)
-        return tp_error_set(err, path, 0, 0,
-                            "division 0 at byte 12: expected pulses per quarter note, 1..32767");
+        return tp_error_set(
+            err, path, 0, 0,
+            "division 0 at byte 12: expected pulses per quarter note, 1..32767");
     if (division & 0x8000)
         return tp_error_set(err, path, 0, 0,
                             "SMPTE division at byte 12 (%d frames per second, %u pulses a "
@@ -119,17 +121,60 @@ static void catch_message(const gchar *domain, GLogLevelFlags level, const gchar
         snprintf(m->first, sizeof m->first, "%s", message);
 }
 
+/* Loads with libsmf; *message is the first of its complaints ("" when none:
+ * it truncates a track at a bad event and goes on, so any is an error). */
+static smf_t *load_quietly(const unsigned char *b, size_t size, struct smf_messages *messages)
+{
+    messages->first[0] = '\0';
+    GLogFunc previous = g_log_set_default_handler(catch_message, messages);
+    smf_t *smf = smf_load_from_memory(b, (int)size);
+    g_log_set_default_handler(previous, NULL);
+    return smf;
+}
+
+/* The track chunk libsmf complains of: each loaded alone behind the file's
+ * header. Sets err; returns -1. */
+static int blame_track(const unsigned char *b, size_t size, const char *path,
+                       const char *whole_message, struct tp_error *err)
+{
+    size_t at = CHUNK_HEADER_BYTES + be32(b + 4);
+    int track = 0;
+    while (at + CHUNK_HEADER_BYTES <= size) {
+        size_t length = be32(b + at + 4);
+        if (memcmp(b + at, "MTrk", 4) == 0) {
+            track++;
+            unsigned char *alone = malloc(HEADER_BYTES + CHUNK_HEADER_BYTES + length);
+            if (!alone)
+                break;
+            memcpy(alone, b, HEADER_BYTES);
+            memcpy(alone + 4, "\0\0\0\6\0\0\0\1", 8); /* format 0, one track */
+            memcpy(alone + HEADER_BYTES, b + at, CHUNK_HEADER_BYTES + length);
+            struct smf_messages m;
+            smf_t *smf = load_quietly(alone, HEADER_BYTES + CHUNK_HEADER_BYTES + length, &m);
+            free(alone);
+            if (smf)
+                smf_delete(smf);
+            if (!smf || m.first[0])
+                return tp_error_set(err, path, 0, 0, "track %d (the chunk at byte %zu): %s",
+                                    track, at, m.first[0] ? m.first : "libsmf cannot read it");
+        }
+        at += CHUNK_HEADER_BYTES + length;
+    }
+    return tp_error_set(err, path, 0, 0, "in the events: %s", whole_message);
+}
+
 static smf_t *load_events(const unsigned char *b, size_t size, const char *path,
                           struct tp_error *err)
 {
-    struct smf_messages messages = {""};
-    GLogFunc previous = g_log_set_default_handler(catch_message, &messages);
-    smf_t *smf = smf_load_from_memory(b, (int)size);
-    g_log_set_default_handler(previous, NULL);
-    if (!smf)
-        tp_error_set(err, path, 0, 0, "in the events: %s",
-                     messages.first[0] ? messages.first : "libsmf cannot read them");
-    return smf;
+    struct smf_messages messages;
+    smf_t *smf = load_quietly(b, size, &messages);
+    if (smf && !messages.first[0])
+        return smf;
+    if (smf)
+        smf_delete(smf);
+    blame_track(b, size, path, messages.first[0] ? messages.first : "libsmf cannot read them",
+                err);
+    return NULL;
 }
 
 /* ---- the part ------------------------------------------------------------------ */

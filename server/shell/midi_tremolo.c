@@ -5,8 +5,7 @@
  */
 #include "midi_tremolo.h"
 
-int tp_tremolo_find(const int *keys, const double *onsets_s, int count,
-                    struct tp_tremolo *runs)
+int tp_tremolo_find(const int *keys, const double *onsets_s, int count, struct tp_tremolo *runs)
 {
     int found = 0;
     int first = 0;

@@ -12,8 +12,8 @@
 extern "C" {
 #endif
 
-#define TP_TREMOLO_MIN_NOTES 4      /* a run this long, at least ... */
-#define TP_TREMOLO_MAX_GAP_S 0.150  /* ... each note this close to the one before */
+#define TP_TREMOLO_MIN_NOTES 4     /* a run this long, at least ... */
+#define TP_TREMOLO_MAX_GAP_S 0.150 /* ... each note this close to the one before */
 
 struct tp_tremolo {
     int first; /* the index of its first note */

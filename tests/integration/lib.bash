@@ -82,3 +82,20 @@ use_python_osc() {
     [ -n "$PYTHON" ] || { echo "skip python-osc cannot be installed from PyPI (see ${OUT:-/tmp}/python-osc-install.log)"; exit 0; }
     export PYTHONPATH=tests/integration/client
 }
+
+# mido_python: prints a Python interpreter that can import mido (a MIDI file
+# library nobody here wrote, for the MIDI parts of tests/integration/midi*.sh),
+# installing it from PyPI into build/venv-mido/ the first time; prints
+# nothing when that cannot be done (the caller then skips).
+MIDO_VERSION=1.3.3
+mido_python() {
+    local venv=build/venv-mido
+    if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c 'import mido' 2>/dev/null; then
+        rm -rf "$venv"
+        { /usr/bin/python3 -m venv "$venv" &&
+            "$venv/bin/pip" install --quiet --disable-pip-version-check \
+                "mido==$MIDO_VERSION"; } >"${OUT:-/tmp}/mido-install.log" 2>&1 ||
+            { rm -rf "$venv"; return 0; }
+    fi
+    echo "$venv/bin/python"
+}
