@@ -121,7 +121,7 @@ check "four-drums: two retunings, each after the drum's last note at its old pit
     cmp -s <(grep -A1 '^tune' "$work/four-drums.score" | grep -v '^--') \
     <(printf 'tune 2 G2\nL legato one_third 1 D3\ntune 3 C3\nR legato one_third 1 G2\n')
 check "four-drums: every note at its MIDI pitch" cmp -s \
-    <(grep -o '[A-G]b*[0-9]$' "$work/four-drums.score") <(printf '%s\n' D2 A2 F2 D3 D2 A2 G2 D3 D2 C3 G2 D3)
+    <(grep '^[RL] ' "$work/four-drums.score" | grep -o '[A-G]b*[0-9]$') <(printf '%s\n' D2 A2 F2 D3 D2 A2 G2 D3 D2 C3 G2 D3)
 
 # errors naming the bar and beat
 refused_part() {
