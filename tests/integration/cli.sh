@@ -64,7 +64,7 @@ osc_differ=$(comm -3 "$tmp/help-osc" "$tmp/man-osc" | tr -d '\t' | tr '\n' ' ')
 report "timpanistd(1) names the same $(wc -l <"$tmp/help-options") options and $(wc -l <"$tmp/help-osc") OSC addresses as --help" \
     $([ -s "$tmp/help-options" ] && [ -s "$tmp/help-osc" ] && [ -z "$options_differ$osc_differ" ]; echo $?)
 
-for command in render check serve; do
+for command in render check import serve; do
     run "$command" --help
     cp "$tmp/out" "$tmp/$command-help"
     sed -n "/^timpanistd $command\|^timpanistd \[$command\]/,/^\$/p" "$tmp/help" >"$tmp/$command-usage"
