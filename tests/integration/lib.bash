@@ -58,44 +58,52 @@ stop_daemon() {
     stop_ms=$((($(date +%s%N) - before) / 1000000))
 }
 
-# python_osc: prints a Python interpreter that can import python-osc (an OSC
-# implementation nobody here wrote, for the checks that want an independent
-# client), installing it from PyPI into build/python-osc/ the first time;
-# prints nothing when that cannot be done (the caller then skips).
-PYTHON_OSC_VERSION=1.10.2
-python_osc() {
-    local venv=build/python-osc
-    if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c 'import pythonosc' 2>/dev/null; then
+# pypi_python VENV MODULE REQUIREMENT: prints a Python interpreter of the
+# virtual environment VENV that can import MODULE, installing REQUIREMENT
+# from PyPI there the first time; prints nothing when that cannot be done
+# (the caller then skips). The install's log goes to $OUT (or /tmp).
+pypi_python() {
+    local venv=$1 module=$2 requirement=$3
+    if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import $module" 2>/dev/null; then
         rm -rf "$venv"
         { /usr/bin/python3 -m venv "$venv" &&
             "$venv/bin/pip" install --quiet --disable-pip-version-check \
-                "python-osc==$PYTHON_OSC_VERSION"; } >"${OUT:-/tmp}/python-osc-install.log" 2>&1 ||
+                "$requirement"; } >"${OUT:-/tmp}/$module-install.log" 2>&1 ||
             { rm -rf "$venv"; return 0; }
     fi
     echo "$venv/bin/python"
+}
+
+# python_osc: pypi_python with python-osc (an OSC implementation nobody here
+# wrote, for the checks that want an independent client) in build/python-osc/.
+PYTHON_OSC_VERSION=1.10.2
+python_osc() {
+    pypi_python build/python-osc pythonosc "python-osc==$PYTHON_OSC_VERSION"
 }
 
 # use_python_osc: sets PYTHON (python_osc's interpreter) and PYTHONPATH (the
 # client module tposc.py), or prints "skip ..." and ends the script.
 use_python_osc() {
     PYTHON=$(python_osc)
-    [ -n "$PYTHON" ] || { echo "skip python-osc cannot be installed from PyPI (see ${OUT:-/tmp}/python-osc-install.log)"; exit 0; }
+    [ -n "$PYTHON" ] || { echo "skip python-osc cannot be installed from PyPI (see ${OUT:-/tmp}/pythonosc-install.log)"; exit 0; }
     export PYTHONPATH=tests/integration/client
 }
 
-# mido_python: prints a Python interpreter that can import mido (a MIDI file
-# library nobody here wrote, for the MIDI parts of tests/integration/midi*.sh),
-# installing it from PyPI into build/venv-mido/ the first time; prints
-# nothing when that cannot be done (the caller then skips).
+# mido_python: pypi_python with mido (a MIDI file library nobody here wrote,
+# for the MIDI parts of tests/integration/midi*.sh) in build/venv-mido/.
 MIDO_VERSION=1.3.3
 mido_python() {
-    local venv=build/venv-mido
-    if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c 'import mido' 2>/dev/null; then
-        rm -rf "$venv"
-        { /usr/bin/python3 -m venv "$venv" &&
-            "$venv/bin/pip" install --quiet --disable-pip-version-check \
-                "mido==$MIDO_VERSION"; } >"${OUT:-/tmp}/mido-install.log" 2>&1 ||
-            { rm -rf "$venv"; return 0; }
-    fi
-    echo "$venv/bin/python"
+    pypi_python build/venv-mido mido "mido==$MIDO_VERSION"
+}
+
+# relay_checks FILE: the "ok ..." and "not ok ..." lines of FILE (a helper
+# program's checks) as this script's, counting the failures.
+relay_checks() {
+    local line
+    while read -r line; do
+        case $line in
+        "ok "*) echo "$line" ;;
+        "not ok "*) echo "$line"; failures=$((failures + 1)) ;;
+        esac
+    done <"$1"
 }

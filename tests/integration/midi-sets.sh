@@ -32,10 +32,5 @@ fi
 check "check -v four-drums.mid" test $? -eq 0
 "${parts[@]}" compare "$work/four-drums.mid" "$work/four-drums.csv" "$work/four-drums.check" >"$work/cmp"
 grep '^#' "$work/cmp"
-while read -r line; do
-    case $line in
-    "ok "*) echo "$line" ;;
-    "not ok "*) echo "$line"; failures=$((failures + 1)) ;;
-    esac
-done <"$work/cmp"
+relay_checks "$work/cmp"
 exit $((failures > 0))

@@ -84,12 +84,7 @@ round_trip() {
     check "render $name.mid" test $? -eq 0
     "${parts[@]}" compare "$work/$name.mid" "$work/$name.csv" "$work/$name.check" >"$work/$name.cmp"
     grep '^#' "$work/$name.cmp"
-    while read -r line; do
-        case $line in
-        "ok "*) echo "$line" ;;
-        "not ok "*) echo "$line"; failures=$((failures + 1)) ;;
-        esac
-    done <"$work/$name.cmp"
+    relay_checks "$work/$name.cmp"
 }
 round_trip one-drum-f0
 round_trip one-drum-f1
