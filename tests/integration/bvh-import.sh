@@ -32,12 +32,7 @@ checks() {
     shift
     "${parser[@]}" "$@" >"$work/$name.out" 2>&1
     grep '^#' "$work/$name.out"
-    while read -r line; do
-        case $line in
-        "ok "*) echo "ok $name: ${line#ok }" ;;
-        "not ok "*) echo "not ok $name: ${line#not ok }"; failures=$((failures + 1)) ;;
-        esac
-    done <"$work/$name.out"
+    relay_checks "$work/$name.out" "$name"
     grep -q '^ok ' "$work/$name.out" || { echo "not ok $name: the parser ran"; failures=$((failures + 1)); }
 }
 

@@ -96,14 +96,15 @@ mido_python() {
     pypi_python build/venv-mido mido "mido==$MIDO_VERSION"
 }
 
-# relay_checks FILE: the "ok ..." and "not ok ..." lines of FILE (a helper
-# program's checks) as this script's, counting the failures.
+# relay_checks FILE [NAME]: the "ok ..." and "not ok ..." lines of FILE (a
+# helper program's checks) as this script's, each named "NAME: ..." when NAME
+# is given, counting the failures.
 relay_checks() {
-    local line
+    local line prefix=${2:+$2: }
     while read -r line; do
         case $line in
-        "ok "*) echo "$line" ;;
-        "not ok "*) echo "$line"; failures=$((failures + 1)) ;;
+        "ok "*) echo "ok $prefix${line#ok }" ;;
+        "not ok "*) echo "not ok $prefix${line#not ok }"; failures=$((failures + 1)) ;;
         esac
     done <"$1"
 }
