@@ -33,11 +33,13 @@ static int parse_options(int argc, char **argv, struct import_options *o)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *value = i + 1 < argc ? argv[i + 1] : NULL;
         int status = EXIT_OK;
-        if (strcmp(a, "--track") == 0)
-            status = number_option(a, value, 65535, &o->select.track), i++;
-        else if (strcmp(a, "--channel") == 0)
-            status = number_option(a, value, 16, &o->select.channel), i++;
-        else if (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0) {
+        if (strcmp(a, "--track") == 0) {
+            status = number_option(a, value, 65535, &o->select.track);
+            i++;
+        } else if (strcmp(a, "--channel") == 0) {
+            status = number_option(a, value, 16, &o->select.channel);
+            i++;
+        } else if (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0) {
             if (!value)
                 return tp_usage_error("import: -o needs a file", NULL);
             o->output = value;
