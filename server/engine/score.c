@@ -13,6 +13,7 @@
  */
 #include "score.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -162,11 +163,26 @@ static int fail_at(struct parser *p, int col, const char *fmt, ...)
     return tp_error_set(p->err, p->filename, p->line, col, "%s", msg);
 }
 
+/* Whether the '#' at hash is a sharp in a note name rather than a comment:
+ * a capital A to G that begins a word, a `SIZE:PITCH` tuning or the second
+ * pitch of `F2+C3`, then the '#', then the octave digit (`C#3`, `32:C#2`). */
+static int is_sharp(const char *line, const char *hash)
+{
+    if (hash - line < 1 || hash[-1] < 'A' || hash[-1] > 'G' || !isdigit((unsigned char)hash[1]))
+        return 0;
+    if (hash - line < 2)
+        return 1;
+    char before = hash[-2];
+    return is_blank(before) || before == ':' || before == '+';
+}
+
 /* Splits one line (NUL-terminated, comment included) into words, in place.
  * Stops after MAX_WORDS words: no statement needs to look further. */
 static void split_words(char *line, struct statement *st)
 {
     char *hash = strchr(line, '#');
+    while (hash && is_sharp(line, hash))
+        hash = strchr(hash + 1, '#');
     if (hash)
         *hash = '\0';
     st->count = 0;

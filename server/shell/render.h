@@ -143,7 +143,7 @@ int tp_render_physics(const struct tp_render_options *opt, const struct tp_gestu
 
 /* Every contact rendered by the chosen sound feedback into opt->audio, each
  * on its drum's voice when the score names a set of drums. */
-int tp_render_write_audio(const struct tp_render_options *opt,
-                          const struct tp_contact_log *log, const struct tp_score *score);
+int tp_render_write_audio(const struct tp_render_options *opt, const struct tp_contact_log *log,
+                          const struct tp_score *score);
 
 #endif

@@ -656,6 +656,20 @@ TEST_CASE("a note's pitch picks the drum tuned to it, and @DRUM names a drum by 
     CHECK(p.note(5).beats == 0.5);
 }
 
+TEST_CASE("a sharp in a note name is not a comment; a # anywhere else is")
+{
+    Parsed p("drums 32:C#2 29:F#2 26:A2 # three drums\n"
+             "R legato rim C#2#the low one\nL legato rim F#2 # x\nR legato rim#F#2\n");
+    REQUIRE(p.status == 0);
+    REQUIRE(p.score.note_count == 3);
+    CHECK(p.score.set.drums[0].pitch_hz == Approx(note_hz("C#2")));
+    CHECK(p.score.set.drums[1].pitch_hz == Approx(note_hz("F#2")));
+    CHECK(p.note(0).drum == 0);
+    CHECK(p.note(1).drum == 1);
+    CHECK(p.note(2).drum == 0); /* the right hand's previous drum: the rest is a comment */
+    check_error("drums 29:F2 26:A2\nR legato rim F#\n", 2, 14, "unknown pitch 'F'");
+}
+
 TEST_CASE("a note with neither plays the drum of the hand's previous note, the first at first")
 {
     Parsed p(std::string(standard_four) +
