@@ -46,6 +46,7 @@ struct tp_osc_loop_command {
 struct tp_osc_status {
     int playing; /* a score is playing */
     int looping, tips_on;
+    int ready; /* the ready stance (/live/ready) */
     double time_s, rate_hz;
     long steps, steps_late, steps_skipped;
     long steps_skipped_busy; /* of those, skipped after the loop itself ran long */
@@ -146,6 +147,7 @@ struct tp_osc_live {
     double next_onset_s; /* when the last round queued ends: the next one's first onset */
     int tempo_sent;      /* a /tempo came: looping rounds follow tempo_bpm */
     int looping, tips_on;
+    int ready; /* /live/ready: the ready stance asked for */
     long impacts;
     struct tp_osc_pending_hit pending[TP_LIVE_STROKES_MAX]; /* by slot (id's remainder) */
     int pending_count;

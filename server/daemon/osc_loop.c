@@ -487,6 +487,7 @@ static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *stat
     status->playing = live->playing != NULL;
     status->looping = live->looping;
     status->tips_on = live->tips_on;
+    status->ready = tp_simulation_stance(daemon->sim);
     status->time_s = now_s(daemon);
     status->rate_hz = clock->rate_hz;
     status->steps = clock->step;
@@ -556,6 +557,20 @@ static void loop_body_swap(struct tp_osc_daemon *daemon)
     }
 }
 
+/* The ready stance as /live/ready asked, at the live defaults (after any of
+ * them changed). */
+static void update_stance(struct tp_osc_daemon *daemon,
+                          const struct tp_osc_loop_command *command)
+{
+    struct tp_osc_live *live = &daemon->live;
+    struct tp_error err;
+    if (tp_simulation_set_stance(daemon->sim, live->ready, live->variation, live->location,
+                                 live->dynamic, live->tempo_bpm, &err) != 0) {
+        live->ready = tp_simulation_stance(daemon->sim);
+        push_error(daemon, &command->reply, "/live/ready", &err);
+    }
+}
+
 static void loop_settings(struct tp_osc_daemon *daemon,
                           const struct tp_osc_loop_command *command)
 {
@@ -584,6 +599,7 @@ static void loop_settings(struct tp_osc_daemon *daemon,
         live->tempo_bpm = osc->tempo_bpm;
         live->tempo_sent = 1;
         break;
+    case TP_OSC_LIVE_READY: live->ready = osc->on; break;
     case TP_OSC_SCORE_LOOP: live->looping = osc->on; break;
     case TP_OSC_TIPS: live->tips_on = osc->on; break;
     case TP_OSC_GAINS:
@@ -594,6 +610,8 @@ static void loop_settings(struct tp_osc_daemon *daemon,
     case TP_OSC_GAINS_AUTO: tp_simulation_auto_gains(daemon->sim); break;
     default: break;
     }
+    if (live->ready || osc->kind == TP_OSC_LIVE_READY)
+        update_stance(daemon, command);
 }
 
 static void loop_command(struct tp_osc_daemon *daemon,

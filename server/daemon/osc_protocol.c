@@ -373,6 +373,8 @@ static const struct tp_osc_row tp_osc_rows[] = {
     {TP_OSC_GAINS_AUTO, "/gains/auto", "", "", no_arguments, "",
      "restores the automatic gains"},
     {TP_OSC_TIPS, "/tips", "i", "", parse_on_off, "i 0|1", "streams /tip at 100 Hz"},
+    {TP_OSC_LIVE_READY, "/live/ready", "i", "", parse_on_off, "i 0|1",
+     "holds the sticks raised between live hits"},
     {TP_OSC_STATUS, "/status", "", "", no_arguments, "", "replies /status with the state"},
     {TP_OSC_POSE, "/pose", "", "", no_arguments, "", "replies /pose, one message per arm"},
 };

@@ -48,7 +48,8 @@ enum tp_osc_command_kind {
     TP_OSC_GAINS_AUTO,
     TP_OSC_TIPS,
     TP_OSC_STATUS,
-    TP_OSC_POSE
+    TP_OSC_POSE,
+    TP_OSC_LIVE_READY
 };
 
 /* A /hit: the hand, and the variation, location and dynamic when given
@@ -62,7 +63,7 @@ struct tp_osc_command {
     enum tp_osc_command_kind kind;
     char host[TP_OSC_HOST_MAX]; /* /subscribe, /unsubscribe: "" for the sender's */
     int port;                   /* /subscribe, /unsubscribe */
-    int on;                     /* /score/loop, /tips: 0 or 1 */
+    int on;                     /* /score/loop, /tips, /live/ready: 0 or 1 */
     enum tp_grip grip;
     enum tp_variation variation;
     enum tp_location location;

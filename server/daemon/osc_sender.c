@@ -60,6 +60,7 @@ static lo_message status_message(struct serve *serve, const struct tp_osc_status
     add_pair_i(message, "score_notes", status->loaded_notes);
     add_pair_i(message, "loop", status->looping);
     add_pair_i(message, "tips", status->tips_on);
+    add_pair_i(message, "ready", status->ready);
     add_pair_s(message, "grip", tp_grip_name(status->grip));
     add_pair_s(message, "grip_next",
                status->grip_next >= 0 ? tp_grip_name((enum tp_grip)status->grip_next) : "none");

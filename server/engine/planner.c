@@ -123,6 +123,9 @@ struct planned_stroke {
     double scale;            /* preparation scale s about the strike's poses */
     struct time_map map;
     double start_s, end_s;       /* the warped unit's first and last frame */
+    double from_s, until_s;      /* when it is played from and until: start_s
+                                    and end_s, or for a from_top stroke the top
+                                    of its preparation and of its lift */
     double offset_q[TP_ARM_DOF]; /* location correction at impact (right arm) */
     double limit_min_rad[TP_ARM_DOF], limit_max_rad[TP_ARM_DOF]; /* joint limits */
     double knee_min_rad[TP_ARM_DOF], knee_max_rad[TP_ARM_DOF];   /* saturation starts */
@@ -142,7 +145,9 @@ struct tp_planner {
     double head_radius_m;
     struct tp_skeleton skeleton;
     double ready_q[TP_HAND_COUNT][TP_ARM_DOF];
-    struct unit_profile *profiles; /* by unit of the database, found on demand */
+    double rest_q[TP_HAND_COUNT][TP_ARM_DOF]; /* the ready pose or the stance's,
+                                                 right arm's convention */
+    struct unit_profile *profiles;            /* by unit of the database, found on demand */
     struct stroke_list hand[TP_HAND_COUNT];
 };
 
@@ -448,6 +453,10 @@ static double time_map_u(const struct time_map *m, double t_s, double *rate)
  * 0 at the ends of the warped unit, 1 at its impact, flat there. */
 static double offset_weight(const struct planned_stroke *ps, double t_s, double *rate)
 {
+    if (ps->stroke.from_top && t_s <= ps->plan_impact_s) {
+        *rate = 0;
+        return 1;
+    }
     double from = t_s <= ps->plan_impact_s ? ps->start_s : ps->end_s;
     double span = ps->plan_impact_s - from;
     if (fabs(span) < 1e-9) {
@@ -488,8 +497,10 @@ static double scale_at(const struct planned_stroke *ps, double u_s, const double
 static void stroke_eval(const struct planned_stroke *ps, double t_s, struct tp_arm_target *out)
 {
     double q[TP_ARM_DOF], dq[TP_ARM_DOF], u_rate;
-    double u = time_map_u(&ps->map, t_s - ps->start_s, &u_rate);
+    double u = time_map_u(&ps->map, fmax(t_s, ps->from_s) - ps->start_s, &u_rate);
     unit_eval(ps->stroke.unit, u, q, dq);
+    if (t_s < ps->from_s) /* held at the top of a from_top stroke */
+        u_rate = 0;
     const double *pivot;
     double scale = scale_at(ps, u, &pivot);
     double rate, w = offset_weight(ps, t_s, &rate);
@@ -671,6 +682,9 @@ static void plan_timing(const struct tp_planner *planner, struct stroke_list *li
     time_map_make(&ps->map, p, preparation, scale * strike, strike);
     ps->start_s = ps->plan_impact_s - time_map_t(&ps->map, p->impact_u_s);
     ps->end_s = ps->start_s + ps->map.t_s[TIME_KNOTS - 1];
+    ps->from_s = ps->stroke.from_top ? top_time_s(ps) : ps->start_s;
+    ps->until_s =
+        ps->stroke.from_top ? ps->start_s + time_map_t(&ps->map, p->lift_u_s) : ps->end_s;
     solve_location_offset(planner, ps);
     plan_limits(planner, ps);
 }
@@ -687,13 +701,13 @@ static void plan_blend(struct stroke_list *list, int i)
 {
     struct planned_stroke *a = &list->items[i];
     a->via_ready = 1;
-    a->blend_from_s = a->end_s;
-    a->blend_to_s = a->end_s + READY_BLEND_S;
+    a->blend_from_s = a->until_s;
+    a->blend_to_s = a->until_s + READY_BLEND_S;
     if (i + 1 == list->count)
         return;
     const struct planned_stroke *b = &list->items[i + 1];
-    if (b->start_s >= a->end_s + MIN_READY_BLEND_S) {
-        a->blend_to_s = fmin(a->blend_to_s, b->start_s);
+    if (b->from_s >= a->until_s + MIN_READY_BLEND_S) {
+        a->blend_to_s = fmin(a->blend_to_s, b->from_s);
         return;
     }
     double gap_s = b->plan_impact_s - a->plan_impact_s, span_s = MIN_BLEND_SHARE * gap_s;
@@ -703,8 +717,8 @@ static void plan_blend(struct stroke_list *list, int i)
         lo = a->plan_impact_s + IMPACT_GUARD_SHARE * gap_s;
         hi = b->plan_impact_s - IMPACT_GUARD_SHARE * gap_s;
     }
-    double earliest = fmax(lo, fmin(b->start_s, hi - span_s));
-    double from = clamp(b->start_s, earliest, hi), to = clamp(a->end_s, from, hi);
+    double earliest = fmax(lo, fmin(b->from_s, hi - span_s));
+    double from = clamp(b->from_s, earliest, hi), to = clamp(a->until_s, from, hi);
     if (to - from < span_s) {
         to = fmin(from + span_s, hi);
         from = fmax(earliest, to - span_s);
@@ -854,6 +868,8 @@ struct tp_planner *tp_planner_new(const struct tp_gesture_db *db, int performer,
         memcpy(planner->ready_q[TP_RIGHT], unit->angles_rad, sizeof planner->ready_q[0]);
         tp_arm_mirror(planner->ready_q[TP_RIGHT], planner->ready_q[TP_LEFT]);
     }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        memcpy(planner->rest_q[h], planner->ready_q[TP_RIGHT], sizeof planner->rest_q[h]);
     planner->profiles =
         calloc(db->unit_count > 0 ? db->unit_count : 1, sizeof *planner->profiles);
     if (!planner->profiles) {
@@ -886,7 +902,7 @@ void tp_planner_forget(struct tp_planner *planner, double t_s)
             const struct planned_stroke *ps = &list->items[drop];
             double done_s = ps->blend_to_s;
             if (drop + 1 < list->count)
-                done_s = fmax(done_s, list->items[drop + 1].start_s);
+                done_s = fmax(done_s, list->items[drop + 1].from_s);
             if (!(done_s < t_s))
                 break;
             drop++;
@@ -898,9 +914,10 @@ void tp_planner_forget(struct tp_planner *planner, double t_s)
     }
 }
 
-static void ready_target(const struct tp_planner *planner, struct tp_arm_target *out)
+static void ready_target(const struct tp_planner *planner, const struct stroke_list *list,
+                         struct tp_arm_target *out)
 {
-    memcpy(out->angle_rad, planner->ready_q[TP_RIGHT], sizeof out->angle_rad);
+    memcpy(out->angle_rad, planner->rest_q[list - planner->hand], sizeof out->angle_rad);
     memset(out->velocity_rps, 0, sizeof out->velocity_rps);
     out->striking = 0;
 }
@@ -910,7 +927,7 @@ static void element_eval(const struct tp_planner *planner, const struct stroke_l
                          int k, double t_s, struct tp_arm_target *out)
 {
     if (k < 0 || k >= list->count)
-        ready_target(planner, out);
+        ready_target(planner, list, out);
     else
         stroke_eval(&list->items[k], t_s, out);
 }
@@ -920,8 +937,8 @@ static void element_eval(const struct tp_planner *planner, const struct stroke_l
  * where the hand is). */
 static void ready_window(const struct planned_stroke *ps, double *from, double *to)
 {
-    *from = ps->start_s;
-    *to = fmin(ps->start_s + READY_BLEND_S, top_time_s(ps));
+    *from = ps->from_s;
+    *to = ps->stroke.from_top ? ps->from_s : fmin(ps->start_s + READY_BLEND_S, top_time_s(ps));
     if (*to - *from < MIN_READY_BLEND_S)
         *from = *to - MIN_READY_BLEND_S;
 }
@@ -960,9 +977,9 @@ void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, doub
     int k = first_after(list, t_s) - 1; /* t_s lies between element k and k + 1 */
     double from, to;
     if (list->count == 0) {
-        ready_target(planner, out);
+        ready_target(planner, list, out);
     } else if (k >= 0 && (!list->items[k].via_ready || k + 1 == list->count ||
-                          t_s < list->items[k + 1].start_s)) {
+                          t_s < list->items[k + 1].from_s)) {
         fade(planner, list, k, list->items[k].via_ready ? -1 : k + 1,
              list->items[k].blend_from_s, list->items[k].blend_to_s, t_s, out);
     } else {
@@ -1000,7 +1017,7 @@ double tp_planner_shortest_gap_s(const struct tp_planner *planner,
     double strike = strike_warp(stroke, p), lowest = lowest_scale(stroke, p);
     double down_s =
         strike * (lowest * (p->contact_u_s - p->top_u_s) + (p->impact_u_s - p->contact_u_s));
-    double fit_s = preparation_time_s(p, WARP_MIN, lowest, strike);
+    double fit_s = stroke->from_top ? down_s : preparation_time_s(p, WARP_MIN, lowest, strike);
     double after_s = 0.0;
     if (before && unit_usable(before->unit)) {
         const struct stroke_room room = {INFINITY, INFINITY};
@@ -1013,6 +1030,50 @@ double tp_planner_shortest_gap_s(const struct tp_planner *planner,
         after_s = after_impact_s(&b);
     }
     return fmax(fit_s / PREPARATION_SHARE_OF_GAP, (after_s + down_s) / (1.0 - MIN_BLEND_SHARE));
+}
+
+double tp_planner_downstroke_s(const struct tp_planner *planner,
+                               const struct tp_gesture_unit *unit, double tempo_bpm,
+                               enum tp_dynamic dynamic)
+{
+    if (!unit_usable(unit))
+        return 0.0;
+    struct unit_profile scratch;
+    const struct unit_profile *p = unit_profile_of(planner, unit, 0, &scratch);
+    struct tp_stroke stroke = {.unit = unit, .tempo_bpm = tempo_bpm, .dynamic = dynamic};
+    const struct stroke_room room = {INFINITY, INFINITY};
+    double preparation, scale, strike;
+    stroke_warps(&stroke, p, &room, &preparation, &scale, &strike);
+    return preparation_time_s(p, preparation, scale, strike) - preparation * p->top_u_s;
+}
+
+int tp_planner_set_stance(struct tp_planner *planner, enum tp_hand hand,
+                          const struct tp_stroke *stance, struct tp_error *err)
+{
+    if (hand != TP_LEFT && hand != TP_RIGHT)
+        return tp_error_set(err, "", 0, 0, "stance: no such hand");
+    if (!stance) {
+        memcpy(planner->rest_q[hand], planner->ready_q[TP_RIGHT], sizeof planner->rest_q[hand]);
+        return 0;
+    }
+    if (!unit_usable(stance->unit) || stance->unit->impact_frame < 0 ||
+        stance->unit->impact_frame >= stance->unit->frame_count)
+        return tp_error_set(err, "", 0, 0, "stance: the unit has no frames to play");
+    struct stroke_list one = {0};
+    struct planned_stroke ps;
+    memset(&ps, 0, sizeof ps);
+    ps.stroke = *stance;
+    ps.stroke.from_top = 1;
+    ps.stroke.impact_s = ps.plan_impact_s = 0.0;
+    struct unit_profile scratch;
+    ps.profile = *unit_profile_of(planner, stance->unit, 0, &scratch);
+    one.items = &ps;
+    one.count = 1;
+    plan_timing(planner, &one, 0);
+    struct tp_arm_target top;
+    stroke_eval(&ps, ps.from_s, &top);
+    memcpy(planner->rest_q[hand], top.angle_rad, sizeof planner->rest_q[hand]);
+    return 0;
 }
 
 double tp_planner_end_s(const struct tp_planner *planner)

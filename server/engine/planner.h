@@ -44,6 +44,9 @@ struct tp_stroke {
     enum tp_dynamic dynamic;
     double target_r; /* aimed normalised radius r/a */
     int note;        /* score note number, -1 for a live hit */
+    int from_top;    /* played from the top of its preparation, where the hand
+                        is held in the ready stance (tp_planner_set_stance):
+                        only the downstroke, strike, lift and back up */
 };
 
 struct tp_planner;
@@ -92,6 +95,20 @@ double tp_planner_preparation_s(const struct tp_planner *planner,
 double tp_planner_shortest_gap_s(const struct tp_planner *planner,
                                  const struct tp_stroke *before,
                                  const struct tp_stroke *stroke);
+
+/* The ready stance of a hand: with stance, the hand rests (before, between
+ * and after its strokes) at the top of that stroke's preparation, its
+ * unit, dynamic, tempo and aim, instead of the ready pose; NULL restores
+ * the ready pose. A stroke like it with from_top set starts from there.
+ * Returns 0, or -1 with err when the stroke's unit cannot be played. */
+int tp_planner_set_stance(struct tp_planner *planner, enum tp_hand hand,
+                          const struct tp_stroke *stance, struct tp_error *err);
+
+/* From the top of the unit's preparation to its impact, s (at this tempo
+ * and dynamic): the earliest a from_top stroke can be planned. */
+double tp_planner_downstroke_s(const struct tp_planner *planner,
+                               const struct tp_gesture_unit *unit, double tempo_bpm,
+                               enum tp_dynamic dynamic);
 
 /* The last time any planned motion is still moving, s. */
 double tp_planner_end_s(const struct tp_planner *planner);

@@ -129,6 +129,7 @@ static int rebuild_engine(struct tp_simulation *sim, enum tp_grip grip, int perf
     tp_engine_free(sim->engine);
     sim->engine = e;
     sim->live_ready = 0;
+    tp_sim_apply_stance(sim);
     return 0;
 }
 
@@ -277,13 +278,26 @@ int tp_simulation_prepare_live(struct tp_simulation *sim, struct tp_error *err)
     return 0;
 }
 
+/* A hit played from the ready stance: the stance is on and the hit is its
+ * stroke (a hit of another variation, location, dynamic or tempo plays its
+ * whole unit from the stance). */
+static int from_stance(const struct tp_simulation *sim, enum tp_variation variation,
+                       enum tp_location location, enum tp_dynamic dynamic, double tempo_bpm)
+{
+    const struct tp_hit *s = &sim->stance;
+    return sim->stance_on && s->variation == variation && s->location == location &&
+           s->dynamic == dynamic && s->tempo_bpm == tempo_bpm;
+}
+
 static double live_latency_s(const struct tp_simulation *sim,
                              const struct tp_gesture_unit *unit, enum tp_variation variation,
-                             enum tp_dynamic dynamic, double tempo_bpm)
+                             enum tp_dynamic dynamic, double tempo_bpm, int from_top)
 {
     const struct engine *e = sim->engine;
     double lead = tp_sim_live_lead_s(&sim->live, variation, dynamic, tempo_bpm);
-    double latency = tp_planner_preparation_s(e->planner, unit, tempo_bpm, dynamic) + lead;
+    double motion_s = from_top ? tp_planner_downstroke_s(e->planner, unit, tempo_bpm, dynamic)
+                               : tp_planner_preparation_s(e->planner, unit, tempo_bpm, dynamic);
+    double latency = motion_s + lead;
     return fmax(latency, 0.0) + 2.0 * e->step_s;
 }
 
@@ -296,7 +310,8 @@ double tp_simulation_hit_latency_s(const struct tp_simulation *sim, enum tp_vari
         return -1.0;
     const struct tp_gesture_unit *unit =
         tp_gesture_db_find(sim->config.db, e->grip, variation, TP_ONE_THIRD, e->performer);
-    return unit ? live_latency_s(sim, unit, variation, dynamic, tempo_bpm) : -1.0;
+    int from_top = from_stance(sim, variation, sim->stance.location, dynamic, tempo_bpm);
+    return unit ? live_latency_s(sim, unit, variation, dynamic, tempo_bpm, from_top) : -1.0;
 }
 
 static int check_hit(const struct tp_hit *hit, struct tp_error *err)
@@ -313,6 +328,60 @@ static int check_hit(const struct tp_hit *hit, struct tp_error *err)
     if (!isfinite(hit->impact_s) && !(hit->impact_s < 0))
         return tp_error_set(err, "", 0, 0, "hit: the impact time is not finite");
     return 0;
+}
+
+void tp_sim_apply_stance(struct tp_simulation *sim)
+{
+    struct engine *e = sim->engine;
+    const struct tp_hit *s = &sim->stance;
+    const struct tp_gesture_unit *unit =
+        sim->stance_on ? tp_gesture_db_find(sim->config.db, e->grip, s->variation, s->location,
+                                            e->performer)
+                       : NULL;
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        struct tp_stroke stroke = {.hand = (enum tp_hand)h,
+                                   .unit = unit,
+                                   .tempo_bpm = s->tempo_bpm,
+                                   .dynamic = s->dynamic,
+                                   .target_r = tp_location_radius(s->location),
+                                   .note = -1,
+                                   .from_top = 1};
+        if (tp_planner_set_stance(e->planner, (enum tp_hand)h, unit ? &stroke : NULL, NULL) !=
+            0)
+            tp_planner_set_stance(e->planner, (enum tp_hand)h, NULL, NULL);
+        tp_engine_hand_over(e, (enum tp_hand)h);
+    }
+}
+
+int tp_simulation_set_stance(struct tp_simulation *sim, int on, enum tp_variation variation,
+                             enum tp_location location, enum tp_dynamic dynamic,
+                             double tempo_bpm, struct tp_error *err)
+{
+    struct tp_hit stance = {.variation = variation,
+                            .location = location,
+                            .dynamic = dynamic,
+                            .tempo_bpm = tempo_bpm,
+                            .hand = TP_RIGHT};
+    if (on && check_hit(&stance, err) != 0)
+        return -1;
+    if (on && !tp_gesture_db_find(sim->config.db, sim->engine->grip, variation, location,
+                                  sim->engine->performer))
+        return tp_error_set(err, "", 0, 0, "ready: the gesture database has no %s %s %s unit",
+                            tp_grip_name(sim->engine->grip), tp_variation_name(variation),
+                            tp_location_name(location));
+    int same = sim->stance_on == (on != 0) &&
+               (!on || from_stance(sim, variation, location, dynamic, tempo_bpm));
+    sim->stance_on = on != 0;
+    if (on)
+        sim->stance = stance;
+    if (!same)
+        tp_sim_apply_stance(sim);
+    return 0;
+}
+
+int tp_simulation_stance(const struct tp_simulation *sim)
+{
+    return sim->stance_on;
 }
 
 /* The shortest time stroke needs after before, its hand's previous one (the
@@ -371,8 +440,10 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
         return tp_error_set(err, "", 0, 0, "hit: the gesture database has no %s %s %s unit",
                             tp_grip_name(e->grip), tp_variation_name(hit->variation),
                             tp_location_name(hit->location));
-    double earliest =
-        e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic, hit->tempo_bpm);
+    int from_top =
+        from_stance(sim, hit->variation, hit->location, hit->dynamic, hit->tempo_bpm);
+    double earliest = e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic,
+                                                 hit->tempo_bpm, from_top);
     double impact = hit->impact_s < 0 ? earliest : fmax(hit->impact_s, earliest);
     struct stroke_record record, *r = &record;
     memset(r, 0, sizeof *r);
@@ -384,7 +455,8 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
         .tempo_bpm = hit->tempo_bpm,
         .dynamic = hit->dynamic,
         .target_r = tp_location_radius(hit->location),
-        .note = -1};
+        .note = -1,
+        .from_top = from_top};
     r->onset_s = impact;
     if (check_room(sim, hit, &r->stroke, impact, err) != 0 ||
         tp_live_add(e, r, hit->id, err) != 0)

@@ -182,6 +182,23 @@ double tp_simulation_hand_free_s(struct tp_simulation *sim, enum tp_hand hand,
                                  enum tp_variation variation, enum tp_dynamic dynamic,
                                  double tempo_bpm);
 
+/* The ready stance for live playing: with on = 1, each hand is held
+ * raised at the top of the preparation of a stroke of this variation,
+ * location, dynamic and tempo (planner.h, tp_planner_set_stance) before,
+ * between and after its strokes, and a hit of that stroke plays only the
+ * downstroke from there (tp_simulation_hit_latency_s falls to the
+ * downstroke and the lead); a hit of another stroke plays its whole unit.
+ * Called again with another stroke, the hands move to its height; with
+ * on = 0 they go back to the ready pose. The hands are handed over
+ * smoothly from where they are. Returns 0, or -1 with err (no such unit,
+ * out of range). */
+int tp_simulation_set_stance(struct tp_simulation *sim, int on, enum tp_variation variation,
+                             enum tp_location location, enum tp_dynamic dynamic,
+                             double tempo_bpm, struct tp_error *err);
+
+/* Whether the ready stance is on. */
+int tp_simulation_stance(const struct tp_simulation *sim);
+
 /* The grip for strokes from the next one on (rebuilds the body when idle). */
 int tp_simulation_set_grip(struct tp_simulation *sim, enum tp_grip grip, struct tp_error *err);
 

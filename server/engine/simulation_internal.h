@@ -122,6 +122,8 @@ struct tp_simulation {
     double score_end_s;
     int live_ready;
     struct live_leads live;
+    int stance_on;        /* the ready stance (tp_simulation_set_stance) */
+    struct tp_hit stance; /* its stroke: variation, location, dynamic, tempo */
     int pending_grip;
     enum tp_grip next_grip;
     int skip_at_rest; /* tp_simulation_skip_at_rest */
@@ -239,6 +241,10 @@ double tp_sim_live_lead_s(const struct live_leads *leads, enum tp_variation vari
                           enum tp_dynamic dynamic, double tempo_bpm);
 
 /* ---- simulation.c */
+
+/* The ready stance of sim, if on, given to its engine's planner (after the
+ * engine was replaced), the hands handed over to it from where they are. */
+void tp_sim_apply_stance(struct tp_simulation *sim);
 
 /* The strokes of a score, each note's impact at offset_s + its onset. */
 int tp_sim_score_strokes(const struct tp_simulation *sim, const struct tp_score *score,

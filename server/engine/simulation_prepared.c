@@ -121,6 +121,7 @@ static void swap_body_now(struct tp_simulation *sim, struct tp_prepared_body *pr
     sim->live_ready = 1;
     sim->config.grip = fresh->grip;
     sim->pending_grip = 0;
+    tp_sim_apply_stance(sim);
 }
 
 /* The strokes and leads of a non-empty score, as tp_simulation_play_score

@@ -51,6 +51,7 @@ echo "resident memory: $(awk '/VmRSS/ {print $2, $3}' /proc/$pid/status) (peak $
 "$BENCH" "$PORT" status steps steps_late late_p99_ms late_worst_ms | sed 's/^/idle loop: /'
 "$BENCH" "$PORT" ping 2000
 "$BENCH" "$PORT" hits 3
+"$BENCH" "$PORT" ready "${READY_HITS:-50}" "$OUT/ready-tips.csv"
 "$BENCH" "$PORT" status "latency_ms_*" "preparation_ms_*" | sed 's/^/status: /'
 "$BENCH" "$PORT" timetag 10
 "$BENCH" "$PORT" status timetag_hits timetag_error_ms timetag_worst_ms | sed 's/^/impact onset - timetag: /'

@@ -1421,3 +1421,70 @@ TEST_CASE("strokes of one hand at the shortest interval the rule allows strike l
          << worst_r << " r/a off their spot");
     tp_planner_free(planner);
 }
+
+/* Steps sim until until_s; the primary contacts and the right tip's lowest
+ * and final heights meanwhile. */
+static std::vector<tp_impact> step_live(tp_simulation *sim, double until_s, double *final_z_m)
+{
+    run_result r;
+    double left[3], right[3];
+    while (tp_simulation_time_s(sim) < until_s) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    tp_simulation_tips(sim, left, right);
+    *final_z_m = right[2];
+    std::vector<tp_impact> primaries;
+    for (const tp_impact &c : r.contacts)
+        if (c.primary)
+            primaries.push_back(c);
+    return primaries;
+}
+
+TEST_CASE("in the ready stance a live hit is only the downstroke and lands when planned at its "
+          "dynamic's speed; the stick goes back up")
+{
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
+    double z_m = 0, rest_z_m = 0;
+    step_live(sim, 0.5, &rest_z_m);
+    const tp_dynamic dynamics[] = {TP_MF, TP_PP, TP_FF, TP_MF};
+    double speed_full[TP_DYNAMIC_COUNT] = {0};
+    for (tp_dynamic dynamic : dynamics) {
+        INFO(tp_dynamic_name(dynamic));
+        double full_s = tp_simulation_hit_latency_s(sim, TP_LEGATO, dynamic, 90.0);
+        tp_hit hit = {TP_RIGHT, TP_LEGATO, TP_ONE_THIRD, dynamic, 90.0, -1.0, 1};
+        double planned_s = 0;
+        if (speed_full[dynamic] == 0) {
+            REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+            std::vector<tp_impact> p = step_live(sim, planned_s + 1.0, &z_m);
+            REQUIRE(p.size() == 1);
+            speed_full[dynamic] = p[0].velocity_mps;
+        }
+        REQUIRE(tp_simulation_set_stance(sim, 1, TP_LEGATO, TP_ONE_THIRD, dynamic, 90.0,
+                                         &err) == 0);
+        double stance_z_m = 0;
+        step_live(sim, tp_simulation_time_s(sim) + 1.0, &stance_z_m);
+        CHECK(stance_z_m > rest_z_m + 0.005);
+        double ready_s = tp_simulation_hit_latency_s(sim, TP_LEGATO, dynamic, 90.0);
+        WARN("ready stance " << tp_dynamic_name(dynamic) << ": tip at " << 100 * stance_z_m
+                             << " cm (ready pose " << 100 * rest_z_m << " cm), latency "
+                             << 1000 * ready_s << " ms (" << 1000 * full_s << " ms without)");
+        CHECK(ready_s < 0.25 * full_s);
+        for (int n = 0; n < 3; n++) {
+            hit.hand = n % 2 ? TP_LEFT : TP_RIGHT;
+            REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+            CHECK(planned_s == Approx(tp_simulation_time_s(sim) + ready_s));
+            std::vector<tp_impact> p = step_live(sim, planned_s + 1.0, &z_m);
+            REQUIRE(p.size() == 1);
+            CHECK(std::fabs(p[0].time_s - planned_s) < 0.003);
+            CHECK(p[0].velocity_mps == Approx(speed_full[dynamic]).epsilon(0.15));
+            CHECK(std::fabs(z_m - stance_z_m) < 0.01);
+        }
+    }
+    REQUIRE(tp_simulation_set_stance(sim, 0, TP_LEGATO, TP_ONE_THIRD, TP_MF, 90.0, &err) == 0);
+    step_live(sim, tp_simulation_time_s(sim) + 1.0, &z_m);
+    CHECK(std::fabs(z_m - rest_z_m) < 0.005);
+    tp_simulation_free(sim);
+}

@@ -11,6 +11,10 @@
  *        bench-osc PORT grip-ping N     N /grip changes (french, german, ...), each
  *                                       followed by 400 ms of /ping every 5 ms: the
  *                                       round trips while a body is being built
+ *        bench-osc PORT ready N [CSV]   /hit -> /impact at mf and pp, without and with
+ *                                       /live/ready 1: N hits each at random intervals,
+ *                                       p50, p95, p99, max; with CSV, the /tip stream of
+ *                                       the session written there (time,hand,x,y,z)
  *        bench-osc PORT status KEY...   prints those /status values (KEY* a prefix)
  */
 #include <lo/lo.h>
@@ -26,6 +30,8 @@ static const char *const variations[] = {"legato", "tenuto", "accent", "vertical
 
 struct receiver {
     lo_server server;
+    FILE *tips; /* /tip messages written here when not NULL */
+    double tips_from_s;
     char last[64];     /* address of the last message received */
     char status[4096]; /* the last /status, as "key value" lines */
 };
@@ -43,6 +49,9 @@ static int on_any(const char *address, const char *types, lo_arg **argv, int arg
     (void)message;
     struct receiver *r = user;
     snprintf(r->last, sizeof r->last, "%s", address);
+    if (r->tips && strcmp(address, "/tip") == 0 && strcmp(types, "sfff") == 0)
+        fprintf(r->tips, "%.4f,%s,%.5f,%.5f,%.5f\n", now_s() - r->tips_from_s,
+                (const char *)argv[0], argv[1]->f, argv[2]->f, argv[3]->f);
     if (strcmp(address, "/status") != 0)
         return 0;
     size_t used = 0;
@@ -270,6 +279,63 @@ static void bench_grip_ping(struct receiver *r, lo_address daemon, int changes)
     free(rtt_ms);
 }
 
+/* N hits, hands alternating, each sent 0.3 to 0.8 s (uniformly at random)
+ * after the previous one's impact: the /hit -> /impact times, ms. */
+static int timed_hits(struct receiver *r, lo_address daemon, int n, double *ms)
+{
+    int got = 0;
+    for (int i = 0; i < n; i++) {
+        wait_for(r, "/never", 0.3 + 0.5 * (double)rand() / RAND_MAX);
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/subscribe", "i",
+                     lo_server_get_port(r->server)); /* renews the 10 s lease */
+        double start_s = now_s();
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/hit", "s", i % 2 ? "L" : "R");
+        double arrival_s = wait_for(r, "/impact", 5.0);
+        if (arrival_s > 0)
+            ms[got++] = (arrival_s - start_s) * 1e3;
+    }
+    qsort(ms, (size_t)got, sizeof(double), compare);
+    return got;
+}
+
+static void bench_ready(struct receiver *r, lo_address daemon, int n, const char *csv)
+{
+    static const char *const dynamics[] = {"mf", "pp"};
+    double *ms = malloc(sizeof(double) * (size_t)n);
+    if (csv && !(r->tips = fopen(csv, "w")))
+        perror(csv);
+    if (r->tips)
+        fprintf(r->tips, "time,hand,x,y,z\n");
+    r->tips_from_s = now_s();
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/subscribe", "i",
+                 lo_server_get_port(r->server));
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/tips", "i", r->tips ? 1 : 0);
+    srand(16);
+    for (int ready = 0; ready <= 1; ready++)
+        for (int d = 0; d < 2; d++) {
+            lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/dynamic", "s", dynamics[d]);
+            lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/live/ready", "i", ready);
+            wait_for(r, "/never", 1.0); /* the sticks move to the stance's height */
+            int got = timed_hits(r, daemon, n, ms);
+            if (got)
+                printf("hit -> impact %s ready %d: p50 %.1f ms, p95 %.1f ms, p99 %.1f ms, max "
+                       "%.1f ms (%d of %d hits)\n",
+                       dynamics[d], ready, quantile(ms, got, 0.5), quantile(ms, got, 0.95),
+                       quantile(ms, got, 0.99), ms[got - 1], got, n);
+            else
+                printf("hit -> impact %s ready %d: no impact\n", dynamics[d], ready);
+            fflush(stdout);
+        }
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/live/ready", "i", 0);
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/tips", "i", 0);
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/unsubscribe", "i",
+                 lo_server_get_port(r->server));
+    if (r->tips)
+        fclose(r->tips);
+    r->tips = NULL;
+    free(ms);
+}
+
 static void print_status(struct receiver *r, lo_address daemon, int argc, char **argv)
 {
     lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/status", "");
@@ -294,7 +360,7 @@ int main(int argc, char **argv)
 {
     if (argc < 3) {
         fprintf(stderr, "usage: bench-osc PORT ping N | hits N | timetag N | flood RATE S | "
-                        "scores N NOTES | grip-ping N | status KEY...\n");
+                        "scores N NOTES | grip-ping N | ready N [CSV] | status KEY...\n");
         return 2;
     }
     struct receiver r = {0};
@@ -315,6 +381,8 @@ int main(int argc, char **argv)
         bench_flood(&r, daemon, atof(argv[3]), atof(argv[4]));
     else if (strcmp(argv[2], "grip-ping") == 0 && argc > 3)
         bench_grip_ping(&r, daemon, atoi(argv[3]));
+    else if (strcmp(argv[2], "ready") == 0 && argc > 3)
+        bench_ready(&r, daemon, atoi(argv[3]), argc > 4 ? argv[4] : NULL);
     else if (strcmp(argv[2], "status") == 0)
         print_status(&r, daemon, argc - 3, argv + 3);
     lo_address_free(daemon);
