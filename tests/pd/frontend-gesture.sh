@@ -14,13 +14,13 @@ status=$?
 sent=$(sed -n 's/^to-daemon: //p' "$out/pd.log")
 
 failed=0
-expected_sync=$'/grip german\n/variation legato\n/location one_third\n/dynamic mf\n/tempo 90'
-check "sync puts out the five defaults of the score format, and nothing came before" \
-    test "$(printf '%s\n' "$sent" | head -n 5)" = "$expected_sync"
+expected_sync=$'/grip german\n/variation legato\n/location one_third\n/dynamic mf\n/tempo 90\n/live/ready 0'
+check "sync puts out the five defaults of the score format and the ready toggle (off), and nothing came before" \
+    test "$(printf '%s\n' "$sent" | head -n 6)" = "$expected_sync"
 check "a stroke is /hit with the hand, variation, location and dynamic" \
-    test "$(printf '%s\n' "$sent" | sed -n 6p)" = "/hit right legato one_third mf"
+    test "$(printf '%s\n' "$sent" | sed -n 7p)" = "/hit right legato one_third mf"
 check "with hand alternate, strokes change hands each time" \
-    test "$(printf '%s\n' "$sent" | sed -n '7,9p' | cut -d' ' -f2 | tr '\n' ' ')" = "left right left "
+    test "$(printf '%s\n' "$sent" | sed -n '8,10p' | cut -d' ' -f2 | tr '\n' ' ')" = "left right left "
 loads_cleanly() { [ "$status" -eq 0 ] && ! frontend_problems "$out/pd.log"; }
 check "the panel loads and quits with no error" loads_cleanly
 exit "$failed"
