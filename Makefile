@@ -361,8 +361,8 @@ bench: all $(UNIT_BIN) test-programs
 demo: $(DAEMON)
 	@data/tools/figures/render-figures.sh demo $(DAEMON) data out
 
-figures: $(DAEMON)
-	@data/tools/figures/render-figures.sh figures $(DAEMON) data out
+figures: $(DAEMON) $(BIN)/bench-osc
+	@BENCH_OSC=$(BIN)/bench-osc data/tools/figures/render-figures.sh figures $(DAEMON) data out
 
 # The main Pd patch and its 3-D view (Gem, Mesa's software renderer) under
 # Xvfb, captured with ImageMagick into out/timpanist.png and out/tp-gem-view.png.

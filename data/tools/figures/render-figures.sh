@@ -10,7 +10,10 @@
 #            (accelerando-decelerando), Figure 8 (legato and accents at a
 #            changing tempo) and an impact map like Figure 9(c), as
 #            OUT_DIR/fig6-gains.png, fig7-accel-decel.png, fig8-mixed.png,
-#            fig9c-impact-map.png (their data in OUT_DIR/figures/)
+#            fig9c-impact-map.png, and the ready stance in a live session
+#            over OSC (`timpanistd serve` and $BENCH_OSC session, see
+#            tests/bench/osc/bench-osc.c) as ready-stance.png (their data in
+#            OUT_DIR/figures/)
 set -euo pipefail
 mode=$1 daemon=$2 data=$3 out=$4
 here=$(dirname "$0")
@@ -63,8 +66,29 @@ figures() {
         "$out/fig8-mixed.png"
     render impact-map "$work/impact-map"
     plot_map "$work/impact-map" "$out/fig9c-impact-map.png"
+    ready_stance "$work"
     echo "wrote $out/fig6-gains.png, $out/fig7-accel-decel.png, $out/fig8-mixed.png," \
-        "$out/fig9c-impact-map.png"
+        "$out/fig9c-impact-map.png, $out/ready-stance.png"
+}
+
+# The tip heights of a live session over the loopback: a daemon on a free
+# port, the session of bench-osc (hits from the ready pose, then from the
+# ready stance at mf and pp), the plot.
+ready_stance() {
+    local work=$1 log=$1/ready-serve.log port="" pid
+    "$daemon" serve --data "$data" --port 0 2>"$log" &
+    pid=$!
+    for _ in $(seq 200); do
+        port=$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$log")
+        [ -n "$port" ] && break
+        sleep 0.05
+    done
+    [ -n "$port" ] || { kill "$pid"; echo "the daemon did not start (see $log)" >&2; return 1; }
+    "${BENCH_OSC:-build/bin/bench-osc}" "$port" session "$work/ready"
+    kill -TERM "$pid"
+    wait "$pid" || true
+    gnuplot -e "tips='$work/ready-tips.csv'; marks='$work/ready-marks.csv'; out='$out/ready-stance.png'" \
+        "$here/ready-stance.gp"
 }
 
 case $mode in

@@ -15,6 +15,11 @@
  *                                       /live/ready 1: N hits each at random intervals,
  *                                       p50, p95, p99, max; with CSV, the /tip stream of
  *                                       the session written there (time,hand,x,y,z)
+ *        bench-osc PORT session PREFIX  a short live session for the ready stance's
+ *                                       figure: hits from the ready pose, then from
+ *                                       the stance at mf and at pp; PREFIX-tips.csv
+ *                                       (time,hand,x,y,z) and PREFIX-marks.csv
+ *                                       (time,hand,what: hit, impact, ready, dynamic)
  *        bench-osc PORT status KEY...   prints those /status values (KEY* a prefix)
  */
 #include <lo/lo.h>
@@ -30,7 +35,8 @@ static const char *const variations[] = {"legato", "tenuto", "accent", "vertical
 
 struct receiver {
     lo_server server;
-    FILE *tips; /* /tip messages written here when not NULL */
+    FILE *tips;  /* /tip messages written here when not NULL */
+    FILE *marks; /* /impact messages and what was sent, when not NULL */
     double tips_from_s;
     char last[64];     /* address of the last message received */
     char status[4096]; /* the last /status, as "key value" lines */
@@ -52,6 +58,8 @@ static int on_any(const char *address, const char *types, lo_arg **argv, int arg
     if (r->tips && strcmp(address, "/tip") == 0 && strcmp(types, "sfff") == 0)
         fprintf(r->tips, "%.4f,%s,%.5f,%.5f,%.5f\n", now_s() - r->tips_from_s,
                 (const char *)argv[0], argv[1]->f, argv[2]->f, argv[3]->f);
+    if (r->marks && strcmp(address, "/impact") == 0 && types[0] == 's')
+        fprintf(r->marks, "%.4f,%s,impact\n", now_s() - r->tips_from_s, (const char *)argv[0]);
     if (strcmp(address, "/status") != 0)
         return 0;
     size_t used = 0;
@@ -336,6 +344,61 @@ static void bench_ready(struct receiver *r, lo_address daemon, int n, const char
     free(ms);
 }
 
+static void session_send(struct receiver *r, lo_address daemon, const char *address,
+                         const char *value, const char *what)
+{
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/subscribe", "i",
+                 lo_server_get_port(r->server));
+    if (strcmp(address, "/live/ready") == 0)
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, address, "i", atoi(value));
+    else
+        lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, address, "s", value);
+    fprintf(r->marks, "%.4f,%s,%s\n", now_s() - r->tips_from_s, value, what);
+}
+
+static void bench_session(struct receiver *r, lo_address daemon, const char *prefix)
+{
+    /* what is sent, and how long after it the next thing is, s */
+    static const struct {
+        const char *address, *value, *what;
+        double wait_s;
+    } steps[] = {
+        {"/hit", "right", "hit", 1.2},      {"/hit", "left", "hit", 1.2},
+        {"/live/ready", "1", "ready", 1.0}, {"/hit", "right", "hit", 0.6},
+        {"/hit", "left", "hit", 0.6},       {"/hit", "right", "hit", 0.8},
+        {"/dynamic", "pp", "dynamic", 1.0}, {"/hit", "right", "hit", 0.6},
+        {"/hit", "left", "hit", 0.8},       {"/live/ready", "0", "ready", 1.0},
+    };
+    char path[512];
+    snprintf(path, sizeof path, "%s-tips.csv", prefix);
+    r->tips = fopen(path, "w");
+    snprintf(path, sizeof path, "%s-marks.csv", prefix);
+    r->marks = fopen(path, "w");
+    if (!r->tips || !r->marks) {
+        perror(path);
+        exit(1);
+    }
+    fprintf(r->tips, "time,hand,x,y,z\n");
+    fprintf(r->marks, "time,hand,what\n");
+    r->tips_from_s = now_s();
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/subscribe", "i",
+                 lo_server_get_port(r->server));
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/dynamic", "s", "mf");
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/tips", "i", 1);
+    wait_for(r, "/never", 0.5);
+    for (size_t i = 0; i < sizeof steps / sizeof steps[0]; i++) {
+        session_send(r, daemon, steps[i].address, steps[i].value, steps[i].what);
+        wait_for(r, "/never", steps[i].wait_s);
+    }
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/tips", "i", 0);
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/dynamic", "s", "mf");
+    lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/unsubscribe", "i",
+                 lo_server_get_port(r->server));
+    fclose(r->tips);
+    fclose(r->marks);
+    r->tips = r->marks = NULL;
+}
+
 static void print_status(struct receiver *r, lo_address daemon, int argc, char **argv)
 {
     lo_send_from(daemon, r->server, LO_TT_IMMEDIATE, "/status", "");
@@ -359,8 +422,10 @@ static void print_status(struct receiver *r, lo_address daemon, int argc, char *
 int main(int argc, char **argv)
 {
     if (argc < 3) {
-        fprintf(stderr, "usage: bench-osc PORT ping N | hits N | timetag N | flood RATE S | "
-                        "scores N NOTES | grip-ping N | ready N [CSV] | status KEY...\n");
+        fprintf(
+            stderr,
+            "usage: bench-osc PORT ping N | hits N | timetag N | flood RATE S | "
+            "scores N NOTES | grip-ping N | ready N [CSV] | session PREFIX | status KEY...\n");
         return 2;
     }
     struct receiver r = {0};
@@ -383,6 +448,8 @@ int main(int argc, char **argv)
         bench_grip_ping(&r, daemon, atoi(argv[3]));
     else if (strcmp(argv[2], "ready") == 0 && argc > 3)
         bench_ready(&r, daemon, atoi(argv[3]), argc > 4 ? argv[4] : NULL);
+    else if (strcmp(argv[2], "session") == 0 && argc > 3)
+        bench_session(&r, daemon, argv[3]);
     else if (strcmp(argv[2], "status") == 0)
         print_status(&r, daemon, argc - 3, argv + 3);
     lo_address_free(daemon);
