@@ -992,10 +992,13 @@ void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, doub
     }
 }
 
-double tp_planner_preparation_s(const struct tp_planner *planner,
-                                const struct tp_gesture_unit *unit, double tempo_bpm,
-                                enum tp_dynamic dynamic)
+/* The plan time from an isolated stroke's first frame to its impact, s, and
+ * in *before_top_s the share of it before the top of its preparation. */
+static double isolated_preparation_s(const struct tp_planner *planner,
+                                     const struct tp_gesture_unit *unit, double tempo_bpm,
+                                     enum tp_dynamic dynamic, double *before_top_s)
 {
+    *before_top_s = 0.0;
     if (!unit_usable(unit))
         return 0.0;
     struct unit_profile scratch;
@@ -1004,7 +1007,16 @@ double tp_planner_preparation_s(const struct tp_planner *planner,
     const struct stroke_room room = {INFINITY, INFINITY};
     double preparation, scale, strike;
     stroke_warps(&stroke, p, &room, &preparation, &scale, &strike);
+    *before_top_s = preparation * p->top_u_s;
     return preparation_time_s(p, preparation, scale, strike);
+}
+
+double tp_planner_preparation_s(const struct tp_planner *planner,
+                                const struct tp_gesture_unit *unit, double tempo_bpm,
+                                enum tp_dynamic dynamic)
+{
+    double before_top_s;
+    return isolated_preparation_s(planner, unit, tempo_bpm, dynamic, &before_top_s);
 }
 
 double tp_planner_shortest_gap_s(const struct tp_planner *planner,
@@ -1036,15 +1048,9 @@ double tp_planner_downstroke_s(const struct tp_planner *planner,
                                const struct tp_gesture_unit *unit, double tempo_bpm,
                                enum tp_dynamic dynamic)
 {
-    if (!unit_usable(unit))
-        return 0.0;
-    struct unit_profile scratch;
-    const struct unit_profile *p = unit_profile_of(planner, unit, 0, &scratch);
-    struct tp_stroke stroke = {.unit = unit, .tempo_bpm = tempo_bpm, .dynamic = dynamic};
-    const struct stroke_room room = {INFINITY, INFINITY};
-    double preparation, scale, strike;
-    stroke_warps(&stroke, p, &room, &preparation, &scale, &strike);
-    return preparation_time_s(p, preparation, scale, strike) - preparation * p->top_u_s;
+    double before_top_s;
+    return isolated_preparation_s(planner, unit, tempo_bpm, dynamic, &before_top_s) -
+           before_top_s;
 }
 
 int tp_planner_set_stance(struct tp_planner *planner, enum tp_hand hand,
