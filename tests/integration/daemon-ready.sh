@@ -86,6 +86,16 @@ status = client.status()
 print("ready_status", status["ready"])
 print("preparation_ms_legato", status["preparation_ms_legato"])
 
+# two hits of one hand at once from the stance: the second is refused, and
+# its /error says when the hand is free
+subscribe()
+client.collect(0.5)
+client.send("/hit", "R")
+client.send("/hit", "R")
+error = client.expect("/error", 2.0)
+print("refused", 1 if error and "free from" in str(error) else 0)
+client.collect(1.0)
+
 # timetagged hits from the stance (pp, the last dynamic), hands alternating
 before = client.status()["timetag_hits"]
 for i in range(4):
@@ -121,6 +131,8 @@ for dynamic in mf pp; do
 done
 check "the stick is held higher at mf than at pp" \
     awk -v m="$(value mf_stance_z "$R")" -v p="$(value pp_stance_z "$R")" 'BEGIN { exit !(m > p + 0.02) }'
+check "a second hit of a hand at once from the stance is refused, saying when the hand is free" \
+    test "$(value refused "$R")" = 1
 check "timetagged hits from the stance are all played ($(value timetag_hits "$R") of 4)" \
     test "$(value timetag_hits "$R")" = 4
 check "and land at their timetags within 2 ms (worst $(value timetag_worst_ms "$R") ms)" \
