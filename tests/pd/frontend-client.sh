@@ -45,8 +45,8 @@ check "tp-client sends /tips and /score/loop as integers" \
 check "tp-client puts out the daemon's /impact as a list" \
     grep -qE '^from-daemon: impact right 0\.1 0\.02 0\.667 0\.2 4 60 0 1 150$' "$log"
 check "tp-client shows and prints the daemon's /error" grep -qE '^timpanistd: /hit:.*test' "$log"
-check "tp-mapping maps the impact one-to-one to a strike" \
-    grep -qE '^mapped: strike 0\.667 0\.2 4 60$' "$log"
+check "tp-mapping maps the impact one-to-one to a strike, with its drum and pitch" \
+    grep -qE '^mapped: strike 0\.667 0\.2 4 60 1 150$' "$log"
 peak=$(sed -nE 's/^peak: ([-0-9.e]+).*/\1/p' "$log" | head -n 1)
 check "the strike renders non-silent audio through [membrane~] (peak ${peak:-none})" \
     awk -v p="${peak:-0}" 'BEGIN { exit !(p > 0.001) }'
