@@ -3,9 +3,11 @@
  * public).
  *
  * In: nothing but the output directory (gen-gestures DIR [-v]). Out: DIR/
- * index.tsv and one BVH file per unit: 3 performers x 2 grips x 5 variations
- * x 3 locations = 90 right-hand strokes at 240 Hz, each from about one beat
- * before its impact to half a beat after, at the performer's tempo, mf.
+ * index.tsv and one BVH file per unit: 3 performers x 2 grips x 6 variations
+ * (the paper's five and the roll stroke) x 3 locations = 108 right-hand
+ * strokes at 240 Hz, each from about one beat before its impact to half a
+ * beat after, mf: the five at the performer's tempo, the roll stroke at
+ * ROLL_TEMPO_BPM, one hand's beat in a single-stroke roll.
  *
  * A kinematic model of a player: the designed stick-tip path of
  * stroke_model.h, aimed at the beating spot, solved frame by frame into the
@@ -55,6 +57,16 @@ static const struct performer_spec performers[] = {
     {"carl", 1.88, 90.0, 108.0, {1.08, 0.15}, -0.10, 0.15},
 };
 #define PERFORMER_COUNT (int)(sizeof performers / sizeof performers[0])
+
+/* The tempo a roll stroke is captured at, bpm: each hand strikes 4 times a
+ * second, a roll of 8 strokes per second, mid-range for the timpani
+ * (estimate: 6-8 strokes/s on a 32-inch drum, 9-12 on a 23-inch). */
+#define ROLL_TEMPO_BPM 240.0
+
+static double unit_tempo_bpm(const struct performer_spec *spec, enum tp_variation variation)
+{
+    return variation == TP_ROLL ? ROLL_TEMPO_BPM : spec->tempo_bpm;
+}
 
 /* Ready height of the felt ball's bottom above the head, m (estimate). */
 static const double ready_height_m[TP_GRIP_COUNT] = {[TP_GERMAN] = 0.07, [TP_FRENCH] = 0.08};
@@ -288,7 +300,8 @@ static int generate_unit(const struct player *pl, enum tp_variation variation,
                          enum tp_location location, struct tp_bvh *bvh,
                          struct unit_report *report)
 {
-    double beat_s = 60.0 / pl->spec->tempo_bpm;
+    double tempo_bpm = unit_tempo_bpm(pl->spec, variation);
+    double beat_s = 60.0 / tempo_bpm;
     int impact = (int)lround(beat_s * FRAME_RATE_HZ);
     int frames = impact + (int)lround(0.5 * beat_s * FRAME_RATE_HZ) + 1;
     int right, left;
@@ -298,10 +311,9 @@ static int generate_unit(const struct player *pl, enum tp_variation variation,
     double spot[2], left_q[TP_ARM_DOF];
     report->aimed_r = beating_spot(location, spot);
     struct tp_stroke_shape shape;
-    tp_stroke_shape_make(&shape, pl->grip, variation, TP_MF, pl->spec->tempo_bpm,
-                         &pl->spec->style, -impact / FRAME_RATE_HZ,
-                         (frames - 1 - impact) / FRAME_RATE_HZ, ready_height_m[pl->grip],
-                         pl->ready_xy_m, spot);
+    tp_stroke_shape_make(&shape, pl->grip, variation, TP_MF, tempo_bpm, &pl->spec->style,
+                         -impact / FRAME_RATE_HZ, (frames - 1 - impact) / FRAME_RATE_HZ,
+                         ready_height_m[pl->grip], pl->ready_xy_m, spot);
     solve_unit(pl, variation, &shape, impact, bvh, right, report);
     tp_arm_mirror(pl->ready_q, left_q);
     for (int f = 0; f < frames; f++)
@@ -352,9 +364,9 @@ static int write_unit(FILE *index, const char *dir, const struct player *pl,
             "\t%.2f\t%.4f\n",
             name, tp_grip_name(pl->grip), tp_variation_name(variation),
             tp_location_name(location), pl->spec->name, FRAME_RATE_HZ, report.frame_count,
-            report.impact_frame, pl->spec->tempo_bpm, pl->spec->height_m, pl->spec->mass_kg,
-            report.preparation_height_m, report.striking_speed_mps, report.aimed_r,
-            report.max_error_m);
+            report.impact_frame, unit_tempo_bpm(pl->spec, variation), pl->spec->height_m,
+            pl->spec->mass_kg, report.preparation_height_m, report.striking_speed_mps,
+            report.aimed_r, report.max_error_m);
     if (verbose)
         fprintf(stderr, "%-44s r %.2f range %5.1f mm  speed %4.1f m/s  ik %.3f mm\n", name,
                 report.aimed_r, report.tip_range_m * 1e3, report.striking_speed_mps,

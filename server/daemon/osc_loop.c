@@ -520,7 +520,7 @@ static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *stat
     status->location = live->location;
     status->dynamic = live->dynamic;
     status->tempo_bpm = live->tempo_bpm;
-    for (int v = 0; v < TP_VARIATION_COUNT; v++) {
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++) {
         status->preparation_ms[v] =
             1e3 * tp_simulation_hit_latency_s(daemon->sim, (enum tp_variation)v, live->dynamic,
                                               live->tempo_bpm);

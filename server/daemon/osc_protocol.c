@@ -181,7 +181,7 @@ static int parse_grip(lo_arg **argv, const char *types, int argc,
 static int parse_variation_word(const char *word, int *out, struct tp_error *err)
 {
     enum tp_variation variation;
-    if (tp_variation_parse(word, &variation) != 0)
+    if (tp_variation_parse(word, &variation) != 0 || variation == TP_ROLL)
         return tp_error_set(err, "", 0, 0,
                             "unknown variation '%.40s': expected legato, tenuto, accent, "
                             "vertical_accent or staccato",

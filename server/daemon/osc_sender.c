@@ -86,7 +86,7 @@ static lo_message status_message(struct serve *serve, const struct tp_osc_status
     add_pair_s(message, "location", tp_location_name(status->location));
     add_pair_s(message, "dynamic", tp_dynamic_name(status->dynamic));
     add_pair_f(message, "tempo_bpm", status->tempo_bpm);
-    for (int v = 0; v < TP_VARIATION_COUNT; v++) {
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++) {
         char key[64];
         snprintf(key, sizeof key, "preparation_ms_%s", tp_variation_name((enum tp_variation)v));
         add_pair_f(message, key, status->preparation_ms[v]);

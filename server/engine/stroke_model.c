@@ -47,13 +47,17 @@ struct variation_rule {
 
 /* Accents: prepared higher with about 2x the striking speed (Dahl 2000,
  * 2004); the vertical accent descends steeply and straight; staccato lifts
- * fast and high; tenuto stays near the head (section 2 typology). */
+ * fast and high; tenuto stays near the head (section 2 typology). A roll
+ * stroke is small and wrist-driven: half a legato preparation, a short arc,
+ * and a quick lift off the head so that the stick leaves it at once and
+ * does not fall back on it before the other hand's stroke (estimates). */
 static const struct variation_rule rules[TP_VARIATION_COUNT] = {
     [TP_LEGATO] = {1.00, 1.00, 1.5, 0.45, 0.30, 0.0, 0.0, 1.0},
     [TP_TENUTO] = {0.85, 0.85, 1.55, 0.25, 0.00, 0.015, 0.20, 1.0},
     [TP_ACCENT] = {1.30, 2.00, 1.5, 0.40, 0.25, 0.0, 0.0, 1.0},
     [TP_VERTICAL_ACCENT] = {1.40, 2.10, 1.5, 0.35, 0.25, 0.0, 0.0, 0.2},
     [TP_STACCATO] = {0.90, 1.05, 1.5, 0.75, 0.60, 0.0, 0.0, 1.0},
+    [TP_ROLL] = {0.50, 1.00, 1.5, 0.80, 0.60, 0.0, 0.0, 0.5},
 };
 
 /* +x drift per m of height: the German stick turns about the wrist (larger
@@ -87,7 +91,14 @@ static double soft_ceiling(double x, double knee, double ceiling)
 
 double tp_stroke_striking_speed_mps(enum tp_variation variation, enum tp_dynamic dynamic)
 {
-    return soft_ceiling(rule_of(variation)->speed_factor * tp_dynamic_speed_mps(dynamic),
+    return tp_stroke_striking_speed_step_mps(variation, dynamic, 0.0);
+}
+
+double tp_stroke_striking_speed_step_mps(enum tp_variation variation, enum tp_dynamic dynamic,
+                                         double step)
+{
+    return soft_ceiling(rule_of(variation)->speed_factor *
+                            tp_dynamic_speed_step_mps(dynamic, step),
                         SPEED_KNEE_MPS, SPEED_CEILING_MPS);
 }
 
@@ -108,9 +119,17 @@ double tp_stroke_min_preparation_m(double speed_mps)
 double tp_stroke_preparation_height_m(enum tp_grip grip, enum tp_variation variation,
                                       enum tp_dynamic dynamic, double tempo_bpm)
 {
+    return tp_stroke_preparation_height_step_m(grip, variation, dynamic, 0.0, tempo_bpm);
+}
+
+double tp_stroke_preparation_height_step_m(enum tp_grip grip, enum tp_variation variation,
+                                           enum tp_dynamic dynamic, double step,
+                                           double tempo_bpm)
+{
     double tempo = tempo_bpm < 20 ? 20 : tempo_bpm > 300 ? 300 : tempo_bpm;
     double base = legato_preparation_m[grip == TP_FRENCH ? TP_FRENCH : TP_GERMAN];
-    double dynamic_ratio = tp_dynamic_speed_mps(dynamic) / tp_dynamic_speed_mps(TP_MF);
+    double dynamic_ratio =
+        tp_dynamic_speed_step_mps(dynamic, step) / tp_dynamic_speed_mps(TP_MF);
     double height = base * rule_of(variation)->height_factor *
                     pow(TP_STROKE_REFERENCE_TEMPO_BPM / tempo, TEMPO_EXPONENT) *
                     pow(dynamic_ratio, DYNAMIC_EXPONENT);

@@ -67,12 +67,21 @@ extern "C" {
  * 179 mm (Bouenard ENACTIVE 2008), and approaches 0.6 m at most. */
 double tp_stroke_preparation_height_m(enum tp_grip grip, enum tp_variation variation,
                                       enum tp_dynamic dynamic, double tempo_bpm);
+/* The same a step of the way (0..1) to the next louder dynamic. */
+double tp_stroke_preparation_height_step_m(enum tp_grip grip, enum tp_variation variation,
+                                           enum tp_dynamic dynamic, double step,
+                                           double tempo_bpm);
 
 /* Striking speed V of the tip at the head, m/s: tp_dynamic_speed_mps scaled by
  * the variation (accents about 2x, Dahl 2000/2004), approaching 12 m/s at
  * most (a loud accent). The same at every tempo: a faster tempo lowers the
  * preparation, not the speed. */
 double tp_stroke_striking_speed_mps(enum tp_variation variation, enum tp_dynamic dynamic);
+
+/* The same a step of the way (0..1) from the dynamic to the next louder one
+ * (tp_dynamic_speed_step_mps): a hairpin's strokes; step 0 is the above. */
+double tp_stroke_striking_speed_step_mps(enum tp_variation variation, enum tp_dynamic dynamic,
+                                         double step);
 
 /* The lowest preparation height from which the downstroke reaches speed V
  * with at most TP_STROKE_MAX_ACCELERATION_MPS2 (its peak acceleration, at

@@ -1,12 +1,13 @@
 /* typology.c — see typology.h. */
 #include "typology.h"
 
+#include <math.h>
 #include <string.h>
 
 static const char *const hand_names[TP_HAND_COUNT] = {"left", "right"};
 static const char *const grip_names[TP_GRIP_COUNT] = {"german", "french"};
-static const char *const variation_names[TP_VARIATION_COUNT] = {"legato", "tenuto", "accent",
-                                                                "vertical_accent", "staccato"};
+static const char *const variation_names[TP_VARIATION_COUNT] = {
+    "legato", "tenuto", "accent", "vertical_accent", "staccato", "roll"};
 static const char *const location_names[TP_LOCATION_COUNT] = {"centre", "one_third", "rim"};
 static const char *const dynamic_names[TP_DYNAMIC_COUNT] = {"pp", "p", "mp", "mf", "f", "ff"};
 
@@ -98,4 +99,13 @@ double tp_dynamic_speed_mps(enum tp_dynamic dynamic)
      * spaced about evenly in ratio (1.38 to 1.47 times the softer one's). */
     static const double speed[TP_DYNAMIC_COUNT] = {1.5, 2.1, 2.9, 4.0, 5.8, 8.5};
     return dynamic >= 0 && dynamic < TP_DYNAMIC_COUNT ? speed[dynamic] : 4.0;
+}
+
+double tp_dynamic_speed_step_mps(enum tp_dynamic dynamic, double step)
+{
+    double from = tp_dynamic_speed_mps(dynamic);
+    if (!(step > 0) || dynamic < 0 || dynamic + 1 >= TP_DYNAMIC_COUNT)
+        return from;
+    double to = tp_dynamic_speed_mps((enum tp_dynamic)(dynamic + 1));
+    return from * pow(to / from, step < 1 ? step : 1);
 }

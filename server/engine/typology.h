@@ -20,7 +20,11 @@ enum tp_variation {
     TP_ACCENT,
     TP_VERTICAL_ACCENT,
     TP_STACCATO,
-    TP_VARIATION_COUNT
+    TP_ROLL, /* one stroke of a single-stroke roll: small, wrist-driven, quick lift */
+    TP_VARIATION_COUNT,
+    /* The variations of the paper's typology, each a single beat; a roll's
+     * strokes come after them. */
+    TP_SINGLE_VARIATION_COUNT = TP_ROLL
 };
 
 enum tp_location { TP_CENTRE = 0, TP_ONE_THIRD, TP_RIM, TP_LOCATION_COUNT };
@@ -55,6 +59,11 @@ double tp_location_radius(enum tp_location location);
  * estimates of server/doc/sources.md (Dahl 2000, 2004): pp 1.5, p 2.3, mp 3.1, mf 4.0,
  * f 5.8, ff 8.5. Geometric steps so that each of pp -> mf -> ff is >= 1.3x. */
 double tp_dynamic_speed_mps(enum tp_dynamic dynamic);
+
+/* The speed of a dynamic step of the way (0..1) to the next louder one, on
+ * the same geometric scale: a hairpin's strokes between its two dynamics.
+ * step 0 gives tp_dynamic_speed_mps; ff stays ff. */
+double tp_dynamic_speed_step_mps(enum tp_dynamic dynamic, double step);
 
 #ifdef __cplusplus
 }

@@ -22,8 +22,12 @@ fresh=$(cd "$out" && ls index.tsv *.bvh 2>/dev/null | sort)
 check "the generator writes the same set of files as data/gestures" $?
 
 bvh_count=$(cd "$out" && ls *.bvh 2>/dev/null | wc -l)
-[ "$bvh_count" -eq 90 ]
-check "the generator writes 90 BVH units" $?
+[ "$bvh_count" -eq 108 ]
+check "the generator writes 108 BVH units" $?
+
+roll_count=$(cd "$out" && ls ./*-roll-*.bvh 2>/dev/null | wc -l)
+[ "$roll_count" -eq 18 ]
+check "a roll unit for every performer, grip and location" $?
 
 cmp -s data/gestures/index.tsv "$out/index.tsv"
 check "index.tsv is byte-identical" $?

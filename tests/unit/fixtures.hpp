@@ -5,8 +5,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <vector>
+
 extern "C" {
 #include "gesture_db.h"
+#include "score.h"
 #include "skeleton.h"
 }
 
@@ -21,6 +24,18 @@ inline const tp_gesture_db &shipped_database()
         loaded = true;
     }
     return db;
+}
+
+/* The shipped database's performer names, for the score parser. */
+inline tp_performer_names shipped_performers()
+{
+    static std::vector<const char *> names;
+    const tp_gesture_db &db = shipped_database();
+    if (names.empty()) {
+        names.resize(db.performer_count);
+        tp_gesture_db_performer_names(&db, names.data());
+    }
+    return {names.data(), db.performer_count};
 }
 
 /* A playing pose: the right arm's angles found by inverse kinematics with the

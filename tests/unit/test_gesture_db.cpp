@@ -33,7 +33,7 @@ TEST_CASE("the shipped database loads and covers every grip, variation, location
     INFO(tp_error_format(&err, message, sizeof message));
     REQUIRE(status == 0);
     CHECK(db.performer_count == 3);
-    CHECK(db.unit_count == 90);
+    CHECK(db.unit_count == 108);
     for (int p = 0; p < db.performer_count; p++)
         for (int g = 0; g < TP_GRIP_COUNT; g++)
             for (int v = 0; v < TP_VARIATION_COUNT; v++)

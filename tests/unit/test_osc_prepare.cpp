@@ -122,7 +122,7 @@ TEST_CASE("a prepared body swaps in only while the hands are idle, with its grip
     CHECK(tp_simulation_swap_body(sim, body) == 0);
     run_idle(sim, planned_s - tp_simulation_time_s(sim) + 1.5);
     CHECK(tp_simulation_swap_body(sim, body) == 1);
-    for (int v = 0; v < TP_VARIATION_COUNT; v++)
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
         CHECK(tp_simulation_hit_latency_s(sim, (tp_variation)v, TP_MF, 90.0) ==
               Approx(tp_simulation_hit_latency_s(reference, (tp_variation)v, TP_MF, 90.0))
                   .margin(1e-9));

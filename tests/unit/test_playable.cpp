@@ -126,7 +126,7 @@ TEST_CASE("every variation has a shortest interval within its full preparation, 
           "at it is accepted where one a tenth closer is refused")
 {
     tp_planner *planner = tp_planner_new(&shipped_database(), 0, TP_GERMAN, 0.33);
-    for (int v = 0; v < TP_VARIATION_COUNT; v++)
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
         for (double tempo_bpm : {40.0, 90.0, 150.0}) {
             const tp_gesture_unit *unit = tp_gesture_db_find(&shipped_database(), TP_GERMAN,
                                                              (tp_variation)v, TP_ONE_THIRD, 0);

@@ -23,18 +23,6 @@ extern "C" {
 namespace
 {
 
-/* The shipped database's performer names, for the score parser. */
-tp_performer_names shipped_performers()
-{
-    static std::vector<const char *> names;
-    const tp_gesture_db &db = shipped_database();
-    if (names.empty()) {
-        names.resize(db.performer_count);
-        tp_gesture_db_performer_names(&db, names.data());
-    }
-    return {names.data(), db.performer_count};
-}
-
 struct score_file {
     tp_score score{};
     explicit score_file(const std::string &path)
@@ -484,7 +472,7 @@ struct dynamics_sweep {
     {
         const char *who = shipped_database().performers[0].name;
         for (int g = 0; g < TP_GRIP_COUNT; g++)
-            for (int v = 0; v < TP_VARIATION_COUNT; v++)
+            for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
                 for (int d = 0; d < TP_DYNAMIC_COUNT; d++)
                     for (int t = 0; t < sweep_tempo_count; t++)
                         at[g][v][d][t] = four_strokes(who, (tp_grip)g, (tp_variation)v,
@@ -507,7 +495,7 @@ TEST_CASE("every variation and dynamic strikes alike from 40 to 240 bpm: speed a
     double worst_speed = 0, worst_force = 0;
     std::string worst;
     for (int g = 0; g < TP_GRIP_COUNT; g++)
-        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
             for (int d = 0; d < TP_DYNAMIC_COUNT; d++) {
                 std::vector<double> speeds, forces;
                 std::ostringstream row;
@@ -557,7 +545,7 @@ TEST_CASE(
         CHECK(legato[TP_MF][at_90].speed_mps <= 5.0);
         CHECK(legato[TP_FF][at_90].speed_mps >= 7.0);
         CHECK(legato[TP_FF][at_90].speed_mps <= 10.0);
-        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
             for (int d = 1; d < TP_DYNAMIC_COUNT; d++)
                 for (int t = 0; t < sweep_tempo_count; t++) {
                     const stroke_figures &softer = sweep.at[g][v][d - 1][t],
@@ -668,7 +656,7 @@ TEST_CASE("every performer with either grip plays every variation and location a
             low[j] = INFINITY;
             high[j] = -INFINITY;
         }
-        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
             for (int l = 0; l < TP_LOCATION_COUNT; l++)
                 for (const char *dynamic : {"pp", "ff"})
                     for (int tempo_bpm : {40, 200}) {
@@ -879,7 +867,7 @@ TEST_CASE("a live hit lands when it was planned to, now or at a future time")
     tp_simulation *sim = new_simulation();
     tp_error err;
     REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
-    for (int v = 0; v < TP_VARIATION_COUNT; v++) {
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++) {
         double latency = tp_simulation_hit_latency_s(sim, (tp_variation)v, TP_MF, 90.0);
         WARN("live latency " << tp_variation_name((tp_variation)v)
                              << " mf at 90 bpm: " << 1000 * latency << " ms");
@@ -927,7 +915,7 @@ TEST_CASE("a live hit lands on its planned time at its dynamic's speed at any te
     const tp_dynamic dynamics[] = {TP_PP, TP_MF, TP_FF};
     double worst_ms = 0.0, worst_speed = 0.0, worst_force = 0.0;
     int hits = 0;
-    for (int v = 0; v < TP_VARIATION_COUNT; v++)
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
         for (tp_dynamic dynamic : dynamics) {
             std::vector<double> speeds, forces;
             for (double tempo_bpm : tempi_bpm) {
@@ -968,7 +956,7 @@ TEST_CASE("a live hit lands on its planned time at its dynamic's speed at any te
          << hits << " primaries, worst error " << worst_ms << " ms; speeds within "
          << 100 * worst_speed << " %, forces within " << 100 * worst_force
          << " % of their means");
-    CHECK(hits == TP_VARIATION_COUNT * 5 * 3);
+    CHECK(hits == TP_SINGLE_VARIATION_COUNT * 5 * 3);
     tp_simulation_free(sim);
 }
 
