@@ -107,6 +107,8 @@ struct unit_profile {
     double top_height_m; /* the ball's height at the top */
     double limit_scale;  /* the largest scale that keeps the downstroke
                                        out of the joints' saturation bands */
+    int quick_lift;      /* a roll stroke: lifts off the head at its captured
+                            pace whatever the dynamic (lift_warp) */
 };
 
 /* Plan time of unit time u: t_s[k] at u_s[k], warp linear in u between knots. */
@@ -348,6 +350,7 @@ static void profile_unit(const struct tp_gesture_db *db, const struct tp_skeleto
     p->speed_mps = contact_speed_mps(&sk, unit, p);
     find_tops(&sk, unit, p);
     p->limit_scale = downstroke_limit_scale(playing ? playing : &sk, unit, p);
+    p->quick_lift = unit->variation == TP_ROLL;
     p->ready = 1;
 }
 
@@ -377,6 +380,25 @@ static const struct unit_profile *unit_profile_of(const struct tp_planner *plann
 
 /* ---- the time map ------------------------------------------------------ */
 
+/* The warp of the lift after the strike: the strike's (a softer stroke
+ * strikes and lifts more slowly, in proportion to its speed), but never
+ * slower than as captured for a roll stroke, which must leave the head at
+ * once: a slow lift at pp lets the stick fall back on the head about 25 ms
+ * after the stroke, before the other hand's. The stick meets the head at the
+ * downstroke's pace either way. */
+static double lift_warp(const struct unit_profile *p, double strike)
+{
+    return p->quick_lift ? fmin(strike, 1.0) : strike;
+}
+
+/* ... and from the contact to the lowest point: a roll stroke's no slower
+ * than twice as captured, which at pp (2.7 times) presses the stick on
+ * the head for less long and lets it go sooner. */
+static double contact_warp(const struct unit_profile *p, double strike)
+{
+    return p->quick_lift ? fmin(strike, 2.0) : strike;
+}
+
 /* The knots of a stroke's map from its profile and warps (t from 0 at the
  * unit's start): the preparation, the downstroke, the strike and lift, the
  * return. */
@@ -394,8 +416,9 @@ static void time_map_make(struct time_map *m, const struct unit_profile *p, doub
                                   p->lift_u_s - lift_ramp,
                                   p->lift_u_s + lift_ramp,
                                   p->end_u_s};
-    const double w[TIME_KNOTS] = {preparation, preparation, down,        down,
-                                  strike,      strike,      preparation, preparation};
+    const double w[TIME_KNOTS] = {
+        preparation,          preparation, down,       down, contact_warp(p, strike),
+        lift_warp(p, strike), preparation, preparation};
     m->u_s[0] = u[0];
     m->t_s[0] = 0.0;
     m->warp[0] = w[0];
@@ -590,12 +613,27 @@ struct stroke_room {
     double fit_s, down_s;
 };
 
+/* The striking speed and the preparation height a stroke asks for (its
+ * variation, dynamic, a hairpin's step and tempo), m/s and m. */
+static double stroke_speed_mps(const struct tp_stroke *stroke)
+{
+    return tp_stroke_striking_speed_step_mps(stroke->unit->variation, stroke->dynamic,
+                                             stroke->dynamic_step);
+}
+
+static double stroke_preparation_m(const struct tp_stroke *stroke)
+{
+    const struct tp_gesture_unit *unit = stroke->unit;
+    return tp_stroke_preparation_height_step_m(unit->grip, unit->variation, stroke->dynamic,
+                                               stroke->dynamic_step, stroke->tempo_bpm);
+}
+
 /* The lowest preparation scale of a stroke of unit profile p that still
  * reaches its dynamic's striking speed (tp_stroke_min_preparation_m), within
  * the joints' room. */
 static double lowest_scale(const struct tp_stroke *stroke, const struct unit_profile *p)
 {
-    double speed_mps = tp_stroke_striking_speed_mps(stroke->unit->variation, stroke->dynamic);
+    double speed_mps = stroke_speed_mps(stroke);
     double highest = fmin(p->limit_scale, SCALE_MAX);
     return clamp(tp_stroke_min_preparation_m(speed_mps) / p->top_height_m, SCALE_MIN, highest);
 }
@@ -612,9 +650,8 @@ static void stroke_warps(const struct tp_stroke *stroke, const struct unit_profi
     double captured_bpm = unit->tempo_bpm > 0 ? unit->tempo_bpm : stroke->tempo_bpm;
     double reference =
         tp_stroke_preparation_height_m(unit->grip, unit->variation, TP_MF, captured_bpm);
-    double wanted = tp_stroke_preparation_height_m(unit->grip, unit->variation, stroke->dynamic,
-                                                   stroke->tempo_bpm);
-    double speed_mps = tp_stroke_striking_speed_mps(unit->variation, stroke->dynamic);
+    double wanted = stroke_preparation_m(stroke);
+    double speed_mps = stroke_speed_mps(stroke);
     double highest = fmin(p->limit_scale, SCALE_MAX);
     double lowest = lowest_scale(stroke, p);
     *strike = p->speed_mps / speed_mps;
@@ -773,6 +810,32 @@ int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *st
     return 0;
 }
 
+/* A roll's stroke is played at its hand's beat, half the roll's rate. */
+static double stroke_tempo_bpm(const struct tp_score_note *note)
+{
+    if (!(note->rate_hz > 0))
+        return note->tempo_bpm;
+    return clamp(30.0 * note->rate_hz, TP_TEMPO_MIN_BPM, TP_TEMPO_MAX_BPM);
+}
+
+struct tp_stroke tp_note_stroke(const struct tp_score_note *note,
+                                const struct tp_gesture_unit *unit)
+{
+    return (struct tp_stroke){
+        .hand = note->hand,
+        .unit = unit,
+        .impact_s = note->onset_s,
+        .tempo_bpm = stroke_tempo_bpm(note),
+        .dynamic = note->dynamic,
+        .target_r = tp_location_radius(note->location),
+        .note = note->index,
+        .drum = note->drum,
+        .pitch_hz = note->pitch_hz,
+        .stroke = note->stroke,
+        .dynamic_step = note->dynamic_step,
+    };
+}
+
 int tp_planner_add_score(struct tp_planner *planner, const struct tp_score *score,
                          const double *lead_s, struct tp_error *err)
 {
@@ -787,18 +850,8 @@ int tp_planner_add_score(struct tp_planner *planner, const struct tp_score *scor
                                 note->index, tp_grip_name(note->grip),
                                 tp_variation_name(note->variation),
                                 tp_location_name(note->location), note->performer);
-        struct tp_stroke stroke = {
-            .hand = note->hand,
-            .unit = unit,
-            .impact_s = note->onset_s,
-            .lead_s = lead_s ? lead_s[n] : 0.0,
-            .tempo_bpm = note->tempo_bpm,
-            .dynamic = note->dynamic,
-            .target_r = tp_location_radius(note->location),
-            .note = note->index,
-            .drum = note->drum,
-            .pitch_hz = note->pitch_hz,
-        };
+        struct tp_stroke stroke = tp_note_stroke(note, unit);
+        stroke.lead_s = lead_s ? lead_s[n] : 0.0;
         if (tp_planner_add_stroke(planner, &stroke, err) != 0) {
             if (err) {
                 err->line = note->line;

@@ -42,11 +42,19 @@ struct tp_stroke {
     double lead_s;   /* plan the unit's impact frame this much earlier */
     double tempo_bpm;
     enum tp_dynamic dynamic;
-    double target_r; /* aimed normalised radius r/a */
-    int note;        /* score note number, -1 for a live hit */
-    int drum;        /* the note's drum, 0-based place in the score's set */
-    double pitch_hz; /* its tuning at the note, Hz (0: the drum's first tuning) */
+    double target_r;     /* aimed normalised radius r/a */
+    int note;            /* score note number, -1 for a live hit */
+    int drum;            /* the note's drum, 0-based place in the score's set */
+    double pitch_hz;     /* its tuning at the note, Hz (0: the drum's first tuning) */
+    int stroke;          /* its number within the note: 0, or 0.. for a roll's strokes */
+    double dynamic_step; /* 0..1 of the way from dynamic to the next louder one (a
+                            hairpin's strokes between its dynamics) */
 };
+
+/* The stroke that plays one entry of a score's notes with unit (every
+ * field but lead_s, which is 0). */
+struct tp_stroke tp_note_stroke(const struct tp_score_note *note,
+                                const struct tp_gesture_unit *unit);
 
 struct tp_planner;
 

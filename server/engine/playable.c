@@ -10,14 +10,8 @@
 static struct tp_stroke note_stroke(const struct tp_score_note *n,
                                     const struct tp_gesture_db *db)
 {
-    return (struct tp_stroke){
-        .hand = n->hand,
-        .unit = tp_gesture_db_find(db, n->grip, n->variation, n->location, n->performer),
-        .impact_s = n->onset_s,
-        .tempo_bpm = n->tempo_bpm,
-        .dynamic = n->dynamic,
-        .target_r = tp_location_radius(n->location),
-        .note = n->index};
+    return tp_note_stroke(
+        n, tp_gesture_db_find(db, n->grip, n->variation, n->location, n->performer));
 }
 
 static const char *performer_name(const struct tp_gesture_db *db, int performer)
@@ -88,6 +82,23 @@ static int check_reach(const struct tp_score_note *n, const struct tp_drum_set *
     return 0;
 }
 
+/* A roll's stroke, or the note it is tied to, too soon after its hand's
+ * previous stroke: which stroke, and what would work. */
+static int roll_gap_error(const struct tp_score_note *n, const struct tp_score_note *previous,
+                          double gap_s, double need_s, const char *filename,
+                          struct tp_error *err)
+{
+    return tp_error_set(err, filename, n->line, n->col,
+                        "note %d, stroke %d: the %s hand's previous stroke (note %d, stroke "
+                        "%d) is %.3f s before; a %s %s stroke needs %.3f s: %s",
+                        n->index, n->stroke, tp_hand_name(n->hand), previous->index,
+                        previous->stroke, gap_s, tp_variation_name(n->variation),
+                        tp_dynamic_name(n->dynamic), need_s,
+                        n->variation == TP_ROLL
+                            ? "lower the roll's rate (`rate N`)"
+                            : "lower the roll's rate (`rate N`) or end it on a softer stroke");
+}
+
 /* The note comes late enough after its hand's previous one (NULL: none). */
 static int check_gap(const struct tp_score_note *n, const struct tp_score_note *previous,
                      const struct tp_planner *planner, const struct tp_gesture_db *db,
@@ -100,6 +111,8 @@ static int check_gap(const struct tp_score_note *n, const struct tp_score_note *
     double gap_s = n->onset_s - previous->onset_s;
     if (gap_s >= need_s - 1e-9)
         return 0;
+    if (n->variation == TP_ROLL || n->stroke > 0 || previous->variation == TP_ROLL)
+        return roll_gap_error(n, previous, gap_s, need_s, filename, err);
     return tp_error_set(err, filename, n->line, n->col,
                         "note %d: the %s hand's previous stroke (note %d) is %.3f s before; "
                         "a %s %s stroke at %.0f bpm needs %.3f s: give it more beats, or "

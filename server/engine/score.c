@@ -27,10 +27,10 @@
 #define DEFAULT_TEMPO_BPM 90.0
 #define MAX_NOTE_BEATS 64.0
 #define MAX_RAMP_BEATS 1024.0
-/* A statement has at most 6 words (a note with dynamic, beats and pitch, or
- * `drums` and five drums); one more is kept so that an extra field can be
+/* A statement has at most 7 words (a roll with dynamic, beats, pitch and
+ * `to`, or `drums` and five drums); one more is kept so that an extra field can be
  * reported where it starts. */
-#define MAX_WORDS 7
+#define MAX_WORDS 8
 #define QUOTE_BYTES 40
 
 struct word {
@@ -50,6 +50,16 @@ struct tempo_ramp {
     double from_bpm, to_bpm;
     double length_beats;
     double elapsed_beats; /* beats from the ramp's first event to the next event */
+};
+
+/* A roll written `to` the note after it: its strokes are the last entries of
+ * the notes, and the next note, struck, is its last stroke. */
+struct roll_tie {
+    int active;
+    int line, col;              /* where the roll's `to` is */
+    struct tp_score_note roll;  /* the roll as written (onset, length, hand, dynamics) */
+    enum tp_dynamic dynamic_to; /* its last dynamic (the first for no hairpin) */
+    int count;                  /* its strokes */
 };
 
 struct parser {
@@ -76,6 +86,9 @@ struct parser {
     int last_tuning[TP_DRUM_SET_MAX]; /* its latest `tune` (index), -1 for none */
     int tuning_capacity;
     int first_pending_tuning; /* the tunings from here on start at the next event */
+    int note_number;          /* the next note's index */
+    double rate_hz;           /* the rolls' strokes per second, 0: from the drum's pitch */
+    struct roll_tie tie;
 };
 
 /* ---- text: UTF-8, columns, words ---------------------------------------- */
@@ -435,10 +448,12 @@ static int do_performer(struct parser *p, const struct statement *st)
     return unknown_performer(p, &st->words[1]);
 }
 
+static int check_no_tie(struct parser *p);
+
 static int do_rest(struct parser *p, const struct statement *st)
 {
     double beats = 1.0, onset_s, duration_s, tempo_bpm;
-    if (no_more_words(p, st, 2, "rest [BEATS]") < 0 ||
+    if (check_no_tie(p) < 0 || no_more_words(p, st, 2, "rest [BEATS]") < 0 ||
         (st->count == 2 && parse_beats(p, &st->words[1], MAX_NOTE_BEATS, &beats) < 0))
         return -1;
     if (begin_event(p, st->words[0].col, beats, &onset_s, &duration_s, &tempo_bpm) < 0)
@@ -740,6 +755,97 @@ static int check_tuned(struct parser *p, int col, const struct tp_score_note *no
 }
 
 #define NOTE_FORM "HAND VARIATION LOCATION [DYNAMIC] [BEATS] [PITCH | @DRUM]"
+#define VARIATIONS_TEXT "legato, tenuto, accent, vertical_accent, staccato or roll"
+
+/* ---- rolls ------------------------------------------------------------------- */
+
+double tp_roll_rate_hz(double pitch_hz)
+{
+    /* 7 strokes/s at D2 (a 32-inch drum's range), 10.5 at D3 (a 23-inch's),
+     * geometric in pitch between and beyond, within 6..12 (estimate:
+     * 6-8 strokes/s on a 32-inch drum, 9-12 on a 23-inch). */
+    double hz = pitch_hz > 0 ? pitch_hz : TP_DEFAULT_DRUM_PITCH_HZ;
+    double rate = 7.0 * pow(hz / 73.416, log(1.5) / log(2.0));
+    return rate < 6.0 ? 6.0 : rate > 12.0 ? 12.0 : rate;
+}
+
+static int do_rate(struct parser *p, const struct statement *st)
+{
+    if (need_word(p, st, 1, "strokes per second") < 0 ||
+        no_more_words(p, st, 2, "rate N (strokes per second)") < 0)
+        return -1;
+    const struct word *w = &st->words[1];
+    if (parse_number(p, w, &p->rate_hz) < 0)
+        return -1;
+    if (p->rate_hz < TP_ROLL_RATE_MIN_HZ)
+        return fail_limit(p, w, "a roll's rate must be at least %g strokes per second, got %%s",
+                          TP_ROLL_RATE_MIN_HZ);
+    if (p->rate_hz > TP_ROLL_RATE_MAX_HZ)
+        return fail_limit(p, w, "a roll's rate must be at most %g strokes per second, got %%s",
+                          TP_ROLL_RATE_MAX_HZ);
+    return 0;
+}
+
+/* A hairpin, FROM<TO (crescendo) or FROM>TO (diminuendo): 1 with both
+ * dynamics, 0 when the word is none, -1 with an error when it is malformed. */
+static int parse_hairpin(struct parser *p, const struct word *w, enum tp_dynamic *from,
+                         enum tp_dynamic *to)
+{
+    const char *mark = strpbrk(w->text, "<>");
+    if (!mark)
+        return 0;
+    char first[16];
+    size_t n = (size_t)(mark - w->text);
+    snprintf(first, sizeof first, "%.*s", (int)(n < sizeof first ? n : sizeof first - 1),
+             w->text);
+    if (n >= sizeof first || tp_dynamic_parse(first, from) < 0 ||
+        tp_dynamic_parse(mark + 1, to) < 0)
+        return fail(p, w->col,
+                    "bad hairpin '%s': expected two dynamics (pp, p, mp, mf, f, ff) joined by "
+                    "< (crescendo) or > (diminuendo), e.g. p<ff",
+                    w->text);
+    if (*mark == '<' ? *to <= *from : *to >= *from)
+        return fail(p, w->col,
+                    *mark == '<'
+                        ? "bad hairpin '%s': a crescendo (<) ends louder than it starts"
+                        : "bad hairpin '%s': a diminuendo (>) ends softer than it starts",
+                    w->text);
+    return 1;
+}
+
+/* The strokes of a roll lasting duration_s at rate_hz: the nearest whole
+ * number (at least 2), and with tied_hand >= 0 the nearest whose next stroke
+ * (the tied note) falls to that hand. */
+static int roll_stroke_count(double duration_s, double rate_hz, enum tp_hand first,
+                             int tied_hand)
+{
+    double exact = duration_s * rate_hz;
+    int count = exact < 2.5 ? 2 : (int)lround(exact);
+    if (tied_hand >= 0 && (int)(first ^ (count & 1)) != tied_hand)
+        count += exact > count || count == 2 ? 1 : -1;
+    return count;
+}
+
+/* Stroke k of count of a roll: evenly spaced over the roll's length, the
+ * hands alternating from the roll's, the dynamic along the hairpin. */
+static struct tp_score_note roll_stroke(const struct tp_score_note *roll,
+                                        enum tp_dynamic dynamic_to, int k, int count)
+{
+    struct tp_score_note n = *roll;
+    double interval_s = roll->duration_s / count;
+    n.stroke = k;
+    n.hand = (enum tp_hand)(roll->hand ^ (k & 1));
+    n.onset_s = roll->onset_s + k * interval_s;
+    n.duration_s = interval_s;
+    n.beats = roll->beats / count;
+    n.rate_hz = 1.0 / interval_s;
+    double from = (int)roll->dynamic, to = (int)dynamic_to;
+    double level = from + (to - from) * k / (count - 1);
+    int whole = (int)floor(level + 1e-9);
+    n.dynamic = (enum tp_dynamic)(whole < TP_FF ? whole : TP_FF);
+    n.dynamic_step = whole < TP_FF ? fmax(level - whole, 0.0) : 0.0;
+    return n;
+}
 
 enum tail_field { TAIL_DYNAMIC, TAIL_BEATS, TAIL_DRUM };
 
@@ -755,7 +861,7 @@ static enum tail_field tail_field_of(const char *word)
 /* Reads the optional [DYNAMIC] [BEATS] [PITCH | @DRUM] after the location
  * (words 3 to 5), in that order; *drum_word is NULL without the last. */
 static int parse_note_tail(struct parser *p, const struct statement *st,
-                           enum tp_dynamic *dynamic, double *beats,
+                           enum tp_dynamic *dynamic, enum tp_dynamic *dynamic_to, double *beats,
                            const struct word **drum_word)
 {
     enum tail_field next = TAIL_DYNAMIC;
@@ -768,13 +874,18 @@ static int parse_note_tail(struct parser *p, const struct statement *st,
             field = TAIL_BEATS; /* after a dynamic, only a number of beats */
         if (field < next)
             break;
-        if (field == TAIL_DYNAMIC && tp_dynamic_parse(w->text, dynamic) < 0)
+        int hairpin = field == TAIL_DYNAMIC ? parse_hairpin(p, w, dynamic, dynamic_to) : 0;
+        if (hairpin < 0)
+            return -1;
+        if (field == TAIL_DYNAMIC && !hairpin && tp_dynamic_parse(w->text, dynamic) < 0)
             return fail(p, w->col,
                         "unknown dynamic '%s': expected pp, p, mp, mf, f, ff, "
                         "a number of beats, a pitch or @DRUM",
                         w->text);
         if (field == TAIL_BEATS && parse_beats(p, w, MAX_NOTE_BEATS, beats) < 0)
             return -1;
+        if (field == TAIL_DYNAMIC && !hairpin)
+            *dynamic_to = *dynamic;
         if (field == TAIL_DRUM)
             *drum_word = w;
         next = field + 1;
@@ -782,7 +893,27 @@ static int parse_note_tail(struct parser *p, const struct statement *st,
     return no_more_words(p, st, i, NOTE_FORM);
 }
 
-static int store_note(struct parser *p, struct tp_score_note *note)
+/* A roll's words after the hand: a last word `to` ties it to the next note
+ * (returned, and dropped from *st); a hairpin is for rolls only. */
+static int roll_words(struct parser *p, struct statement *st, const struct tp_score_note *note,
+                      const struct word **to)
+{
+    *to = NULL;
+    const struct word *last = &st->words[st->count - 1];
+    if (st->count > 3 && strcmp(last->text, "to") == 0) {
+        if (note->variation != TP_ROLL)
+            return fail(p, last->col,
+                        "'%s' ties a roll to the note after it: expected a roll (the "
+                        "variation roll) before it",
+                        last->text);
+        *to = last;
+        st->count--;
+    }
+    return 0;
+}
+
+/* Appends one entry (a note, or a stroke of a roll) to the notes. */
+static int store_entry(struct parser *p, const struct tp_score_note *note)
 {
     struct tp_score *s = p->score;
     struct tp_score_note *notes =
@@ -790,14 +921,73 @@ static int store_note(struct parser *p, struct tp_score_note *note)
     if (!notes)
         return -1;
     s->notes = notes;
-    note->index = s->note_count;
     s->notes[s->note_count++] = *note;
     return 0;
 }
 
-static int do_note(struct parser *p, const struct statement *st, enum tp_hand hand)
+/* Stores the strokes of a roll (count of them). */
+static int store_roll(struct parser *p, const struct tp_score_note *roll,
+                      enum tp_dynamic dynamic_to, int count)
 {
-    const struct word *w = st->words;
+    for (int k = 0; k < count; k++) {
+        struct tp_score_note stroke = roll_stroke(roll, dynamic_to, k, count);
+        if (store_entry(p, &stroke) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* The note after a roll written `to` it is the roll's last stroke: the
+ * roll's strokes are laid out again so that the note's hand comes next. */
+static int tie_to_roll(struct parser *p, struct tp_score_note *note)
+{
+    struct roll_tie *tie = &p->tie;
+    tie->active = 0;
+    if (note->variation == TP_ROLL)
+        return fail_at(p, note->col,
+                       "a roll written `to` the note after it (line %d) ends on a struck "
+                       "note, not on another roll",
+                       tie->line);
+    int count =
+        roll_stroke_count(tie->roll.duration_s, tie->roll.rate_hz, tie->roll.hand, note->hand);
+    p->score->note_count -= tie->count;
+    if (store_roll(p, &tie->roll, tie->dynamic_to, count) < 0)
+        return -1;
+    note->index = tie->roll.index;
+    note->stroke = count;
+    return store_entry(p, note);
+}
+
+/* A roll written `to` a note that never comes. */
+static int check_no_tie(struct parser *p)
+{
+    if (!p->tie.active)
+        return 0;
+    return tp_error_set(p->err, p->filename, p->tie.line, p->tie.col,
+                        "a roll written `to` the note after it needs a struck note next, "
+                        "not a rest or the end of the score");
+}
+
+/* Stores a note, a roll's strokes, or the note a roll is tied to. */
+static int store_note(struct parser *p, struct tp_score_note *note, enum tp_dynamic dynamic_to,
+                      const struct word *to)
+{
+    if (p->tie.active)
+        return tie_to_roll(p, note);
+    note->index = p->note_number++;
+    if (note->variation != TP_ROLL)
+        return store_entry(p, note);
+    note->rate_hz = p->rate_hz > 0 ? p->rate_hz : tp_roll_rate_hz(note->pitch_hz);
+    int count = roll_stroke_count(note->duration_s, note->rate_hz, note->hand, -1);
+    if (to)
+        p->tie = (struct roll_tie){1, p->line, to->col, *note, dynamic_to, count};
+    return store_roll(p, note, dynamic_to, count);
+}
+
+static int do_note(struct parser *p, const struct statement *whole, enum tp_hand hand)
+{
+    struct statement words = *whole, *st = &words;
+    const struct word *w = whole->words;
     struct tp_score_note note = {.line = p->line,
                                  .col = w[0].col,
                                  .beats = 1.0,
@@ -805,14 +995,10 @@ static int do_note(struct parser *p, const struct statement *st, enum tp_hand ha
                                  .grip = p->grip,
                                  .dynamic = p->dynamic,
                                  .performer = p->performer};
-    if (need_word(p, st, 1,
-                  "variation (legato, tenuto, accent, vertical_accent or "
-                  "staccato)") < 0)
+    if (need_word(p, st, 1, "variation (" VARIATIONS_TEXT ")") < 0)
         return -1;
     if (tp_variation_parse(w[1].text, &note.variation) < 0)
-        return fail(p, w[1].col,
-                    "unknown variation '%s': expected legato, tenuto, "
-                    "accent, vertical_accent or staccato",
+        return fail(p, w[1].col, "unknown variation '%s': expected " VARIATIONS_TEXT,
                     w[1].text);
     if (need_word(p, st, 2, "location (centre, one_third or rim)") < 0)
         return -1;
@@ -821,16 +1007,25 @@ static int do_note(struct parser *p, const struct statement *st, enum tp_hand ha
                     "unknown location '%s': expected centre, center, "
                     "one_third or rim",
                     w[2].text);
-    const struct word *drum_word;
-    if (parse_note_tail(p, st, &note.dynamic, &note.beats, &drum_word) < 0 ||
-        choose_drum(p, drum_word, &note) < 0 ||
+    const struct word *drum_word, *to;
+    enum tp_dynamic dynamic_to = note.dynamic;
+    if (roll_words(p, st, &note, &to) < 0 ||
+        parse_note_tail(p, st, &note.dynamic, &dynamic_to, &note.beats, &drum_word) < 0)
+        return -1;
+    if (dynamic_to != note.dynamic && note.variation != TP_ROLL)
+        return fail(p, w[3].col,
+                    "a hairpin ('%s') is for a roll: expected one dynamic for a single stroke",
+                    w[3].text);
+    if (choose_drum(p, drum_word, &note) < 0 ||
         begin_event(p, w[0].col, note.beats, &note.onset_s, &note.duration_s, &note.tempo_bpm) <
             0 ||
         check_tuned(p, drum_word ? drum_word->col : w[0].col, &note) < 0)
         return -1;
     note.pitch_hz = p->tuned_hz[note.drum];
     p->hand_drum[hand] = note.drum;
-    return store_note(p, &note);
+    if (note.variation == TP_ROLL)
+        p->hand_drum[!hand] = note.drum;
+    return store_note(p, &note, dynamic_to, to);
 }
 
 static int do_statement(struct parser *p, const struct statement *st)
@@ -841,7 +1036,7 @@ static int do_statement(struct parser *p, const struct statement *st)
     } keywords[] = {{"start", do_start}, {"tempo", do_tempo},     {"ramp", do_ramp},
                     {"grip", do_grip},   {"dynamic", do_dynamic}, {"performer", do_performer},
                     {"rest", do_rest},   {"drums", do_drums},     {"setup", do_setup},
-                    {"tune", do_tune}};
+                    {"tune", do_tune},   {"rate", do_rate}};
     const struct word *first = &st->words[0];
     for (size_t i = 0; i < sizeof keywords / sizeof keywords[0]; i++)
         if (strcmp(first->text, keywords[i].keyword) == 0)
@@ -855,7 +1050,8 @@ static int do_statement(struct parser *p, const struct statement *st)
                     first->text);
     return fail(p, first->col,
                 "unknown word '%s': expected a note (" NOTE_FORM
-                ") or start, tempo, ramp, grip, performer, dynamic, rest, drums, setup, tune",
+                ") or start, tempo, ramp, grip, performer, dynamic, rest, drums, setup, tune, "
+                "rate",
                 first->text);
 }
 
@@ -919,6 +1115,8 @@ int tp_score_parse(const char *text, const char *filename,
     if (!copy)
         return tp_error_set(err, p.filename, 0, 0, "out of memory");
     int status = parse_lines(&p, copy);
+    if (status == 0)
+        status = check_no_tie(&p);
     free(copy);
     if (status < 0) {
         tp_score_free(score);

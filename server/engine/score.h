@@ -34,6 +34,12 @@ struct tp_score_note {
     int performer;   /* index into the performer list given to the parser */
     int drum;        /* the drum it plays: 0-based place in the score's set */
     double pitch_hz; /* that drum's tuning at the onset, Hz */
+    /* A roll (variation TP_ROLL) is one entry per stroke, all with the
+     * roll's index: */
+    int stroke;          /* the stroke's number within its note: 0, or 0.. */
+    double dynamic_step; /* a hairpin's stroke: 0..1 of the way from dynamic to
+                            the next louder one */
+    double rate_hz;      /* a roll's strokes per second; 0 for a single stroke */
 };
 
 /* A `tune` line: the pedal retunes a drum from the onset of the event after
@@ -85,6 +91,17 @@ int tp_score_load(const char *path, const struct tp_performer_names *performers,
                   struct tp_score *score, struct tp_error *err);
 
 void tp_score_free(struct tp_score *score);
+
+/* A roll's strokes per second: `rate N` within this range, else by default
+ * from its drum's pitch (tp_roll_rate_hz). */
+#define TP_ROLL_RATE_MIN_HZ 3.0
+#define TP_ROLL_RATE_MAX_HZ 16.0
+
+/* The default rate of a roll on a drum tuned to pitch_hz, strokes/s: slower
+ * on low drums, faster on high ones so that the head sustains without
+ * choking, 7 at D2 and 10.5 at D3, within 6..12 (estimate: 6-8 strokes/s on
+ * a 32-inch drum, 9-12 on a 23-inch). */
+double tp_roll_rate_hz(double pitch_hz);
 
 /* Moves every onset by a normally distributed amount of standard deviation
  * spread_s (at most 3 spreads, and at most a quarter of the gap to the same

@@ -185,18 +185,8 @@ int tp_sim_score_strokes(const struct tp_simulation *sim, const struct tp_score 
                 tp_location_name(note->location));
         struct stroke_record *r = &records[n];
         memset(r, 0, sizeof *r);
-        r->stroke = (struct tp_stroke){
-            .hand = note->hand,
-            .unit = unit,
-            .impact_s = offset_s + note->onset_s,
-            .lead_s = 0.0,
-            .tempo_bpm = note->tempo_bpm,
-            .dynamic = note->dynamic,
-            .target_r = tp_location_radius(note->location),
-            .note = note->index,
-            .drum = note->drum,
-            .pitch_hz = note->pitch_hz,
-        };
+        r->stroke = tp_note_stroke(note, unit);
+        r->stroke.impact_s = offset_s + note->onset_s;
         r->onset_s = r->stroke.impact_s;
     }
     return 0;
@@ -307,8 +297,8 @@ static int check_hit(const struct tp_hit *hit, struct tp_error *err)
 {
     if (hit->hand != TP_LEFT && hit->hand != TP_RIGHT)
         return tp_error_set(err, "", 0, 0, "hit: expected the left or the right hand");
-    if (hit->variation < 0 || hit->variation >= TP_VARIATION_COUNT || hit->location < 0 ||
-        hit->location >= TP_LOCATION_COUNT || hit->dynamic < 0 ||
+    if (hit->variation < 0 || hit->variation >= TP_SINGLE_VARIATION_COUNT ||
+        hit->location < 0 || hit->location >= TP_LOCATION_COUNT || hit->dynamic < 0 ||
         hit->dynamic >= TP_DYNAMIC_COUNT)
         return tp_error_set(err, "", 0, 0, "hit: variation, location or dynamic out of range");
     if (!(hit->tempo_bpm >= 20.0 && hit->tempo_bpm <= 400.0))

@@ -31,6 +31,8 @@ struct tp_impact {
     int note;                  /* the score note it belongs to, -1 for none */
     int hit;                   /* the live hit it belongs to (tp_hit.id), -1 for none */
     int primary;               /* 1 for the first contact of a note, 0 for a rebound */
+    int stroke;                /* the stroke's number within its note: 0, or 0.. for a roll
+                                  (its rebounds too); 0 for none */
     double x_m, y_m;           /* from the head's centre in its plane, +x towards the player */
     double r;                  /* distance / head radius */
     double theta_rad;          /* atan2(y, x) */

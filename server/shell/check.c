@@ -59,6 +59,26 @@ static void print_set(const struct tp_score *score)
     }
 }
 
+/* The rolls: how many, their strokes and their rates. */
+static void print_rolls(const struct tp_score *score)
+{
+    int rolls = 0, strokes = 0;
+    double slowest_hz = 0.0, fastest_hz = 0.0;
+    for (int i = 0; i < score->note_count; i++) {
+        const struct tp_score_note *n = &score->notes[i];
+        if (n->variation != TP_ROLL)
+            continue;
+        rolls += n->stroke == 0;
+        if (strokes++ == 0 || n->rate_hz < slowest_hz)
+            slowest_hz = n->rate_hz;
+        if (n->rate_hz > fastest_hz)
+            fastest_hz = n->rate_hz;
+    }
+    if (rolls > 0)
+        printf("  rolls        %d (%d strokes, %.2f to %.2f strokes/s)\n", rolls, strokes,
+               slowest_hz, fastest_hz);
+}
+
 static void print_summary(const char *path, const struct tp_score *score)
 {
     int per_hand[TP_HAND_COUNT] = {0, 0};
@@ -72,8 +92,10 @@ static void print_summary(const char *path, const struct tp_score *score)
             fastest_bpm = n->tempo_bpm;
     }
     printf("%s: ok\n", path);
-    printf("  notes        %d (left %d, right %d)\n", score->note_count, per_hand[TP_LEFT],
-           per_hand[TP_RIGHT]);
+    int notes = score->note_count > 0 ? score->notes[score->note_count - 1].index + 1 : 0;
+    printf("  notes        %d (left %d, right %d%s)\n", notes, per_hand[TP_LEFT],
+           per_hand[TP_RIGHT], notes < score->note_count ? " strokes" : "");
+    print_rolls(score);
     printf("  rests        %d\n", score->rest_count);
     if (score->note_count > 0)
         printf("  first onset  %.4f s\n", score->notes[0].onset_s);
@@ -87,20 +109,20 @@ static void print_summary(const char *path, const struct tp_score *score)
     double closest_s = closest_same_hand_s(score, &first, &second);
     if (closest_s > 0.0)
         printf("  closest      %.4f s between two impacts of one hand (notes %d, %d)\n",
-               closest_s, first, second);
+               closest_s, score->notes[first].index, score->notes[second].index);
 }
 
 static void print_notes(const struct tp_score *score)
 {
-    printf("  %5s %10s  %-5s  %-15s  %-9s  %-7s  %6s  %9s  %4s  %8s\n", "note", "onset_s",
-           "hand", "variation", "location", "dynamic", "beats", "tempo_bpm", "drum",
-           "pitch_hz");
+    printf("  %5s %10s  %-5s  %-15s  %-9s  %-7s  %6s  %9s  %4s  %8s  %6s\n", "note", "onset_s",
+           "hand", "variation", "location", "dynamic", "beats", "tempo_bpm", "drum", "pitch_hz",
+           "stroke");
     for (int i = 0; i < score->note_count; i++) {
         const struct tp_score_note *n = &score->notes[i];
-        printf("  %5d %10.4f  %-5s  %-15s  %-9s  %-7s  %6g  %9.2f  %4d  %8.2f\n", n->index,
+        printf("  %5d %10.4f  %-5s  %-15s  %-9s  %-7s  %6g  %9.2f  %4d  %8.2f  %6d\n", n->index,
                n->onset_s, tp_hand_name(n->hand), tp_variation_name(n->variation),
                tp_location_name(n->location), tp_dynamic_name(n->dynamic), n->beats,
-               n->tempo_bpm, n->drum + 1, n->pitch_hz);
+               n->tempo_bpm, n->drum + 1, n->pitch_hz, n->stroke);
     }
 }
 

@@ -73,11 +73,10 @@ int tp_render_write_events(const struct tp_contact_log *log, const char *path)
           file);
     for (int i = 0; i < log->count; i++) {
         const struct tp_impact *c = &log->rows[i];
-        /* stroke: every note is one stroke (0) until rolls number theirs */
-        fprintf(file, "%.4f,%s,%d,%d,%.5f,%.5f,%.4f,%.4f,%.4f,%.3f,%.2f,%.6f,%d,%.3f,0\n",
+        fprintf(file, "%.4f,%s,%d,%d,%.5f,%.5f,%.4f,%.4f,%.4f,%.3f,%.2f,%.6f,%d,%.3f,%d\n",
                 c->time_s, tp_hand_name(c->hand), c->note, c->primary, c->x_m, c->y_m, c->r,
                 c->theta_rad, c->velocity_mps, c->force_n, c->contact_ms, c->impulse_ns,
-                c->drum, c->pitch_hz);
+                c->drum, c->pitch_hz, c->stroke);
     }
     return tp_render_close_output(file, path);
 }
