@@ -82,6 +82,17 @@ static int check_reach(const struct tp_score_note *n, const struct tp_drum_set *
     return 0;
 }
 
+/* What would make a roll's stroke, the note a roll is tied to, or the note
+ * after a roll playable. */
+static const char *roll_gap_advice(const struct tp_score_note *n)
+{
+    if (n->variation == TP_ROLL)
+        return "lower the roll's rate (`rate N`)";
+    if (n->stroke > 0)
+        return "lower the roll's rate (`rate N`) or end it on a softer stroke";
+    return "give the roll or the note more room, or play the note with the other hand";
+}
+
 /* A roll's stroke, or the note it is tied to, too soon after its hand's
  * previous stroke: which stroke, and what would work. */
 static int roll_gap_error(const struct tp_score_note *n, const struct tp_score_note *previous,
@@ -93,10 +104,7 @@ static int roll_gap_error(const struct tp_score_note *n, const struct tp_score_n
                         "%d) is %.3f s before; a %s %s stroke needs %.3f s: %s",
                         n->index, n->stroke, tp_hand_name(n->hand), previous->index,
                         previous->stroke, gap_s, tp_variation_name(n->variation),
-                        tp_dynamic_name(n->dynamic), need_s,
-                        n->variation == TP_ROLL
-                            ? "lower the roll's rate (`rate N`)"
-                            : "lower the roll's rate (`rate N`) or end it on a softer stroke");
+                        tp_dynamic_name(n->dynamic), need_s, roll_gap_advice(n));
 }
 
 /* The note comes late enough after its hand's previous one (NULL: none). */

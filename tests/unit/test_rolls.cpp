@@ -118,8 +118,8 @@ evenness roll_evenness(const char *drum, double rate)
     double mean = 0;
     for (double f : forces)
         mean += f / forces.size();
-    return {(int)p.primaries.size(), cv(intervals), cv(forces), mean, closest_rebound_s(p),
-            p.watchdogs};
+    return {(int)p.primaries.size(), cv(intervals), cv(forces), mean,
+            closest_rebound_s(p),    p.watchdogs};
 }
 
 std::vector<double> roll_forces(const std::string &roll_line)
@@ -178,7 +178,8 @@ TEST_CASE("a roll starts with the hand written and fits whole strokes into its l
     CHECK(s.score.notes[6].onset_s - s.score.notes[0].onset_s == Approx(6.0 / 7.0));
 }
 
-TEST_CASE("a roll's default rate follows its drum's pitch: slower on low drums", "[roll-figures]")
+TEST_CASE("a roll's default rate follows its drum's pitch: slower on low drums",
+          "[roll-figures]")
 {
     CHECK(tp_roll_rate_hz(73.42) == Approx(7.0).margin(0.01));   /* D2 */
     CHECK(tp_roll_rate_hz(146.83) == Approx(10.5).margin(0.01)); /* D3 */
@@ -299,7 +300,8 @@ TEST_CASE("a roll's strokes are primary impacts numbered in order, all of the ro
     }
 }
 
-TEST_CASE("a roll at a constant dynamic is even on every drum size at 6 to 12 strokes/s", "[roll-figures]")
+TEST_CASE("a roll at a constant dynamic is even on every drum size at 6 to 12 strokes/s",
+          "[roll-figures]")
 {
     const char *drums[] = {"32:D2", "29:F2", "26:A2", "23:D3"};
     double worst_onset = 0, worst_force = 0, closest = INFINITY;
@@ -340,12 +342,11 @@ TEST_CASE("a crescendo roll grows in force across the single strokes' pp-to-ff r
         rises += up[k] > up[k - 1];
     for (size_t k = 1; k < down.size(); k++)
         falls += down[k] < down[k - 1];
-    WARN("roll pp<ff at 8 strokes/s: " << up.front() << " N to " << up.back() << " N, "
-                                       << rises << " of " << up.size() - 1
-                                       << " steps louder; single legato pp " << pp_n
-                                       << " N, ff " << ff_n << " N; ff>pp " << down.front()
-                                       << " N to " << down.back() << " N, " << falls << " of "
-                                       << down.size() - 1 << " steps softer");
+    WARN("roll pp<ff at 8 strokes/s: "
+         << up.front() << " N to " << up.back() << " N, " << rises << " of " << up.size() - 1
+         << " steps louder; single legato pp " << pp_n << " N, ff " << ff_n << " N; ff>pp "
+         << down.front() << " N to " << down.back() << " N, " << falls << " of "
+         << down.size() - 1 << " steps softer");
     CHECK(rises == (int)up.size() - 1);
     CHECK(falls == (int)down.size() - 1);
     /* the roll's wrist stroke strikes a few per cent softer than a single
