@@ -275,7 +275,7 @@ $(ASAN_OBJ)/server/shell/midi_read.o: CPPFLAGS += $(SMF_CFLAGS)
 
 $(ASAN_DAEMON): $(call objects_in,$(ASAN_OBJ),$(SHELL_SRC)) $(ASAN_LIBS_OBJ)
 	@mkdir -p $(@D)
-	$(ASAN_CC) $(ASAN_FLAGS) -o $@ $^ $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
+	$(ASAN_CC) $(ASAN_FLAGS) -o $@ $^ $(SHELL_LIBS) $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
 
 $(ASAN_UNIT_BIN): $(call objects_in,$(ASAN_OBJ),$(UNIT_SRC)) $(ASAN_LIBS_OBJ)
 	$(ASAN_CXX) $(ASAN_FLAGS) $(WRAP_HEAP) -o $@ $^ $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)

@@ -227,7 +227,8 @@ static void add(struct text *t, const char *fmt, ...)
         va_list args;
         va_start(args, fmt);
         size_t room = t->capacity - t->length;
-        int n = t->failed ? 0 : vsnprintf(t->s + t->length, room, fmt, args);
+        char *at = t->s ? t->s + t->length : NULL; /* nothing yet: only measure */
+        int n = t->failed ? 0 : vsnprintf(at, room, fmt, args);
         va_end(args);
         if (t->failed || (size_t)n < room) {
             t->length += (size_t)n;

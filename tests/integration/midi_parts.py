@@ -122,7 +122,7 @@ def compare(mid, events_csv, check_v):
     rows = {}
     for line in open(check_v):
         words = line.split()
-        if len(words) == 10 and words[0].isdigit():
+        if len(words) >= 10 and words[0].isdigit():  # note .. pitch_hz [stroke]
             rows[int(words[0])] = words
     report(f"{mid}: a primary impact per note", len(primary) == len(ons),
            f"{len(primary)} of {len(ons)}")
