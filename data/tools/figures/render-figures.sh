@@ -5,10 +5,7 @@
 #
 # usage: render-figures.sh demo|figures DAEMON DATA_DIR OUT_DIR
 #   demo     DATA_DIR/scores/demo.score -> OUT_DIR/demo.wav, demo-events.csv,
-#            demo-trajectory.csv, demo.bvh, demo-tips.png, demo-impact-map.png;
-#            DATA_DIR/scores/four-drums.score (the standard four, a pedal
-#            change) -> OUT_DIR/four-drums.wav (stereo), four-drums-events.csv,
-#            four-drums-trajectory.csv, four-drums-tips.png, four-drums-map.png
+#            demo-trajectory.csv, demo.bvh, demo-tips.png, demo-impact-map.png
 #   figures  the paper's Figure 6 (automatic against bad gains), Figure 7
 #            (accelerando-decelerando), Figure 8 (legato and accents at a
 #            changing tempo) and an impact map like Figure 9(c), as
@@ -46,42 +43,12 @@ plot_map() { # PREFIX PNG
     gnuplot -e "events='$1-events.csv'; radius=0.33; out='$2'" "$here/impact-map.gp"
 }
 
-# The sizes of a score's `drums` line by place, and its places from the
-# player's left to right (the german setup lists them from the right).
-set_sizes() { # SCORE
-    awk '$1 == "drums" { for (i = 2; i <= NF && $i !~ /^#/; i++) { split($i, d, ":"); printf "%s ", d[1] } }' "$1"
-}
-set_order() { # SCORE
-    local n
-    n=$(set_sizes "$1" | wc -w)
-    if grep -qE '^setup[[:space:]]+german' "$1"; then seq -s ' ' "$n" -1 1; else seq -s ' ' 1 "$n"; fi
-}
-
-plot_drums() { # SCORE PREFIX TITLE PNG: every drum's impacts, a panel each
-    local sizes order pitches
-    sizes=$(set_sizes "$1") order=$(set_order "$1")
-    pitches=$(awk -F, -v n="$(wc -w <<<"$sizes")" '
-        NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-        $col["primary"] == 1 { d = $col["drum"]; if (!(d in first)) first[d] = $col["pitch_hz"]; last[d] = $col["pitch_hz"] }
-        END { for (d = 1; d <= n; d++) printf "%s %s ", (d in first ? first[d] : 0), (d in last ? last[d] : 0) }' \
-        "$2-events.csv")
-    gnuplot -e "events='$2-events.csv'; sizes='$sizes'; order='$order'; pitches='$pitches'; title='$3'; out='$4'" \
-        "$here/drums-map.gp"
-}
-
 demo() {
     render demo "$out/demo" --audio "$out/demo.wav" --motion "$out/demo.bvh"
     plot_tips "$out/demo" "demo.score: stick-tip heights" split "$out/demo-tips.png"
     plot_map "$out/demo" "$out/demo-impact-map.png"
     echo "wrote $out/demo.wav, $out/demo-events.csv, $out/demo-trajectory.csv," \
         "$out/demo.bvh, $out/demo-tips.png, $out/demo-impact-map.png"
-    render four-drums "$out/four-drums" --audio "$out/four-drums.wav"
-    plot_tips "$out/four-drums" "four-drums.score: stick-tip heights" split "$out/four-drums-tips.png"
-    plot_drums "$scores/four-drums.score" "$out/four-drums" \
-        "four-drums.score: the impacts on each drum, from the player's left to right" \
-        "$out/four-drums-map.png"
-    echo "wrote $out/four-drums.wav, $out/four-drums-events.csv," \
-        "$out/four-drums-trajectory.csv, $out/four-drums-tips.png, $out/four-drums-map.png"
 }
 
 figures() {
