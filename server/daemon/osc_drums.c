@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "osc_daemon.h"
+#include "playable.h"
 
 static double now_s(const struct tp_osc_daemon *daemon)
 {
@@ -184,24 +185,26 @@ static int drum_by_pitch(const struct tp_osc_drums *drums, double pitch_hz,
                         tp_pitch_name(pitch_hz, name, sizeof name), pitch_hz, tunings);
 }
 
-/* The performer plays the drum in front of them only, of the size the
- * planner aims at (playable.h says the same of a score's notes). */
+/* A live hit's drum refused as playable.h's rule refuses a score's note. */
 static int check_reachable(const struct tp_drum_set *set, int d, struct tp_error *err)
 {
-    int front = tp_drum_set_front(set);
-    if (front != d)
+    switch (tp_drum_reach(set, d)) {
+    case TP_REACH_OK: return 0;
+    case TP_REACH_NO_FRONT:
+    case TP_REACH_NOT_FRONT:
         return tp_error_set(err, "", 0, 0,
                             "drum %d is not the drum in front of the player (%s): the "
                             "performer cannot reach it yet",
                             d + 1,
-                            front < 0 ? "the middle two of an even set stand to either side"
-                                      : "the middle one");
-    if (fabs(set->drums[d].size_in - TP_DEFAULT_DRUM_SIZE_IN) > 1e-9)
-        return tp_error_set(err, "", 0, 0,
-                            "drum %d is %g inches: the performer aims at a %g-inch head only "
-                            "yet",
-                            d + 1, set->drums[d].size_in, TP_DEFAULT_DRUM_SIZE_IN);
-    return 0;
+                            tp_drum_set_front(set) < 0
+                                ? "the middle two of an even set stand to either side"
+                                : "the middle one");
+    case TP_REACH_SIZE: break;
+    }
+    return tp_error_set(err, "", 0, 0,
+                        "drum %d is %g inches: the performer aims at a %g-inch head only "
+                        "yet",
+                        d + 1, set->drums[d].size_in, TP_DEFAULT_DRUM_SIZE_IN);
 }
 
 int tp_osc_drums_for_hit(struct tp_osc_daemon *daemon, const struct tp_osc_hit *hit,

@@ -55,31 +55,44 @@ static int check_player(const struct tp_score_note *n, const struct tp_score_not
 
 /* The note is on the drum in front of the player, a head of the size the
  * planner aims at: the body does not turn to the other drums of a set yet. */
+enum tp_reach tp_drum_reach(const struct tp_drum_set *set, int drum)
+{
+    int front = tp_drum_set_front(set);
+    if (front < 0)
+        return TP_REACH_NO_FRONT;
+    if (drum != front)
+        return TP_REACH_NOT_FRONT;
+    if (fabs(set->drums[front].radius_m - TP_STROKE_HEAD_RADIUS_M) > 1e-9)
+        return TP_REACH_SIZE;
+    return TP_REACH_OK;
+}
+
 static int check_reach(const struct tp_score_note *n, const struct tp_drum_set *set,
                        const char *filename, struct tp_error *err)
 {
     int front = tp_drum_set_front(set);
-    if (front < 0)
+    switch (tp_drum_reach(set, n->drum)) {
+    case TP_REACH_OK: return 0;
+    case TP_REACH_NO_FRONT:
         return tp_error_set(err, filename, n->line, n->col,
                             "note %d: no drum of a set of %d stands in front of the player "
                             "(the middle two are to either side): the performer cannot "
                             "reach drum %d yet",
                             n->index, set->count, n->drum + 1);
-    const struct tp_set_drum *drum = &set->drums[front];
-    if (n->drum != front)
+    case TP_REACH_NOT_FRONT:
         return tp_error_set(err, filename, n->line, n->col,
                             "note %d: drum %d (%g-inch) is not the drum in front of the "
                             "player (drum %d, %g-inch): the performer cannot reach it yet",
                             n->index, n->drum + 1, set->drums[n->drum].size_in, front + 1,
-                            drum->size_in);
-    if (fabs(drum->radius_m - TP_STROKE_HEAD_RADIUS_M) > 1e-9)
-        return tp_error_set(err, filename, n->line, n->col,
-                            "note %d: the drum in front of the player (drum %d) is %g "
-                            "inches: the performer aims at a %g-inch head (radius %g m) only "
-                            "yet",
-                            n->index, front + 1, drum->size_in, TP_DEFAULT_DRUM_SIZE_IN,
-                            TP_STROKE_HEAD_RADIUS_M);
-    return 0;
+                            set->drums[front].size_in);
+    case TP_REACH_SIZE: break;
+    }
+    return tp_error_set(err, filename, n->line, n->col,
+                        "note %d: the drum in front of the player (drum %d) is %g "
+                        "inches: the performer aims at a %g-inch head (radius %g m) only "
+                        "yet",
+                        n->index, front + 1, set->drums[front].size_in, TP_DEFAULT_DRUM_SIZE_IN,
+                        TP_STROKE_HEAD_RADIUS_M);
 }
 
 /* What would make a roll's stroke, the note a roll is tied to, or the note
