@@ -89,7 +89,8 @@ stop_daemon
 DPID=""
 
 # 3000 refusals in about a second at -v: at most 20 lines a second, and the
-# count of those left out.
+# count of those left out.  The client waits for a /pong after every hundred,
+# so no datagram is lost to a full socket buffer on a slow (ASan) build.
 : >"$OUT/serve-flood.log"
 timeout -s KILL 60 "$DAEMON" serve --port 0 --data data -v 2>"$OUT/serve-flood.log" &
 DPID=$!
@@ -101,8 +102,8 @@ import tposc
 client = tposc.Client(int(sys.argv[1]))
 for i in range(3000):
     client.send("/tempo", "fast")
-    if i % 100 == 0:
-        time.sleep(0.02)
+    if i % 100 == 99 and client.ping_ms(10.0) is None:
+        sys.exit("no /pong after %d refusals" % (i + 1))
 client.ping_ms()
 EOF
 sleep 1.1
