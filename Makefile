@@ -47,6 +47,10 @@ PKG_CFLAGS := $(shell pkg-config --cflags ode liblo sndfile 2>/dev/null)
 ENGINE_LIBS := -lode -lpthread -lm
 DAEMON_LIBS := -llo
 SYNTH_LIBS := -lsndfile -lm
+# Standard MIDI Files are read by libsmf (server/doc/score-format.md, "MIDI
+# files"), in the shell only: its GLib include path is given to midi_read.c.
+SMF_CFLAGS := $(shell pkg-config --cflags smf 2>/dev/null)
+SHELL_LIBS := $(or $(shell pkg-config --libs smf 2>/dev/null),-lsmf -lglib-2.0)
 TP_DATADIR_FLAG := -DTP_DATADIR='"$(PREFIX)/share/timpanist"'
 
 # ---------------------------------------------------------------------------
@@ -105,7 +109,7 @@ all: $(DAEMON) externals
 # Debian 12 packages: the contract's, and what the tests and tools use besides.
 DEB_PACKAGES := libode-dev liblo-dev liblo-tools puredata-core puredata-dev \
 	libsndfile1-dev catch2 pd-lib-builder gnuplot-nox fluidsynth fluid-soundfont-gm \
-	pkg-config xvfb xauth imagemagick clang libclang-rt-14-dev valgrind clang-format-14 gem \
+	libsmf-dev pkg-config xvfb xauth imagemagick clang libclang-rt-14-dev valgrind clang-format-14 gem \
 	python3-venv
 
 deps:
@@ -146,6 +150,7 @@ $(BUILD)/pic/%.o: %.c | $(DEPS_STAMP)
 	  $(SYNTH_NUMERICS) -fPIC $(DEPFLAGS) -c $< -o $@
 
 $(OBJ)/server/shell/main.o: CPPFLAGS += $(TP_DATADIR_FLAG)
+$(OBJ)/server/shell/midi_read.o: CPPFLAGS += $(SMF_CFLAGS)
 $(OBJ)/server/shell/usage.o: CPPFLAGS += $(TP_DATADIR_FLAG)
 
 archive = @mkdir -p $(@D) && rm -f $@ && ar rcs $@ $^ && echo "ar $@"
@@ -161,7 +166,7 @@ $(SYNTH_PIC_LIB): $(SYNTH_PIC_OBJ)
 
 $(DAEMON): $(SHELL_OBJ) $(DAEMON_LIB) $(ENGINE_LIB) $(SYNTH_LIB)
 	$(CC) $(CFLAGS) -o $@ $(SHELL_OBJ) $(DAEMON_LIB) $(ENGINE_LIB) $(SYNTH_LIB) \
-	  $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
+	  $(SHELL_LIBS) $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
 
 # The unit tests count the libraries' heap calls (tests/unit/allocation_count.cpp).
 WRAP_HEAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc
@@ -195,7 +200,7 @@ pd-externals/%.pd_linux: $(BUILD)/pd/.built
 BIN := $(BUILD)/bin
 TEST_PROGRAMS := $(BIN)/tp-osc-client $(BIN)/tp-osc-flood $(BIN)/bench-osc \
 	$(BIN)/bench_physics $(BIN)/bench_membrane $(BIN)/bench_flood $(BIN)/stroke_levels \
-	$(BIN)/audio_peaks $(BIN)/gen-gestures $(BIN)/make_stroke_midi $(BIN)/finish_stroke \
+	$(BIN)/audio_peaks $(BIN)/audio_partial $(BIN)/gen-gestures $(BIN)/make_stroke_midi $(BIN)/finish_stroke \
 	$(BIN)/osc-seeds
 test-programs: $(TEST_PROGRAMS)
 
@@ -214,7 +219,8 @@ $(BIN)/bench_physics: $(OBJ)/tests/bench/physics/bench_physics.o $(ENGINE_LIB)
 $(BIN)/gen-gestures: $(OBJ)/data/tools/gen-gestures.o $(ENGINE_LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -o $@ $^ $(ENGINE_LIBS)
-$(BIN)/bench_membrane $(BIN)/bench_flood $(BIN)/stroke_levels $(BIN)/audio_peaks: $(BIN)/%: \
+$(BIN)/bench_membrane $(BIN)/bench_flood $(BIN)/stroke_levels $(BIN)/audio_peaks \
+		$(BIN)/audio_partial: $(BIN)/%: \
 		$(OBJ)/tests/bench/synth/%.o $(SYNTH_LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -o $@ $^ $(SYNTH_LIBS)
@@ -265,10 +271,11 @@ $(ASAN_OBJ)/%.o: %.cpp | $(DEPS_STAMP)
 	  $(ASAN_CXX_EXTRA) $(DEPFLAGS) -c $< -o $@
 
 $(ASAN_OBJ)/server/shell/main.o $(ASAN_OBJ)/server/shell/usage.o: CPPFLAGS += $(TP_DATADIR_FLAG)
+$(ASAN_OBJ)/server/shell/midi_read.o: CPPFLAGS += $(SMF_CFLAGS)
 
 $(ASAN_DAEMON): $(call objects_in,$(ASAN_OBJ),$(SHELL_SRC)) $(ASAN_LIBS_OBJ)
 	@mkdir -p $(@D)
-	$(ASAN_CC) $(ASAN_FLAGS) -o $@ $^ $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
+	$(ASAN_CC) $(ASAN_FLAGS) -o $@ $^ $(SHELL_LIBS) $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
 
 $(ASAN_UNIT_BIN): $(call objects_in,$(ASAN_OBJ),$(UNIT_SRC)) $(ASAN_LIBS_OBJ)
 	$(ASAN_CXX) $(ASAN_FLAGS) $(WRAP_HEAP) -o $@ $^ $(DAEMON_LIBS) $(ENGINE_LIBS) $(SYNTH_LIBS)
@@ -361,8 +368,8 @@ bench: all $(UNIT_BIN) test-programs
 demo: $(DAEMON)
 	@data/tools/figures/render-figures.sh demo $(DAEMON) data out
 
-figures: $(DAEMON)
-	@data/tools/figures/render-figures.sh figures $(DAEMON) data out
+figures: $(DAEMON) $(BIN)/bench-osc
+	@BENCH_OSC=$(BIN)/bench-osc data/tools/figures/render-figures.sh figures $(DAEMON) data out
 
 # The main Pd patch and its 3-D view (Gem, Mesa's software renderer) under
 # Xvfb, captured with ImageMagick into out/timpanist.png and out/tp-gem-view.png.

@@ -123,6 +123,8 @@ struct unit_profile {
     double top_height_m; /* the ball's height at the top */
     double limit_scale;  /* the largest scale that keeps the downstroke
                                        out of the joints' saturation bands */
+    int quick_lift;      /* a roll stroke: lifts off the head at its captured
+                            pace whatever the dynamic (lift_warp) */
 };
 
 /* Plan time of unit time u: t_s[k] at u_s[k], warp linear in u between knots. */
@@ -139,6 +141,9 @@ struct planned_stroke {
     double scale;            /* preparation scale s about the strike's poses */
     struct time_map map;
     double start_s, end_s;       /* the warped unit's first and last frame */
+    double from_s, until_s;      /* when it is played from and until: start_s
+                                    and end_s, or for a from_top stroke the top
+                                    of its preparation and of its lift */
     double offset_q[TP_ARM_DOF]; /* location correction at impact (right arm) */
     double limit_min_rad[TP_ARM_DOF], limit_max_rad[TP_ARM_DOF]; /* joint limits */
     double knee_min_rad[TP_ARM_DOF], knee_max_rad[TP_ARM_DOF];   /* saturation starts */
@@ -159,7 +164,9 @@ struct tp_planner {
     double head_radius_m;
     struct tp_skeleton skeleton;
     double ready_q[TP_HAND_COUNT][TP_ARM_DOF];
-    struct unit_profile *profiles; /* by unit of the database, found on demand */
+    double rest_q[TP_HAND_COUNT][TP_ARM_DOF]; /* the ready pose or the stance's,
+                                                 right arm's convention */
+    struct unit_profile *profiles;            /* by unit of the database, found on demand */
     struct stroke_list hand[TP_HAND_COUNT];
     /* The drums aimed at: centre in the world's head plane, head radius, and
      * the torso's yaw that faces it (its shoulders' midpoint towards it). */
@@ -377,6 +384,7 @@ static void profile_unit(const struct tp_gesture_db *db, const struct tp_skeleto
     p->speed_mps = contact_speed_mps(&sk, unit, p);
     find_tops(&sk, unit, p);
     p->limit_scale = downstroke_limit_scale(playing ? playing : &sk, unit, p);
+    p->quick_lift = unit->variation == TP_ROLL;
     p->ready = 1;
 }
 
@@ -406,6 +414,25 @@ static const struct unit_profile *unit_profile_of(const struct tp_planner *plann
 
 /* ---- the time map ------------------------------------------------------ */
 
+/* The warp of the lift after the strike: the strike's (a softer stroke
+ * strikes and lifts more slowly, in proportion to its speed), but never
+ * slower than as captured for a roll stroke, which must leave the head at
+ * once: a slow lift at pp lets the stick fall back on the head about 25 ms
+ * after the stroke, before the other hand's. The stick meets the head at the
+ * downstroke's pace either way. */
+static double lift_warp(const struct unit_profile *p, double strike)
+{
+    return p->quick_lift ? fmin(strike, 1.0) : strike;
+}
+
+/* ... and from the contact to the lowest point: a roll stroke's no slower
+ * than twice as captured, which at pp (2.7 times) presses the stick on
+ * the head for less long and lets it go sooner. */
+static double contact_warp(const struct unit_profile *p, double strike)
+{
+    return p->quick_lift ? fmin(strike, 2.0) : strike;
+}
+
 /* The knots of a stroke's map from its profile and warps (t from 0 at the
  * unit's start): the preparation, the downstroke, the strike and lift, the
  * return. */
@@ -423,8 +450,9 @@ static void time_map_make(struct time_map *m, const struct unit_profile *p, doub
                                   p->lift_u_s - lift_ramp,
                                   p->lift_u_s + lift_ramp,
                                   p->end_u_s};
-    const double w[TIME_KNOTS] = {preparation, preparation, down,        down,
-                                  strike,      strike,      preparation, preparation};
+    const double w[TIME_KNOTS] = {
+        preparation,          preparation, down,       down, contact_warp(p, strike),
+        lift_warp(p, strike), preparation, preparation};
     m->u_s[0] = u[0];
     m->t_s[0] = 0.0;
     m->warp[0] = w[0];
@@ -477,6 +505,10 @@ static double time_map_u(const struct time_map *m, double t_s, double *rate)
  * 0 at the ends of the warped unit, 1 at its impact, flat there. */
 static double offset_weight(const struct planned_stroke *ps, double t_s, double *rate)
 {
+    if (ps->stroke.from_top && t_s <= ps->plan_impact_s) {
+        *rate = 0;
+        return 1;
+    }
     double from = t_s <= ps->plan_impact_s ? ps->start_s : ps->end_s;
     double span = ps->plan_impact_s - from;
     if (fabs(span) < 1e-9) {
@@ -517,8 +549,10 @@ static double scale_at(const struct planned_stroke *ps, double u_s, const double
 static void stroke_eval(const struct planned_stroke *ps, double t_s, struct tp_arm_target *out)
 {
     double q[TP_ARM_DOF], dq[TP_ARM_DOF], u_rate;
-    double u = time_map_u(&ps->map, t_s - ps->start_s, &u_rate);
+    double u = time_map_u(&ps->map, fmax(t_s, ps->from_s) - ps->start_s, &u_rate);
     unit_eval(ps->stroke.unit, u, q, dq);
+    if (t_s < ps->from_s) /* held at the top of a from_top stroke */
+        u_rate = 0;
     const double *pivot;
     double scale = scale_at(ps, u, &pivot);
     double rate, w = offset_weight(ps, t_s, &rate);
@@ -642,12 +676,34 @@ struct stroke_room {
     double fit_s, down_s;
 };
 
+/* The striking speed and the preparation height a stroke asks for (its
+ * variation, dynamic, a hairpin's step and tempo), m/s and m. */
+static double stroke_speed_mps(const struct tp_stroke *stroke)
+{
+    return tp_stroke_striking_speed_step_mps(stroke->unit->variation, stroke->dynamic,
+                                             stroke->dynamic_step);
+}
+
+static double stroke_preparation_m(const struct tp_stroke *stroke)
+{
+    const struct tp_gesture_unit *unit = stroke->unit;
+    return tp_stroke_preparation_height_step_m(unit->grip, unit->variation, stroke->dynamic,
+                                               stroke->dynamic_step, stroke->tempo_bpm);
+}
+
+/* The warp of a stroke's strike (from the contact on): the one that brings
+ * the unit's tip into the head at the stroke's striking speed. */
+static double strike_warp(const struct tp_stroke *stroke, const struct unit_profile *p)
+{
+    return p->speed_mps / stroke_speed_mps(stroke);
+}
+
 /* The lowest preparation scale of a stroke of unit profile p that still
  * reaches its dynamic's striking speed (tp_stroke_min_preparation_m), within
  * the joints' room. */
 static double lowest_scale(const struct tp_stroke *stroke, const struct unit_profile *p)
 {
-    double speed_mps = tp_stroke_striking_speed_mps(stroke->unit->variation, stroke->dynamic);
+    double speed_mps = stroke_speed_mps(stroke);
     double highest = fmin(p->limit_scale, SCALE_MAX);
     return clamp(tp_stroke_min_preparation_m(speed_mps) / p->top_height_m, SCALE_MIN, highest);
 }
@@ -664,12 +720,10 @@ static void stroke_warps(const struct tp_stroke *stroke, const struct unit_profi
     double captured_bpm = unit->tempo_bpm > 0 ? unit->tempo_bpm : stroke->tempo_bpm;
     double reference =
         tp_stroke_preparation_height_m(unit->grip, unit->variation, TP_MF, captured_bpm);
-    double wanted = tp_stroke_preparation_height_m(unit->grip, unit->variation, stroke->dynamic,
-                                                   stroke->tempo_bpm);
-    double speed_mps = tp_stroke_striking_speed_mps(unit->variation, stroke->dynamic);
+    double wanted = stroke_preparation_m(stroke);
     double highest = fmin(p->limit_scale, SCALE_MAX);
     double lowest = lowest_scale(stroke, p);
-    *strike = p->speed_mps / speed_mps;
+    *strike = strike_warp(stroke, p);
     *scale = reference > 0 ? clamp(wanted / reference, lowest, highest) : 1.0;
     *preparation = tempo_warp(unit, stroke->tempo_bpm);
     double down_u_s = *strike * (p->contact_u_s - p->top_u_s);
@@ -716,6 +770,9 @@ static void plan_timing(const struct tp_planner *planner, struct stroke_list *li
     time_map_make(&ps->map, p, preparation, scale * strike, strike);
     ps->start_s = ps->plan_impact_s - time_map_t(&ps->map, p->impact_u_s);
     ps->end_s = ps->start_s + ps->map.t_s[TIME_KNOTS - 1];
+    ps->from_s = ps->stroke.from_top ? top_time_s(ps) : ps->start_s;
+    ps->until_s =
+        ps->stroke.from_top ? ps->start_s + time_map_t(&ps->map, p->lift_u_s) : ps->end_s;
     solve_location_offset(planner, ps);
     plan_limits(planner, ps);
 }
@@ -732,13 +789,13 @@ static void plan_blend(struct stroke_list *list, int i)
 {
     struct planned_stroke *a = &list->items[i];
     a->via_ready = 1;
-    a->blend_from_s = a->end_s;
-    a->blend_to_s = a->end_s + READY_BLEND_S;
+    a->blend_from_s = a->until_s;
+    a->blend_to_s = a->until_s + READY_BLEND_S;
     if (i + 1 == list->count)
         return;
     const struct planned_stroke *b = &list->items[i + 1];
-    if (b->start_s >= a->end_s + MIN_READY_BLEND_S) {
-        a->blend_to_s = fmin(a->blend_to_s, b->start_s);
+    if (b->from_s >= a->until_s + MIN_READY_BLEND_S) {
+        a->blend_to_s = fmin(a->blend_to_s, b->from_s);
         return;
     }
     double gap_s = b->plan_impact_s - a->plan_impact_s, span_s = MIN_BLEND_SHARE * gap_s;
@@ -748,8 +805,8 @@ static void plan_blend(struct stroke_list *list, int i)
         lo = a->plan_impact_s + IMPACT_GUARD_SHARE * gap_s;
         hi = b->plan_impact_s - IMPACT_GUARD_SHARE * gap_s;
     }
-    double earliest = fmax(lo, fmin(b->start_s, hi - span_s));
-    double from = clamp(b->start_s, earliest, hi), to = clamp(a->end_s, from, hi);
+    double earliest = fmax(lo, fmin(b->from_s, hi - span_s));
+    double from = clamp(b->from_s, earliest, hi), to = clamp(a->until_s, from, hi);
     if (to - from < span_s) {
         to = fmin(from + span_s, hi);
         from = fmax(earliest, to - span_s);
@@ -956,15 +1013,21 @@ void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *se
     plan_torso(planner);
 }
 
+/* The unit has frames to play. */
+static int unit_usable(const struct tp_gesture_unit *unit)
+{
+    return unit && unit->frame_rate_hz > 0 && unit->frame_count >= 2;
+}
+
 int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *stroke,
                           struct tp_error *err)
 {
     const struct tp_gesture_unit *unit = stroke->unit;
     if (stroke->hand != TP_LEFT && stroke->hand != TP_RIGHT)
         return tp_error_set(err, "", 0, 0, "stroke of note %d: no such hand", stroke->note);
-    if (!unit || unit->frame_count < 2 || !(unit->frame_rate_hz > 0) ||
-        unit->impact_frame < 0 || unit->impact_frame >= unit->frame_count ||
-        unit->performer < 0 || unit->performer >= planner->db->performer_count)
+    if (!unit_usable(unit) || unit->impact_frame < 0 ||
+        unit->impact_frame >= unit->frame_count || unit->performer < 0 ||
+        unit->performer >= planner->db->performer_count)
         return tp_error_set(err, "", 0, 0,
                             "stroke of note %d: expected a unit of a known performer "
                             "with at least 2 frames and its impact frame inside them",
@@ -996,6 +1059,32 @@ int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *st
     return 0;
 }
 
+/* A roll's stroke is played at its hand's beat, half the roll's rate. */
+static double stroke_tempo_bpm(const struct tp_score_note *note)
+{
+    if (!(note->rate_hz > 0))
+        return note->tempo_bpm;
+    return clamp(30.0 * note->rate_hz, TP_TEMPO_MIN_BPM, TP_TEMPO_MAX_BPM);
+}
+
+struct tp_stroke tp_note_stroke(const struct tp_score_note *note,
+                                const struct tp_gesture_unit *unit)
+{
+    return (struct tp_stroke){
+        .hand = note->hand,
+        .unit = unit,
+        .impact_s = note->onset_s,
+        .tempo_bpm = stroke_tempo_bpm(note),
+        .dynamic = note->dynamic,
+        .target_r = tp_location_radius(note->location),
+        .note = note->index,
+        .drum = note->drum,
+        .pitch_hz = note->pitch_hz,
+        .stroke = note->stroke,
+        .dynamic_step = note->dynamic_step,
+    };
+}
+
 int tp_planner_add_score(struct tp_planner *planner, const struct tp_score *score,
                          const double *lead_s, struct tp_error *err)
 {
@@ -1010,18 +1099,8 @@ int tp_planner_add_score(struct tp_planner *planner, const struct tp_score *scor
                                 note->index, tp_grip_name(note->grip),
                                 tp_variation_name(note->variation),
                                 tp_location_name(note->location), note->performer);
-        struct tp_stroke stroke = {
-            .hand = note->hand,
-            .unit = unit,
-            .impact_s = note->onset_s,
-            .lead_s = lead_s ? lead_s[n] : 0.0,
-            .tempo_bpm = note->tempo_bpm,
-            .dynamic = note->dynamic,
-            .target_r = tp_location_radius(note->location),
-            .note = note->index,
-            .drum = note->drum,
-            .pitch_hz = note->pitch_hz,
-        };
+        struct tp_stroke stroke = tp_note_stroke(note, unit);
+        stroke.lead_s = lead_s ? lead_s[n] : 0.0;
         if (tp_planner_add_stroke(planner, &stroke, err) != 0) {
             if (err) {
                 err->line = note->line;
@@ -1074,6 +1153,8 @@ struct tp_planner *tp_planner_new(const struct tp_gesture_db *db, int performer,
         memcpy(planner->ready_q[TP_RIGHT], unit->angles_rad, sizeof planner->ready_q[0]);
         tp_arm_mirror(planner->ready_q[TP_RIGHT], planner->ready_q[TP_LEFT]);
     }
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        memcpy(planner->rest_q[h], planner->ready_q[TP_RIGHT], sizeof planner->rest_q[h]);
     planner->profiles =
         calloc(db->unit_count > 0 ? db->unit_count : 1, sizeof *planner->profiles);
     if (!planner->profiles) {
@@ -1106,7 +1187,7 @@ void tp_planner_forget(struct tp_planner *planner, double t_s)
             const struct planned_stroke *ps = &list->items[drop];
             double done_s = ps->blend_to_s;
             if (drop + 1 < list->count)
-                done_s = fmax(done_s, list->items[drop + 1].start_s);
+                done_s = fmax(done_s, list->items[drop + 1].from_s);
             if (!(done_s < t_s))
                 break;
             drop++;
@@ -1118,9 +1199,10 @@ void tp_planner_forget(struct tp_planner *planner, double t_s)
     }
 }
 
-static void ready_target(const struct tp_planner *planner, struct tp_arm_target *out)
+static void ready_target(const struct tp_planner *planner, const struct stroke_list *list,
+                         struct tp_arm_target *out)
 {
-    memcpy(out->angle_rad, planner->ready_q[TP_RIGHT], sizeof out->angle_rad);
+    memcpy(out->angle_rad, planner->rest_q[list - planner->hand], sizeof out->angle_rad);
     memset(out->velocity_rps, 0, sizeof out->velocity_rps);
     out->striking = 0;
 }
@@ -1130,7 +1212,7 @@ static void element_eval(const struct tp_planner *planner, const struct stroke_l
                          int k, double t_s, struct tp_arm_target *out)
 {
     if (k < 0 || k >= list->count)
-        ready_target(planner, out);
+        ready_target(planner, list, out);
     else
         stroke_eval(&list->items[k], t_s, out);
 }
@@ -1140,8 +1222,8 @@ static void element_eval(const struct tp_planner *planner, const struct stroke_l
  * where the hand is). */
 static void ready_window(const struct planned_stroke *ps, double *from, double *to)
 {
-    *from = ps->start_s;
-    *to = fmin(ps->start_s + READY_BLEND_S, top_time_s(ps));
+    *from = ps->from_s;
+    *to = ps->stroke.from_top ? ps->from_s : fmin(ps->start_s + READY_BLEND_S, top_time_s(ps));
     if (*to - *from < MIN_READY_BLEND_S)
         *from = *to - MIN_READY_BLEND_S;
 }
@@ -1180,9 +1262,9 @@ void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, doub
     int k = first_after(list, t_s) - 1; /* t_s lies between element k and k + 1 */
     double from, to;
     if (list->count == 0) {
-        ready_target(planner, out);
+        ready_target(planner, list, out);
     } else if (k >= 0 && (!list->items[k].via_ready || k + 1 == list->count ||
-                          t_s < list->items[k + 1].start_s)) {
+                          t_s < list->items[k + 1].from_s)) {
         fade(planner, list, k, list->items[k].via_ready ? -1 : k + 1,
              list->items[k].blend_from_s, list->items[k].blend_to_s, t_s, out);
     } else {
@@ -1195,11 +1277,14 @@ void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, doub
     }
 }
 
-double tp_planner_preparation_s(const struct tp_planner *planner,
-                                const struct tp_gesture_unit *unit, double tempo_bpm,
-                                enum tp_dynamic dynamic)
+/* The plan time from an isolated stroke's first frame to its impact, s, and
+ * in *before_top_s the share of it before the top of its preparation. */
+static double isolated_preparation_s(const struct tp_planner *planner,
+                                     const struct tp_gesture_unit *unit, double tempo_bpm,
+                                     enum tp_dynamic dynamic, double *before_top_s)
 {
-    if (!unit || !(unit->frame_rate_hz > 0) || unit->frame_count < 2)
+    *before_top_s = 0.0;
+    if (!unit_usable(unit))
         return 0.0;
     struct unit_profile scratch;
     const struct unit_profile *p = unit_profile_of(planner, unit, 0, &scratch);
@@ -1207,12 +1292,16 @@ double tp_planner_preparation_s(const struct tp_planner *planner,
     const struct stroke_room room = {INFINITY, INFINITY};
     double preparation, scale, strike;
     stroke_warps(&stroke, p, &room, &preparation, &scale, &strike);
+    *before_top_s = preparation * p->top_u_s;
     return preparation_time_s(p, preparation, scale, strike);
 }
 
-static int unit_usable(const struct tp_gesture_unit *unit)
+double tp_planner_preparation_s(const struct tp_planner *planner,
+                                const struct tp_gesture_unit *unit, double tempo_bpm,
+                                enum tp_dynamic dynamic)
 {
-    return unit && unit->frame_rate_hz > 0 && unit->frame_count >= 2;
+    double before_top_s;
+    return isolated_preparation_s(planner, unit, tempo_bpm, dynamic, &before_top_s);
 }
 
 double tp_planner_shortest_gap_s(const struct tp_planner *planner,
@@ -1222,23 +1311,60 @@ double tp_planner_shortest_gap_s(const struct tp_planner *planner,
         return 0.0;
     struct unit_profile scratch;
     const struct unit_profile *p = unit_profile_of(planner, stroke->unit, 0, &scratch);
-    const struct stroke_room room = {INFINITY, INFINITY};
-    double preparation, scale, strike;
-    stroke_warps(stroke, p, &room, &preparation, &scale, &strike);
-    double lowest = lowest_scale(stroke, p);
+    double strike = strike_warp(stroke, p), lowest = lowest_scale(stroke, p);
     double down_s =
         strike * (lowest * (p->contact_u_s - p->top_u_s) + (p->impact_u_s - p->contact_u_s));
-    double fit_s = preparation_time_s(p, WARP_MIN, lowest, strike);
+    double fit_s = stroke->from_top ? down_s : preparation_time_s(p, WARP_MIN, lowest, strike);
     double after_s = 0.0;
     if (before && unit_usable(before->unit)) {
+        const struct stroke_room room = {INFINITY, INFINITY};
+        double preparation, scale, strike_before;
         struct unit_profile scratch_before;
         struct planned_stroke b;
         b.profile = *unit_profile_of(planner, before->unit, 0, &scratch_before);
-        stroke_warps(before, &b.profile, &room, &preparation, &scale, &strike);
-        time_map_make(&b.map, &b.profile, preparation, scale * strike, strike);
+        stroke_warps(before, &b.profile, &room, &preparation, &scale, &strike_before);
+        time_map_make(&b.map, &b.profile, preparation, scale * strike_before, strike_before);
         after_s = after_impact_s(&b);
     }
     return fmax(fit_s / PREPARATION_SHARE_OF_GAP, (after_s + down_s) / (1.0 - MIN_BLEND_SHARE));
+}
+
+double tp_planner_downstroke_s(const struct tp_planner *planner,
+                               const struct tp_gesture_unit *unit, double tempo_bpm,
+                               enum tp_dynamic dynamic)
+{
+    double before_top_s;
+    return isolated_preparation_s(planner, unit, tempo_bpm, dynamic, &before_top_s) -
+           before_top_s;
+}
+
+int tp_planner_set_stance(struct tp_planner *planner, enum tp_hand hand,
+                          const struct tp_stroke *stance, struct tp_error *err)
+{
+    if (hand != TP_LEFT && hand != TP_RIGHT)
+        return tp_error_set(err, "", 0, 0, "stance: no such hand");
+    if (!stance) {
+        memcpy(planner->rest_q[hand], planner->ready_q[TP_RIGHT], sizeof planner->rest_q[hand]);
+        return 0;
+    }
+    if (!unit_usable(stance->unit) || stance->unit->impact_frame < 0 ||
+        stance->unit->impact_frame >= stance->unit->frame_count)
+        return tp_error_set(err, "", 0, 0, "stance: the unit has no frames to play");
+    struct stroke_list one = {0};
+    struct planned_stroke ps;
+    memset(&ps, 0, sizeof ps);
+    ps.stroke = *stance;
+    ps.stroke.from_top = 1;
+    ps.stroke.impact_s = ps.plan_impact_s = 0.0;
+    struct unit_profile scratch;
+    ps.profile = *unit_profile_of(planner, stance->unit, 0, &scratch);
+    one.items = &ps;
+    one.count = 1;
+    plan_timing(planner, &one, 0);
+    struct tp_arm_target top;
+    stroke_eval(&ps, ps.from_s, &top);
+    memcpy(planner->rest_q[hand], top.angle_rad, sizeof planner->rest_q[hand]);
+    return 0;
 }
 
 double tp_planner_end_s(const struct tp_planner *planner)

@@ -10,14 +10,8 @@
 static struct tp_stroke note_stroke(const struct tp_score_note *n,
                                     const struct tp_gesture_db *db)
 {
-    return (struct tp_stroke){
-        .hand = n->hand,
-        .unit = tp_gesture_db_find(db, n->grip, n->variation, n->location, n->performer),
-        .impact_s = n->onset_s,
-        .tempo_bpm = n->tempo_bpm,
-        .dynamic = n->dynamic,
-        .target_r = tp_location_radius(n->location),
-        .note = n->index};
+    return tp_note_stroke(
+        n, tp_gesture_db_find(db, n->grip, n->variation, n->location, n->performer));
 }
 
 static const char *performer_name(const struct tp_gesture_db *db, int performer)
@@ -61,31 +55,69 @@ static int check_player(const struct tp_score_note *n, const struct tp_score_not
 
 /* The note is on the drum in front of the player, a head of the size the
  * planner aims at: the body does not turn to the other drums of a set yet. */
+enum tp_reach tp_drum_reach(const struct tp_drum_set *set, int drum)
+{
+    int front = tp_drum_set_front(set);
+    if (front < 0)
+        return TP_REACH_NO_FRONT;
+    if (drum != front)
+        return TP_REACH_NOT_FRONT;
+    if (fabs(set->drums[front].radius_m - TP_STROKE_HEAD_RADIUS_M) > 1e-9)
+        return TP_REACH_SIZE;
+    return TP_REACH_OK;
+}
+
 static int check_reach(const struct tp_score_note *n, const struct tp_drum_set *set,
                        const char *filename, struct tp_error *err)
 {
     int front = tp_drum_set_front(set);
-    if (front < 0)
+    switch (tp_drum_reach(set, n->drum)) {
+    case TP_REACH_OK: return 0;
+    case TP_REACH_NO_FRONT:
         return tp_error_set(err, filename, n->line, n->col,
                             "note %d: no drum of a set of %d stands in front of the player "
                             "(the middle two are to either side): the performer cannot "
                             "reach drum %d yet",
                             n->index, set->count, n->drum + 1);
-    const struct tp_set_drum *drum = &set->drums[front];
-    if (n->drum != front)
+    case TP_REACH_NOT_FRONT:
         return tp_error_set(err, filename, n->line, n->col,
                             "note %d: drum %d (%g-inch) is not the drum in front of the "
                             "player (drum %d, %g-inch): the performer cannot reach it yet",
                             n->index, n->drum + 1, set->drums[n->drum].size_in, front + 1,
-                            drum->size_in);
-    if (fabs(drum->radius_m - TP_STROKE_HEAD_RADIUS_M) > 1e-9)
-        return tp_error_set(err, filename, n->line, n->col,
-                            "note %d: the drum in front of the player (drum %d) is %g "
-                            "inches: the performer aims at a %g-inch head (radius %g m) only "
-                            "yet",
-                            n->index, front + 1, drum->size_in, TP_DEFAULT_DRUM_SIZE_IN,
-                            TP_STROKE_HEAD_RADIUS_M);
-    return 0;
+                            set->drums[front].size_in);
+    case TP_REACH_SIZE: break;
+    }
+    return tp_error_set(err, filename, n->line, n->col,
+                        "note %d: the drum in front of the player (drum %d) is %g "
+                        "inches: the performer aims at a %g-inch head (radius %g m) only "
+                        "yet",
+                        n->index, front + 1, set->drums[front].size_in, TP_DEFAULT_DRUM_SIZE_IN,
+                        TP_STROKE_HEAD_RADIUS_M);
+}
+
+/* What would make a roll's stroke, the note a roll is tied to, or the note
+ * after a roll playable. */
+static const char *roll_gap_advice(const struct tp_score_note *n)
+{
+    if (n->variation == TP_ROLL)
+        return "lower the roll's rate (`rate N`)";
+    if (n->stroke > 0)
+        return "lower the roll's rate (`rate N`) or end it on a softer stroke";
+    return "give the roll or the note more room, or play the note with the other hand";
+}
+
+/* A roll's stroke, or the note it is tied to, too soon after its hand's
+ * previous stroke: which stroke, and what would work. */
+static int roll_gap_error(const struct tp_score_note *n, const struct tp_score_note *previous,
+                          double gap_s, double need_s, const char *filename,
+                          struct tp_error *err)
+{
+    return tp_error_set(err, filename, n->line, n->col,
+                        "note %d, stroke %d: the %s hand's previous stroke (note %d, stroke "
+                        "%d) is %.3f s before; a %s %s stroke needs %.3f s: %s",
+                        n->index, n->stroke, tp_hand_name(n->hand), previous->index,
+                        previous->stroke, gap_s, tp_variation_name(n->variation),
+                        tp_dynamic_name(n->dynamic), need_s, roll_gap_advice(n));
 }
 
 /* The note comes late enough after its hand's previous one (NULL: none). */
@@ -100,6 +132,8 @@ static int check_gap(const struct tp_score_note *n, const struct tp_score_note *
     double gap_s = n->onset_s - previous->onset_s;
     if (gap_s >= need_s - 1e-9)
         return 0;
+    if (n->variation == TP_ROLL || n->stroke > 0 || previous->variation == TP_ROLL)
+        return roll_gap_error(n, previous, gap_s, need_s, filename, err);
     return tp_error_set(err, filename, n->line, n->col,
                         "note %d: the %s hand's previous stroke (note %d) is %.3f s before; "
                         "a %s %s stroke at %.0f bpm needs %.3f s: give it more beats, or "

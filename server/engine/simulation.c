@@ -130,6 +130,7 @@ static int rebuild_engine(struct tp_simulation *sim, enum tp_grip grip, int perf
     tp_engine_free(sim->engine);
     sim->engine = e;
     sim->live_ready = 0;
+    tp_sim_apply_stance(sim);
     return 0;
 }
 
@@ -185,18 +186,8 @@ int tp_sim_score_strokes(const struct tp_simulation *sim, const struct tp_score 
                 tp_location_name(note->location));
         struct stroke_record *r = &records[n];
         memset(r, 0, sizeof *r);
-        r->stroke = (struct tp_stroke){
-            .hand = note->hand,
-            .unit = unit,
-            .impact_s = offset_s + note->onset_s,
-            .lead_s = 0.0,
-            .tempo_bpm = note->tempo_bpm,
-            .dynamic = note->dynamic,
-            .target_r = tp_location_radius(note->location),
-            .note = note->index,
-            .drum = note->drum,
-            .pitch_hz = note->pitch_hz,
-        };
+        r->stroke = tp_note_stroke(note, unit);
+        r->stroke.impact_s = offset_s + note->onset_s;
         r->onset_s = r->stroke.impact_s;
     }
     return 0;
@@ -281,13 +272,26 @@ int tp_simulation_prepare_live(struct tp_simulation *sim, struct tp_error *err)
     return 0;
 }
 
+/* A hit played from the ready stance: the stance is on and the hit is its
+ * stroke (a hit of another variation, location, dynamic or tempo plays its
+ * whole unit from the stance). */
+static int from_stance(const struct tp_simulation *sim, enum tp_variation variation,
+                       enum tp_location location, enum tp_dynamic dynamic, double tempo_bpm)
+{
+    const struct tp_hit *s = &sim->stance;
+    return sim->stance_on && s->variation == variation && s->location == location &&
+           s->dynamic == dynamic && s->tempo_bpm == tempo_bpm;
+}
+
 static double live_latency_s(const struct tp_simulation *sim,
                              const struct tp_gesture_unit *unit, enum tp_variation variation,
-                             enum tp_dynamic dynamic, double tempo_bpm)
+                             enum tp_dynamic dynamic, double tempo_bpm, int from_top)
 {
     const struct engine *e = sim->engine;
     double lead = tp_sim_live_lead_s(&sim->live, variation, dynamic, tempo_bpm);
-    double latency = tp_planner_preparation_s(e->planner, unit, tempo_bpm, dynamic) + lead;
+    double motion_s = from_top ? tp_planner_downstroke_s(e->planner, unit, tempo_bpm, dynamic)
+                               : tp_planner_preparation_s(e->planner, unit, tempo_bpm, dynamic);
+    double latency = motion_s + lead;
     return fmax(latency, 0.0) + 2.0 * e->step_s;
 }
 
@@ -300,15 +304,16 @@ double tp_simulation_hit_latency_s(const struct tp_simulation *sim, enum tp_vari
         return -1.0;
     const struct tp_gesture_unit *unit =
         tp_gesture_db_find(sim->config.db, e->grip, variation, TP_ONE_THIRD, e->performer);
-    return unit ? live_latency_s(sim, unit, variation, dynamic, tempo_bpm) : -1.0;
+    int from_top = from_stance(sim, variation, sim->stance.location, dynamic, tempo_bpm);
+    return unit ? live_latency_s(sim, unit, variation, dynamic, tempo_bpm, from_top) : -1.0;
 }
 
 static int check_hit(const struct tp_hit *hit, struct tp_error *err)
 {
     if (hit->hand != TP_LEFT && hit->hand != TP_RIGHT)
         return tp_error_set(err, "", 0, 0, "hit: expected the left or the right hand");
-    if (hit->variation < 0 || hit->variation >= TP_VARIATION_COUNT || hit->location < 0 ||
-        hit->location >= TP_LOCATION_COUNT || hit->dynamic < 0 ||
+    if (hit->variation < 0 || hit->variation >= TP_SINGLE_VARIATION_COUNT ||
+        hit->location < 0 || hit->location >= TP_LOCATION_COUNT || hit->dynamic < 0 ||
         hit->dynamic >= TP_DYNAMIC_COUNT)
         return tp_error_set(err, "", 0, 0, "hit: variation, location or dynamic out of range");
     if (!(hit->tempo_bpm >= 20.0 && hit->tempo_bpm <= 400.0))
@@ -317,6 +322,60 @@ static int check_hit(const struct tp_hit *hit, struct tp_error *err)
     if (!isfinite(hit->impact_s) && !(hit->impact_s < 0))
         return tp_error_set(err, "", 0, 0, "hit: the impact time is not finite");
     return 0;
+}
+
+void tp_sim_apply_stance(struct tp_simulation *sim)
+{
+    struct engine *e = sim->engine;
+    const struct tp_hit *s = &sim->stance;
+    const struct tp_gesture_unit *unit =
+        sim->stance_on ? tp_gesture_db_find(sim->config.db, e->grip, s->variation, s->location,
+                                            e->performer)
+                       : NULL;
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        struct tp_stroke stroke = {.hand = (enum tp_hand)h,
+                                   .unit = unit,
+                                   .tempo_bpm = s->tempo_bpm,
+                                   .dynamic = s->dynamic,
+                                   .target_r = tp_location_radius(s->location),
+                                   .note = -1,
+                                   .from_top = 1};
+        if (tp_planner_set_stance(e->planner, (enum tp_hand)h, unit ? &stroke : NULL, NULL) !=
+            0)
+            tp_planner_set_stance(e->planner, (enum tp_hand)h, NULL, NULL);
+        tp_engine_hand_over(e, (enum tp_hand)h);
+    }
+}
+
+int tp_simulation_set_stance(struct tp_simulation *sim, int on, enum tp_variation variation,
+                             enum tp_location location, enum tp_dynamic dynamic,
+                             double tempo_bpm, struct tp_error *err)
+{
+    struct tp_hit stance = {.variation = variation,
+                            .location = location,
+                            .dynamic = dynamic,
+                            .tempo_bpm = tempo_bpm,
+                            .hand = TP_RIGHT};
+    if (on && check_hit(&stance, err) != 0)
+        return -1;
+    if (on && !tp_gesture_db_find(sim->config.db, sim->engine->grip, variation, location,
+                                  sim->engine->performer))
+        return tp_error_set(err, "", 0, 0, "ready: the gesture database has no %s %s %s unit",
+                            tp_grip_name(sim->engine->grip), tp_variation_name(variation),
+                            tp_location_name(location));
+    int same = sim->stance_on == (on != 0) &&
+               (!on || from_stance(sim, variation, location, dynamic, tempo_bpm));
+    sim->stance_on = on != 0;
+    if (on)
+        sim->stance = stance;
+    if (!same)
+        tp_sim_apply_stance(sim);
+    return 0;
+}
+
+int tp_simulation_stance(const struct tp_simulation *sim)
+{
+    return sim->stance_on;
 }
 
 /* The shortest time stroke needs after before, its hand's previous one (the
@@ -350,14 +409,15 @@ static int check_room(struct tp_simulation *sim, const struct tp_hit *hit,
                             (before->onset_s + need_s - e->time_s) * 1e3);
     if (after) {
         double after_needs_s = needed_gap_s(sim, stroke, &after->stroke);
-        double then_s = after->onset_s + needed_gap_s(sim, &after->stroke, stroke);
-        if (after->onset_s - impact_s < after_needs_s)
+        if (after->onset_s - impact_s < after_needs_s) {
+            double then_s = after->onset_s + needed_gap_s(sim, &after->stroke, stroke);
             return tp_error_set(err, "", 0, 0,
                                 "too close before the %s hand's stroke at %.3f s, which needs "
                                 "%.3f s after the stroke before it; the hand is free from "
                                 "%.3f s (in %.0f ms) at the earliest",
                                 hand, after->onset_s, after_needs_s, then_s,
                                 (then_s - e->time_s) * 1e3);
+        }
     }
     return 0;
 }
@@ -368,14 +428,19 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
     if (check_hit(hit, err) != 0 || tp_simulation_prepare_live(sim, err) != 0)
         return -1;
     struct engine *e = sim->engine;
+    if (hit->drum < 0 || hit->drum >= e->set.count)
+        return tp_error_set(err, "", 0, 0, "hit: drum %d of a set of %d", hit->drum + 1,
+                            e->set.count);
     const struct tp_gesture_unit *unit = tp_gesture_db_find(
         sim->config.db, e->grip, hit->variation, hit->location, e->performer);
     if (!unit)
         return tp_error_set(err, "", 0, 0, "hit: the gesture database has no %s %s %s unit",
                             tp_grip_name(e->grip), tp_variation_name(hit->variation),
                             tp_location_name(hit->location));
-    double earliest =
-        e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic, hit->tempo_bpm);
+    int from_top =
+        from_stance(sim, hit->variation, hit->location, hit->dynamic, hit->tempo_bpm);
+    double earliest = e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic,
+                                                 hit->tempo_bpm, from_top);
     double impact = hit->impact_s < 0 ? earliest : fmax(hit->impact_s, earliest);
     struct stroke_record record, *r = &record;
     memset(r, 0, sizeof *r);
@@ -387,7 +452,10 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
         .tempo_bpm = hit->tempo_bpm,
         .dynamic = hit->dynamic,
         .target_r = tp_location_radius(hit->location),
-        .note = -1};
+        .note = -1,
+        .drum = hit->drum,
+        .pitch_hz = hit->pitch_hz,
+        .from_top = from_top};
     r->onset_s = impact;
     if (check_room(sim, hit, &r->stroke, impact, err) != 0 ||
         tp_live_add(e, r, hit->id, err) != 0)
@@ -395,6 +463,11 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
     if (planned_impact_s)
         *planned_impact_s = impact;
     return 0;
+}
+
+void tp_simulation_use_set(struct tp_simulation *sim, const struct tp_drum_set *set)
+{
+    tp_engine_use_set(sim->engine, set);
 }
 
 int tp_simulation_live_pending(const struct tp_simulation *sim)

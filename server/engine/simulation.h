@@ -31,6 +31,8 @@ struct tp_impact {
     int note;                  /* the score note it belongs to, -1 for none */
     int hit;                   /* the live hit it belongs to (tp_hit.id), -1 for none */
     int primary;               /* 1 for the first contact of a note, 0 for a rebound */
+    int stroke;                /* the stroke's number within its note: 0, or 0.. for a roll
+                                  (its rebounds too); 0 for none */
     double x_m, y_m;           /* from the head's centre in its plane, +x towards the player */
     double r;                  /* distance / head radius */
     double theta_rad;          /* atan2(y, x) */
@@ -140,6 +142,8 @@ struct tp_hit {
     double tempo_bpm;
     double impact_s; /* when the impact is wanted; < 0: as soon as possible */
     int id;          /* the caller's, given back in the impact (tp_impact.hit) */
+    int drum;        /* the drum, 0-based place in the simulation's set */
+    double pitch_hz; /* its tuning, Hz (0: its tuning in the set) */
 };
 
 /* Live strokes waiting or under way at most: a hit beyond is refused. They
@@ -186,6 +190,28 @@ double tp_simulation_hit_latency_s(const struct tp_simulation *sim, enum tp_vari
 double tp_simulation_hand_free_s(struct tp_simulation *sim, enum tp_hand hand,
                                  enum tp_variation variation, enum tp_dynamic dynamic,
                                  double tempo_bpm);
+
+/* Makes the drums' heads those of set (as a score's set, placed in front of
+ * the player), in O(set->count), no allocation. For an idle simulation: no
+ * score playing, no live stroke waiting (a playing score's own set replaces
+ * it). */
+void tp_simulation_use_set(struct tp_simulation *sim, const struct tp_drum_set *set);
+/* The ready stance for live playing: with on = 1, each hand is held
+ * raised at the top of the preparation of a stroke of this variation,
+ * location, dynamic and tempo (planner.h, tp_planner_set_stance) before,
+ * between and after its strokes, and a hit of that stroke plays only the
+ * downstroke from there (tp_simulation_hit_latency_s falls to the
+ * downstroke and the lead); a hit of another stroke plays its whole unit.
+ * Called again with another stroke, the hands move to its height; with
+ * on = 0 they go back to the ready pose. The hands are handed over
+ * smoothly from where they are. Returns 0, or -1 with err (no such unit,
+ * out of range). */
+int tp_simulation_set_stance(struct tp_simulation *sim, int on, enum tp_variation variation,
+                             enum tp_location location, enum tp_dynamic dynamic,
+                             double tempo_bpm, struct tp_error *err);
+
+/* Whether the ready stance is on. */
+int tp_simulation_stance(const struct tp_simulation *sim);
 
 /* The grip for strokes from the next one on (rebuilds the body when idle). */
 int tp_simulation_set_grip(struct tp_simulation *sim, enum tp_grip grip, struct tp_error *err);

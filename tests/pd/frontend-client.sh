@@ -11,9 +11,7 @@ out=tests/out/frontend-client
 mkdir -p "$out"
 rm -f tests/out/frontend-stroke.wav
 
-daemon_port=$(frontend_free_udp_port) && listen_port=$(frontend_free_udp_port) || {
-    echo "not ok frontend-client: no free UDP port"; exit 1; }
-frontend_ports_patch "$out/ports.pd" "$daemon_port" "$listen_port"
+frontend_ports "$out" frontend-client
 
 timeout 20 oscdump -L "$daemon_port" >"$out/sent.txt" 2>&1 &
 dump_pid=$!
@@ -26,7 +24,7 @@ sleep 1
 oscsend localhost "$listen_port" /pong
 sleep 0.5
 oscsend localhost "$listen_port" /error s "/hit: test error"
-oscsend localhost "$listen_port" /impact sffffffi right 0.1 0.02 0.667 0.2 4.0 60.0 0
+oscsend localhost "$listen_port" /impact sffffffiif right 0.1 0.02 0.667 0.2 4.0 60.0 0 1 150.0
 wait "$pd_pid"
 pd_status=$?
 sleep 0.2
@@ -45,10 +43,10 @@ check "tp-client sends /tempo as a float" grep -qE '/tempo f 90\.0+' "$sent"
 check "tp-client sends /tips and /score/loop as integers" \
     bash -c "grep -qE '/tips i 0' '$sent' && grep -qE '/score/loop i 0' '$sent'"
 check "tp-client puts out the daemon's /impact as a list" \
-    grep -qE '^from-daemon: impact right 0\.1 0\.02 0\.667 0\.2 4 60 0' "$log"
+    grep -qE '^from-daemon: impact right 0\.1 0\.02 0\.667 0\.2 4 60 0 1 150$' "$log"
 check "tp-client shows and prints the daemon's /error" grep -qE '^timpanistd: /hit:.*test' "$log"
-check "tp-mapping maps the impact one-to-one to a strike" \
-    grep -qE '^mapped: strike 0\.667 0\.2 4 60$' "$log"
+check "tp-mapping maps the impact one-to-one to a strike, with its drum and pitch" \
+    grep -qE '^mapped: strike 0\.667 0\.2 4 60 1 150$' "$log"
 peak=$(sed -nE 's/^peak: ([-0-9.e]+).*/\1/p' "$log" | head -n 1)
 check "the strike renders non-silent audio through [membrane~] (peak ${peak:-none})" \
     awk -v p="${peak:-0}" 'BEGIN { exit !(p > 0.001) }'

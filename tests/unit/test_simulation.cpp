@@ -23,18 +23,6 @@ extern "C" {
 namespace
 {
 
-/* The shipped database's performer names, for the score parser. */
-tp_performer_names shipped_performers()
-{
-    static std::vector<const char *> names;
-    const tp_gesture_db &db = shipped_database();
-    if (names.empty()) {
-        names.resize(db.performer_count);
-        tp_gesture_db_performer_names(&db, names.data());
-    }
-    return {names.data(), db.performer_count};
-}
-
 struct score_file {
     tp_score score{};
     explicit score_file(const std::string &path)
@@ -487,7 +475,7 @@ struct dynamics_sweep {
     {
         const char *who = shipped_database().performers[0].name;
         for (int g = 0; g < TP_GRIP_COUNT; g++)
-            for (int v = 0; v < TP_VARIATION_COUNT; v++)
+            for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
                 for (int d = 0; d < TP_DYNAMIC_COUNT; d++)
                     for (int t = 0; t < sweep_tempo_count; t++)
                         at[g][v][d][t] = four_strokes(who, (tp_grip)g, (tp_variation)v,
@@ -510,7 +498,7 @@ TEST_CASE("every variation and dynamic strikes alike from 40 to 240 bpm: speed a
     double worst_speed = 0, worst_force = 0;
     std::string worst;
     for (int g = 0; g < TP_GRIP_COUNT; g++)
-        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
             for (int d = 0; d < TP_DYNAMIC_COUNT; d++) {
                 std::vector<double> speeds, forces;
                 std::ostringstream row;
@@ -560,7 +548,7 @@ TEST_CASE(
         CHECK(legato[TP_MF][at_90].speed_mps <= 5.0);
         CHECK(legato[TP_FF][at_90].speed_mps >= 7.0);
         CHECK(legato[TP_FF][at_90].speed_mps <= 10.0);
-        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
             for (int d = 1; d < TP_DYNAMIC_COUNT; d++)
                 for (int t = 0; t < sweep_tempo_count; t++) {
                     const stroke_figures &softer = sweep.at[g][v][d - 1][t],
@@ -671,7 +659,7 @@ TEST_CASE("every performer with either grip plays every variation and location a
             low[j] = INFINITY;
             high[j] = -INFINITY;
         }
-        for (int v = 0; v < TP_VARIATION_COUNT; v++)
+        for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
             for (int l = 0; l < TP_LOCATION_COUNT; l++)
                 for (const char *dynamic : {"pp", "ff"})
                     for (int tempo_bpm : {40, 200}) {
@@ -882,7 +870,7 @@ TEST_CASE("a live hit lands when it was planned to, now or at a future time")
     tp_simulation *sim = new_simulation();
     tp_error err;
     REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
-    for (int v = 0; v < TP_VARIATION_COUNT; v++) {
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++) {
         double latency = tp_simulation_hit_latency_s(sim, (tp_variation)v, TP_MF, 90.0);
         WARN("live latency " << tp_variation_name((tp_variation)v)
                              << " mf at 90 bpm: " << 1000 * latency << " ms");
@@ -930,7 +918,7 @@ TEST_CASE("a live hit lands on its planned time at its dynamic's speed at any te
     const tp_dynamic dynamics[] = {TP_PP, TP_MF, TP_FF};
     double worst_ms = 0.0, worst_speed = 0.0, worst_force = 0.0;
     int hits = 0;
-    for (int v = 0; v < TP_VARIATION_COUNT; v++)
+    for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
         for (tp_dynamic dynamic : dynamics) {
             std::vector<double> speeds, forces;
             for (double tempo_bpm : tempi_bpm) {
@@ -971,7 +959,7 @@ TEST_CASE("a live hit lands on its planned time at its dynamic's speed at any te
          << hits << " primaries, worst error " << worst_ms << " ms; speeds within "
          << 100 * worst_speed << " %, forces within " << 100 * worst_force
          << " % of their means");
-    CHECK(hits == TP_VARIATION_COUNT * 5 * 3);
+    CHECK(hits == TP_SINGLE_VARIATION_COUNT * 5 * 3);
     tp_simulation_free(sim);
 }
 
@@ -1564,4 +1552,71 @@ TEST_CASE("the torso carries every performer's strokes to every drum of the stan
           "[!mayfail]")
 {
     for_each_player([](const char *who, tp_grip grip) { check_four_drums(who, grip); });
+}
+
+/* Steps sim until until_s; the primary contacts and the right tip's lowest
+ * and final heights meanwhile. */
+static std::vector<tp_impact> step_live(tp_simulation *sim, double until_s, double *final_z_m)
+{
+    run_result r;
+    double left[3], right[3];
+    while (tp_simulation_time_s(sim) < until_s) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    tp_simulation_tips(sim, left, right);
+    *final_z_m = right[2];
+    std::vector<tp_impact> primaries;
+    for (const tp_impact &c : r.contacts)
+        if (c.primary)
+            primaries.push_back(c);
+    return primaries;
+}
+
+TEST_CASE("in the ready stance a live hit is only the downstroke and lands when planned at its "
+          "dynamic's speed; the stick goes back up")
+{
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
+    double z_m = 0, rest_z_m = 0;
+    step_live(sim, 0.5, &rest_z_m);
+    const tp_dynamic dynamics[] = {TP_MF, TP_PP, TP_FF, TP_MF};
+    double speed_full[TP_DYNAMIC_COUNT] = {0};
+    for (tp_dynamic dynamic : dynamics) {
+        INFO(tp_dynamic_name(dynamic));
+        double full_s = tp_simulation_hit_latency_s(sim, TP_LEGATO, dynamic, 90.0);
+        tp_hit hit = {TP_RIGHT, TP_LEGATO, TP_ONE_THIRD, dynamic, 90.0, -1.0, 1};
+        double planned_s = 0;
+        if (speed_full[dynamic] == 0) {
+            REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+            std::vector<tp_impact> p = step_live(sim, planned_s + 1.0, &z_m);
+            REQUIRE(p.size() == 1);
+            speed_full[dynamic] = p[0].velocity_mps;
+        }
+        REQUIRE(tp_simulation_set_stance(sim, 1, TP_LEGATO, TP_ONE_THIRD, dynamic, 90.0,
+                                         &err) == 0);
+        double stance_z_m = 0;
+        step_live(sim, tp_simulation_time_s(sim) + 1.0, &stance_z_m);
+        CHECK(stance_z_m > rest_z_m + 0.005);
+        double ready_s = tp_simulation_hit_latency_s(sim, TP_LEGATO, dynamic, 90.0);
+        WARN("ready stance " << tp_dynamic_name(dynamic) << ": tip at " << 100 * stance_z_m
+                             << " cm (ready pose " << 100 * rest_z_m << " cm), latency "
+                             << 1000 * ready_s << " ms (" << 1000 * full_s << " ms without)");
+        CHECK(ready_s < 0.25 * full_s);
+        for (int n = 0; n < 3; n++) {
+            hit.hand = n % 2 ? TP_LEFT : TP_RIGHT;
+            REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+            CHECK(planned_s == Approx(tp_simulation_time_s(sim) + ready_s));
+            std::vector<tp_impact> p = step_live(sim, planned_s + 1.0, &z_m);
+            REQUIRE(p.size() == 1);
+            CHECK(std::fabs(p[0].time_s - planned_s) < 0.003);
+            CHECK(p[0].velocity_mps == Approx(speed_full[dynamic]).epsilon(0.15));
+            CHECK(std::fabs(z_m - stance_z_m) < 0.01);
+        }
+    }
+    REQUIRE(tp_simulation_set_stance(sim, 0, TP_LEGATO, TP_ONE_THIRD, TP_MF, 90.0, &err) == 0);
+    step_live(sim, tp_simulation_time_s(sim) + 1.0, &z_m);
+    CHECK(std::fabs(z_m - rest_z_m) < 0.005);
+    tp_simulation_free(sim);
 }
