@@ -52,6 +52,7 @@ struct tp_body {
     dBodyID torso;
     dJointID torso_hinge;
     double seat_m[3];
+    double torso_acceleration_rps2; /* the torso's planned angular acceleration */
     int free_mallet;
     struct tp_skeleton sk;
 };
@@ -639,6 +640,12 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
                 dot3(axis[i], angular[j]) + dot3(twist_linear[i], momentum[j]);
 }
 
+/* The torso's turn as the arm feels it, in the torso's frame (right arm's
+ * space): its angular velocity and acceleration, and a point of its axis. */
+struct turning_frame {
+    double angular_rps[3], acceleration_rps2[3], axis_m[3];
+};
+
 /* The generalized velocity-product forces (Coriolis, centrifugal,
  * gyroscopic) c(q, q') of M q'' + c = tau + G: the virtual power of the
  * segments' accelerations at q'' = 0. Frame k turns with w_k = sum_{j<=k}
@@ -647,16 +654,19 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
  * frames' angular accelerations are sum_j q'_j (w_{j-1} x a_j); points follow
  * a(P) = a(P0) + alpha x r + w x (w x r) along the chain. */
 static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_ARM_DOF][3],
-                            const double rate[TP_ARM_DOF], double out[TP_ARM_DOF])
+                            const double rate[TP_ARM_DOF], const struct turning_frame *base,
+                            double out[TP_ARM_DOF])
 {
     static const int last_dof[TP_SEGMENT_COUNT] = {TP_SHOULDER_X, TP_FOREARM_ROLL, TP_WRIST_DEV,
                                                    TP_GRIP_Z};
-    double w[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
+    double w[3], alpha[3];
+    copy3(w, base->angular_rps);
+    copy3(alpha, base->acceleration_rps2);
     double seg_w[TP_SEGMENT_COUNT][3], seg_alpha[TP_SEGMENT_COUNT][3];
     for (int k = 0, s = 0; k < TP_ARM_DOF; k++) {
-        double turn[3] = {0, 0, 0};
-        if (k > TP_SHOULDER_X)
-            cross3(w, axis[k], turn);
+        double turn[3];
+        /* the shoulder's axes are the torso's, turning with it */
+        cross3(k > TP_SHOULDER_X ? w : base->angular_rps, axis[k], turn);
         for (int i = 0; i < 3; i++) {
             alpha[i] += rate[k] * turn[i];
             w[i] += rate[k] * axis[k][i];
@@ -667,7 +677,9 @@ static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT], double axis[
             s++;
         }
     }
-    double pivot_acc[3] = {0, 0, 0}, com_acc[TP_SEGMENT_COUNT][3];
+    double pivot_acc[3], com_acc[TP_SEGMENT_COUNT][3], still[3] = {0, 0, 0};
+    rigid_acceleration(base->angular_rps, base->acceleration_rps2, base->axis_m,
+                       f[TP_UPPER_ARM].proximal_m, still, pivot_acc);
     for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
         if (s > 0)
             rigid_acceleration(seg_w[s - 1], seg_alpha[s - 1], f[s - 1].proximal_m,
@@ -738,7 +750,18 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
     dof_axes(f, axis);
     joint_rates(f, axis, out->velocity_rps);
     chain_loads(f, axis, out->mass_matrix, out->gravity_nm);
-    velocity_forces(f, axis, out->velocity_rps, out->velocity_nm);
+    struct turning_frame base = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    copy3(base.axis_m, body->seat_m);
+    if (!body->free_mallet) {
+        base.angular_rps[2] = dJointGetHingeAngleRate(body->torso_hinge);
+        base.acceleration_rps2[2] = body->torso_acceleration_rps2;
+    }
+    if (hand == TP_LEFT) {
+        mirror_pseudovector(base.angular_rps);
+        mirror_pseudovector(base.acceleration_rps2);
+        mirror_point(base.axis_m);
+    }
+    velocity_forces(f, axis, out->velocity_rps, &base, out->velocity_nm);
     if (hand == TP_LEFT) {
         tp_arm_mirror(out->velocity_nm, out->velocity_nm);
         tp_arm_mirror(out->angle_rad, out->angle_rad);
@@ -903,6 +926,11 @@ void tp_body_set_torso_free(struct tp_body *body, int free)
     double stop = free ? dInfinity : 0.0;
     dJointSetHingeParam(body->torso_hinge, dParamLoStop, -stop);
     dJointSetHingeParam(body->torso_hinge, dParamHiStop, stop);
+}
+
+void tp_body_set_torso_acceleration(struct tp_body *body, double acceleration_rps2)
+{
+    body->torso_acceleration_rps2 = acceleration_rps2;
 }
 
 void tp_body_apply_torso(struct tp_body *body, double torque_nm)

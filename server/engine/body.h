@@ -110,6 +110,10 @@ void tp_body_read_torso(const struct tp_body *body, struct tp_torso_state *out);
  * swing from a still torso, as from the world). */
 void tp_body_set_torso_free(struct tp_body *body, int free);
 
+/* The torso's planned angular acceleration (rad/s^2, about +z) for the
+ * arms' next read: their velocity forces include the turning frame's. */
+void tp_body_set_torso_acceleration(struct tp_body *body, double acceleration_rps2);
+
 /* Adds a torque (N m, about +z) on the torso's hinge for the next step. */
 void tp_body_apply_torso(struct tp_body *body, double torque_nm);
 

@@ -83,10 +83,13 @@
 #define AIM_ANGLE_RAD 0.2
 #define AIM_IK_ITERATIONS 60
 /* The torso's fastest turn between two strokes: the peak rate of its
- * minimum-jerk turn, rad/s (about 170 deg/s: an estimate, a deliberate turn
- * well below the trunk's fastest axial rotations in throwing and striking
- * sports). A minimum-jerk turn of D rad in T s peaks at 1.875 D / T. */
-#define TORSO_TURN_PEAK_RPS 3.0
+ * minimum-jerk turn, rad/s (about 460 deg/s: an estimate, a quick twist of
+ * the trunk, less than half the upper trunk's peak axial rotation in
+ * pitching, about 1100-1200 deg/s: Fleisig et al. 1999, "Kinematic and
+ * kinetic comparison of baseball pitching among various levels of
+ * development", J. Biomech. 32). A minimum-jerk turn of D rad in T s peaks
+ * at 1.875 D / T. */
+#define TORSO_TURN_PEAK_RPS 8.0
 #define MIN_JERK_PEAK_FACTOR 1.875
 /* Each hand's natural spot: as far from the turning axis as the paper's
  * drum's beating spot, straight in front of its shoulder (this fraction of
@@ -845,30 +848,21 @@ static int first_after(const struct stroke_list *list, double t_s)
 
 /* ---- the torso's turn ----------------------------------------------------
  *
- * The torso holds each stroke's yaw from the top of its preparation (its
- * downstroke's start) to its rebound, and turns between one stroke's rebound
- * and the next stroke's downstroke (of either hand, in the order of their
- * impacts) by a minimum-jerk turn. The yaw a stroke asks for is its drum's
- * (facing it) less its hand's share: the yaw of the hand's natural spot, so
- * that a hand on a drum on its side turns the torso less (the right hand on
- * a drum to the right stands the torso that much short of facing it) and a
- * hand on a drum across turns it more; never past facing front, and not at
- * all for the drum in front. A stroke gets that yaw when the
- * turn from the stroke before fits in that time at TORSO_TURN_PEAK_RPS;
- * else the torso turns only as far as it can towards it (not at all when
- * the two strokes' holds overlap: two hands striking close together on
- * different drums share the first one's yaw), and the arm reaches the rest
- * (its location offset is solved in the torso frame at that yaw). */
-
-static double hold_from_s(const struct planned_stroke *ps)
-{
-    return top_time_s(ps);
-}
-
-static double hold_to_s(const struct planned_stroke *ps)
-{
-    return ps->plan_impact_s + after_impact_s(ps);
-}
+ * The torso stands still at every impact (of either hand, in the order of
+ * their impacts), at the yaw that stroke asks for, and turns from one
+ * impact to the next by a minimum-jerk turn, so that a stroke lands from a
+ * torso at rest while the other hand's stroke is still on its way. The yaw a
+ * stroke asks for is its drum's (facing it) less its hand's share: the yaw
+ * of the hand's natural spot, so that a hand on a drum on its side turns the
+ * torso less (the right hand on a drum to the right stands the torso that
+ * much short of facing it) and a hand on a drum across turns it more; never
+ * past facing front, and not at all for the drum in front. A stroke gets
+ * that yaw when the turn from the impact before fits in the time between at
+ * TORSO_TURN_PEAK_RPS; else the torso turns only as far as it can towards
+ * it, and the arm reaches the rest (its location offset is solved in the
+ * torso frame at that yaw). The arms' servos feel the turn: body.c reads
+ * their velocity forces in the turning frame, with the planned angular
+ * acceleration. */
 
 /* The time a turn of turn_rad needs, s. */
 static double turn_time_s(double turn_rad)
@@ -912,7 +906,7 @@ static void plan_torso(struct tp_planner *planner)
     while ((ps = next_in_time(planner, k)) != NULL) {
         double wanted = wanted_yaw_rad(planner, ps), yaw = wanted;
         if (before) {
-            double window_s = hold_from_s(ps) - hold_to_s(before);
+            double window_s = ps->plan_impact_s - before->plan_impact_s;
             double reach =
                 window_s > 0 ? TORSO_TURN_PEAK_RPS * window_s / MIN_JERK_PEAK_FACTOR : 0.0;
             double turn = fabs(wanted - before->yaw_rad);
@@ -955,8 +949,8 @@ void tp_planner_torso(const struct tp_planner *planner, double t_s, struct tp_to
     const struct planned_stroke *last, *next;
     strokes_around(planner, t_s, &last, &next);
     double from_yaw = last ? last->yaw_rad : 0.0, to_yaw = next ? next->yaw_rad : from_yaw;
-    double to_s = next ? hold_from_s(next) : -INFINITY;
-    double from_s = last ? hold_to_s(last) : to_s - turn_time_s(to_yaw - from_yaw);
+    double to_s = next ? next->plan_impact_s : -INFINITY;
+    double from_s = last ? last->plan_impact_s : to_s - turn_time_s(to_yaw - from_yaw);
     *out = (struct tp_torso_target){to_yaw, 0.0, 0.0};
     if (t_s >= to_s || to_yaw == from_yaw)
         return;

@@ -260,6 +260,7 @@ static int engine_torso(struct engine *e, double h_s)
         e->torso_free = turns;
     }
     tp_planner_torso(e->planner, e->time_s + h_s, &target);
+    tp_body_set_torso_acceleration(e->body, target.acceleration_rps2);
     tp_body_read_torso(e->body, &state);
     double torque = tp_control_torso_torque(&e->torso_gains, &state, &target, h_s);
     if (!(fabs(torque) <= WATCHDOG_TORQUE_NM)) {
@@ -339,9 +340,10 @@ int tp_engine_reserve(struct engine *e, int score_strokes, struct tp_error *err)
     return 0;
 }
 
-/* Plans the strokes of the hands simulated again from the records (their
- * leads included), with the target handed over from the body's present
- * pose. */
+/* Plans the strokes again from the records (their leads included), with
+ * the target handed over from the body's present pose. A simulation of one
+ * hand plans the other's strokes too: the torso turns for both hands'
+ * strokes, as the one body's torso does. */
 int tp_engine_replan(struct engine *e, struct tp_error *err)
 {
     struct tp_arm_target before[TP_HAND_COUNT];
@@ -350,8 +352,7 @@ int tp_engine_replan(struct engine *e, struct tp_error *err)
     tp_planner_forget(e->planner, INFINITY);
     int status = 0;
     for (int i = 0; i < e->stroke_count && status == 0; i++)
-        if (tp_engine_simulates(e, e->strokes[i].stroke.hand))
-            status = tp_planner_add_stroke(e->planner, &e->strokes[i].stroke, err);
+        status = tp_planner_add_stroke(e->planner, &e->strokes[i].stroke, err);
     if (status == 0)
         status = tp_live_replan(e, err);
     for (int h = 0; h < TP_HAND_COUNT; h++) {

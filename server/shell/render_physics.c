@@ -1,10 +1,14 @@
-/* render_physics.c — the score played with the physics. The two arms are
- * separate ODE islands, so each hand is simulated apart, in a simulation of
- * its own hand on a thread of its own, and the results merged: contacts by
- * onset, tips and angles step by step. The runs share nothing, so the files
- * do not depend on the threads' timing (and are the files one simulation of
+/* render_physics.c — the score played with the physics. Each hand is
+ * simulated apart, in a simulation of its own hand on a thread of its own,
+ * and the results merged: contacts by onset, tips and angles step by step.
+ * The runs share nothing, so the files do not depend on the threads' timing.
+ * On a still torso (every score on one drum, or on the drum in front) the two
+ * arms are separate ODE islands, and the files are those one simulation of
  * both hands would give but for the substeps, which each hand then takes
- * near the head on its own).
+ * near the head on its own. When the torso turns, each hand's simulation
+ * turns it by the one plan made from both hands' strokes; the other arm's
+ * pull on the torso is left out, for its servo to reject (the daemon
+ * simulates both arms on the one torso).
  */
 #include <math.h>
 #include <pthread.h>

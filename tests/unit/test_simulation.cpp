@@ -1542,14 +1542,10 @@ static void check_four_drums(const char *who, tp_grip grip)
         }
 }
 
-/* The targets of issue 14 (every primary on its drum, r/a within 0.05,
- * onsets RMS 2 ms and max 5 ms, no reset) are not met yet: the passages ask
- * the torso for turns peaking at 5 to 11 rad/s between one stroke's rebound
- * and the next one's downstroke, the plan allows 3, and the arms reach the
- * rest. The figures (and the peak turn asked) are reported, the failures do
- * not fail the suite. */
-TEST_CASE("the torso carries every performer's strokes to every drum of the standard four",
-          "[!mayfail]")
+/* Every primary on its drum, r/a within 0.05 of the location's, onsets
+ * within 2 ms RMS and 5 ms at worst, no reset: for every performer, grip and
+ * setup (the figures, and the peak turn each passage asks for, are printed). */
+TEST_CASE("the torso carries every performer's strokes to every drum of the standard four")
 {
     for_each_player([](const char *who, tp_grip grip) { check_four_drums(who, grip); });
 }
