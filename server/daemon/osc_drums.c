@@ -185,28 +185,6 @@ static int drum_by_pitch(const struct tp_osc_drums *drums, double pitch_hz,
                         tp_pitch_name(pitch_hz, name, sizeof name), pitch_hz, tunings);
 }
 
-/* A live hit's drum refused as playable.h's rule refuses a score's note. */
-static int check_reachable(const struct tp_drum_set *set, int d, struct tp_error *err)
-{
-    switch (tp_drum_reach(set, d)) {
-    case TP_REACH_OK: return 0;
-    case TP_REACH_NO_FRONT:
-    case TP_REACH_NOT_FRONT:
-        return tp_error_set(err, "", 0, 0,
-                            "drum %d is not the drum in front of the player (%s): the "
-                            "performer cannot reach it yet",
-                            d + 1,
-                            tp_drum_set_front(set) < 0
-                                ? "the middle two of an even set stand to either side"
-                                : "the middle one");
-    case TP_REACH_SIZE: break;
-    }
-    return tp_error_set(err, "", 0, 0,
-                        "drum %d is %g inches: the performer aims at a %g-inch head only "
-                        "yet",
-                        d + 1, set->drums[d].size_in, TP_DEFAULT_DRUM_SIZE_IN);
-}
-
 int tp_osc_drums_for_hit(struct tp_osc_daemon *daemon, const struct tp_osc_hit *hit,
                          double wanted_s, int *drum, double *pitch_hz, struct tp_error *err)
 {
@@ -215,7 +193,7 @@ int tp_osc_drums_for_hit(struct tp_osc_daemon *daemon, const struct tp_osc_hit *
             : hit->drum.by == TP_OSC_DRUM_NUMBER
                 ? drum_by_number(&drums->set, hit->drum.value, err)
                 : drums->hand_drum[hit->hand];
-    if (d < 0 || check_reachable(&drums->set, d, err) != 0)
+    if (d < 0)
         return -1;
     if (wanted_s < drums->ready_s[d]) {
         char name[24];

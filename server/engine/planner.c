@@ -887,11 +887,16 @@ static struct planned_stroke *next_in_time(struct tp_planner *planner, int k[TP_
 /* The yaw a stroke asks for: its drum's, less its hand's share (the hand
  * reaches that far sideways, so the torso turns less); facing front for the
  * drum in front, and where the share would turn it past front. */
+double tp_planner_hand_yaw_rad(const struct tp_planner *planner, enum tp_hand hand, int drum)
+{
+    double facing = aimed_drum(planner, drum)->yaw_rad;
+    double yaw = facing - planner->share_rad[hand];
+    return yaw * facing > 0.0 ? yaw : 0.0;
+}
+
 static double wanted_yaw_rad(const struct tp_planner *planner, const struct planned_stroke *ps)
 {
-    double drum = aimed_drum(planner, ps->stroke.drum)->yaw_rad;
-    double yaw = drum - planner->share_rad[ps->stroke.hand];
-    return yaw * drum > 0.0 ? yaw : 0.0;
+    return tp_planner_hand_yaw_rad(planner, ps->stroke.hand, ps->stroke.drum);
 }
 
 /* Sets every stroke's yaw by the rule above; re-aims the strokes whose yaw
@@ -974,10 +979,27 @@ double tp_planner_needed_turn_rps(const struct tp_planner *planner)
     return planner->needed_peak_rps;
 }
 
-double tp_planner_turn_s(const struct tp_planner *planner, int from_drum, int to_drum)
+double tp_planner_turn_peak_rps(void)
 {
-    return turn_time_s(aimed_drum(planner, to_drum)->yaw_rad -
-                       aimed_drum(planner, from_drum)->yaw_rad);
+    return TORSO_TURN_PEAK_RPS;
+}
+
+double tp_planner_turn_need_s(const struct tp_planner *planner, enum tp_hand from_hand,
+                              int from_drum, enum tp_hand to_hand, int to_drum)
+{
+    return turn_time_s(tp_planner_hand_yaw_rad(planner, to_hand, to_drum) -
+                       tp_planner_hand_yaw_rad(planner, from_hand, from_drum));
+}
+
+double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand hand, int drum,
+                               double t_s)
+{
+    const struct planned_stroke *last, *next;
+    strokes_around(planner, t_s, &last, &next);
+    if (!last)
+        return t_s;
+    double need_s = turn_time_s(tp_planner_hand_yaw_rad(planner, hand, drum) - last->yaw_rad);
+    return fmax(t_s, last->plan_impact_s + need_s);
 }
 
 void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *set)

@@ -143,14 +143,28 @@ void tp_planner_torso(const struct tp_planner *planner, double t_s,
 int tp_planner_turns(const struct tp_planner *planner);
 
 /* The peak rate of the fastest minimum-jerk turn the planned strokes ask
- * for between one's rebound and the next one's downstroke, rad/s (0 when
- * none turns; the plan turns no faster than 3 rad/s, the arms reaching the
+ * for between one impact and the next, rad/s (0 when none turns; the plan
+ * turns no faster than tp_planner_turn_peak_rps, the arms reaching the
  * rest). */
 double tp_planner_needed_turn_rps(const struct tp_planner *planner);
 
-/* The time the torso needs to turn from facing one drum (0-based place) to
- * facing another, s. */
-double tp_planner_turn_s(const struct tp_planner *planner, int from_drum, int to_drum);
+/* The torso's fastest turn, rad/s: the peak of a minimum-jerk turn. */
+double tp_planner_turn_peak_rps(void);
+
+/* The torso's yaw for a stroke of hand on drum (0-based place of the set in
+ * use), rad: facing the drum less the hand's share (see planner.c). */
+double tp_planner_hand_yaw_rad(const struct tp_planner *planner, enum tp_hand hand, int drum);
+
+/* The time between impacts the torso needs to turn from the yaw of one
+ * stroke (hand, drum) to another's, s (0 for the same yaw). */
+double tp_planner_turn_need_s(const struct tp_planner *planner, enum tp_hand from_hand,
+                              int from_drum, enum tp_hand to_hand, int to_drum);
+
+/* The earliest impact at or after t_s for a stroke of hand on drum that the
+ * torso can turn to from the planned stroke whose impact is last before it,
+ * s (t_s when none is planned, or no turn is needed). */
+double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand hand, int drum,
+                               double t_s);
 
 /* The skeleton the planner plans for. */
 const struct tp_skeleton *tp_planner_skeleton(const struct tp_planner *planner);

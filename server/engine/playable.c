@@ -54,46 +54,30 @@ static int check_player(const struct tp_score_note *n, const struct tp_score_not
     return 0;
 }
 
-/* The note is on the drum in front of the player, a head of the size the
- * planner aims at: the body does not turn to the other drums of a set yet. */
-enum tp_reach tp_drum_reach(const struct tp_drum_set *set, int drum)
+/* The torso can turn from the note before (of either hand) to this one's
+ * drum in the time between their onsets, at its fastest turn. */
+static int check_turn(const struct tp_score_note *n, const struct tp_score_note *before,
+                      const struct tp_planner *planner, const char *filename,
+                      struct tp_error *err)
 {
-    int front = tp_drum_set_front(set);
-    if (front < 0)
-        return TP_REACH_NO_FRONT;
-    if (drum != front)
-        return TP_REACH_NOT_FRONT;
-    if (fabs(set->drums[front].radius_m - TP_STROKE_HEAD_RADIUS_M) > 1e-9)
-        return TP_REACH_SIZE;
-    return TP_REACH_OK;
-}
-
-static int check_reach(const struct tp_score_note *n, const struct tp_drum_set *set,
-                       const char *filename, struct tp_error *err)
-{
-    int front = tp_drum_set_front(set);
-    switch (tp_drum_reach(set, n->drum)) {
-    case TP_REACH_OK: return 0;
-    case TP_REACH_NO_FRONT:
-        return tp_error_set(err, filename, n->line, n->col,
-                            "note %d: no drum of a set of %d stands in front of the player "
-                            "(the middle two are to either side): the performer cannot "
-                            "reach drum %d yet",
-                            n->index, set->count, n->drum + 1);
-    case TP_REACH_NOT_FRONT:
-        return tp_error_set(err, filename, n->line, n->col,
-                            "note %d: drum %d (%g-inch) is not the drum in front of the "
-                            "player (drum %d, %g-inch): the performer cannot reach it yet",
-                            n->index, n->drum + 1, set->drums[n->drum].size_in, front + 1,
-                            set->drums[front].size_in);
-    case TP_REACH_SIZE: break;
-    }
+    if (!before)
+        return 0;
+    double need_s =
+        tp_planner_turn_need_s(planner, before->hand, before->drum, n->hand, n->drum);
+    double gap_s = n->onset_s - before->onset_s;
+    if (need_s <= gap_s + 1e-9)
+        return 0;
+    double turn_deg = fabs(tp_planner_hand_yaw_rad(planner, n->hand, n->drum) -
+                           tp_planner_hand_yaw_rad(planner, before->hand, before->drum)) *
+                      180.0 / M_PI;
     return tp_error_set(err, filename, n->line, n->col,
-                        "note %d: the drum in front of the player (drum %d) is %g "
-                        "inches: the performer aims at a %g-inch head (radius %g m) only "
-                        "yet",
-                        n->index, front + 1, set->drums[front].size_in, TP_DEFAULT_DRUM_SIZE_IN,
-                        TP_STROKE_HEAD_RADIUS_M);
+                        "note %d: the torso turns %.0f deg from the %s hand's drum %d (note "
+                        "%d) to the %s hand's drum %d in %.3f s, and needs %.3f s (it turns "
+                        "at most %.0f rad/s): give the note more time, or play it on a "
+                        "nearer drum or with the other hand",
+                        n->index, turn_deg, tp_hand_name(before->hand), before->drum + 1,
+                        before->index, tp_hand_name(n->hand), n->drum + 1, gap_s, need_s,
+                        tp_planner_turn_peak_rps());
 }
 
 /* What would make a roll's stroke, the note a roll is tied to, or the note
@@ -154,7 +138,7 @@ static int check_notes(const struct tp_score *score, const struct tp_gesture_db 
         const struct tp_score_note *n = &score->notes[i];
         if (check_unit(n, db, filename, err) != 0 ||
             check_player(n, &score->notes[0], db, filename, err) != 0 ||
-            (!getenv("TP_X_REACH") && check_reach(n, &score->set, filename, err) != 0) ||
+            check_turn(n, i > 0 ? &score->notes[i - 1] : NULL, planner, filename, err) != 0 ||
             check_gap(n, last[n->hand], planner, db, filename, err) != 0)
             return -1;
         last[n->hand] = n;
@@ -176,6 +160,7 @@ int tp_score_validate(const struct tp_score *score, const struct tp_gesture_db *
     if (!planner)
         return tp_error_set(err, filename, first->line, first->col,
                             "out of memory for the planner");
+    tp_planner_use_set(planner, &score->set);
     int status = check_notes(score, db, planner, filename, err);
     tp_planner_free(planner);
     return status;

@@ -23,19 +23,6 @@
 extern "C" {
 #endif
 
-/* Whether the performer can play drum (0-based place) of set: the one rule
- * for a score's notes and the daemon's live hits, which word the refusal
- * each for their own reader. The body does not turn yet, so only a drum in
- * front of the player (the middle one of an odd set), of the size the
- * planner aims at, is reachable. */
-enum tp_reach {
-    TP_REACH_OK,
-    TP_REACH_NO_FRONT,  /* an even set: the middle two stand to either side */
-    TP_REACH_NOT_FRONT, /* the drum is not the one in front */
-    TP_REACH_SIZE       /* the drum in front is not the size the planner aims at */
-};
-enum tp_reach tp_drum_reach(const struct tp_drum_set *set, int drum);
-
 /* Checks every note of score (filename names it in errors). Returns 0, or
  * -1 with err at the first note that cannot be played as written. */
 int tp_score_validate(const struct tp_score *score, const struct tp_gesture_db *db,

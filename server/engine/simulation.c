@@ -441,6 +441,15 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
         from_stance(sim, hit->variation, hit->location, hit->dynamic, hit->tempo_bpm);
     double earliest = e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic,
                                                  hit->tempo_bpm, from_top);
+    /* the torso turns to the drum from the stroke before, at its pace */
+    double turned = tp_planner_turn_ready_s(e->planner, hit->hand, hit->drum, earliest);
+    if (hit->impact_s >= 0 && hit->impact_s < turned && turned > earliest)
+        return tp_error_set(err, "", 0, 0,
+                            "hit: due %.0f ms before the torso can have turned to drum %d "
+                            "(at %.3f s at the earliest: it turns at most %.0f rad/s)",
+                            (turned - hit->impact_s) * 1e3, hit->drum + 1, turned,
+                            tp_planner_turn_peak_rps());
+    earliest = turned;
     double impact = hit->impact_s < 0 ? earliest : fmax(hit->impact_s, earliest);
     struct stroke_record record, *r = &record;
     memset(r, 0, sizeof *r);

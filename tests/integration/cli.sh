@@ -139,17 +139,20 @@ expect_error "a drum size outside 20..34" 'drums 32:D2 40:F2\n' 1 13
 expect_error "a pitch no drum is tuned to" 'drums 32:D2 29:F2\nR legato rim G2\n' 2 14
 expect_error "a drum sounding before its pedal has moved" \
     'drums 29:F2 26:A2 23:D3\ntune 2 B2\nR legato rim @2\n' 3 14
-expect_error "a drum the performer cannot reach yet" \
-    'drums 29:F2 26:A2 23:D3\nR legato rim A2\nL legato rim F2\n' 3 1
-run render "$tmp/a drum the performer cannot reach yet.score" --events "$tmp/unreached.csv"
-report "render refuses a note on a drum the performer cannot reach yet, writing nothing" \
-    $([ $status -eq 2 ] && grep -q "the performer cannot reach it yet" "$tmp/err" &&
+expect_error "a turn the torso cannot make in time" \
+    'drums 32:D2 29:F2 26:A2 23:D3\ntempo 240\nL legato rim @1\nR legato rim @4\n' 4 1
+run render "$tmp/a turn the torso cannot make in time.score" --events "$tmp/unreached.csv"
+report "render refuses a note the torso cannot turn to in time, writing nothing" \
+    $([ $status -eq 2 ] && grep -q "the torso turns .* and needs" "$tmp/err" &&
         [ ! -e "$tmp/unreached.csv" ]
     echo $?)
-printf 'drums 29:F2 26:A2 23:D3\nsetup german\nR legato one_third A2\nL legato one_third @2\n' \
+printf 'drums 29:F2 26:A2 23:D3\nsetup german\nR legato one_third A2\nL legato one_third @1\n' \
     >"$tmp/front.score"
 run render "$tmp/front.score" --events "$tmp/front.csv"
-report "render plays a set's drum in front of the player" $([ $status -eq 0 ]; echo $?)
+report "render plays every drum of a set" $([ $status -eq 0 ] &&
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+             $c["primary"] == 1 { d[$c["drum"]] = 1 } END { exit !(d[2] && d[1]) }' "$tmp/front.csv"
+    echo $?)
 
 performer=$(awk -F'\t' 'NR > 1 { print $5; exit }' data/gestures/index.tsv)
 printf 'performer %s\ngrip french\nR legato rim\n' "$performer" >"$tmp/performer.score"

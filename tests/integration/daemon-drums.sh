@@ -106,7 +106,10 @@ print("tune_hz_delay_ms %.1f" % ((time.monotonic() - sent) * 1e3))
 
 error_for("/hit", "R", "C3")
 error_for("/hit", "R", "@7")
-error_for("/hit", "R", "@1")
+impact_after("/hit", "R", "@1")
+time.sleep(0.6)
+impact_after("/hit", "L", "@3")
+time.sleep(0.6)
 error_for("/hit", "R", "legato", "H2")
 error_for("/hit", "R", "Cx2")
 error_for("/tune", 9, "A2")
@@ -116,7 +119,7 @@ error_for("/tune", 2.5, "A2")
 error_for("/drums", "40:A2")
 error_for("/drums", "26:A2", "sideways")
 error_for("/drums", "26:A2\nR legato one_third")
-client.send("/hit", "R")
+client.send("/hit", "R", "@2")
 error_for("/drums", "26:A2")
 error_for("/tune", 2, "Bb2")
 time.sleep(1.5)
@@ -163,8 +166,9 @@ err() { grep -m1 -F "error $1 |" "$R"; }
 check "/hit on a pitch no drum is tuned to: /error naming the tunings" \
     grep -qF 'no drum is tuned to C3 (130.81 Hz): the drums are 1: F2, 2: A2, 3: D3' <(err '/hit R C3')
 check "/hit @7 on a set of 3: /error" grep -qF 'no drum 7 in the set of 3' <(err '/hit R @7')
-check "/hit on a drum the performer cannot reach: /error" \
-    grep -qF 'drum 1 is not the drum in front of the player' <(err '/hit R @1')
+check "/hit R @1 plays drum 1: the torso turns to it" \
+    test "$(impact_drum '/hit R @1')" = "1 87.31"
+check "/hit L @3 then plays drum 3, on the right" test "$(impact_drum '/hit L @3')" = "3 146.83"
 check "/hit with a word that is no pitch: /error" grep -qF "unknown location 'H2'" <(err '/hit R legato H2')
 check "/hit with a malformed pitch: /error" grep -qF "pitch 'Cx2': expected a note name" <(err '/hit R Cx2')
 check "/tune on a drum not in the set: /error" grep -qF 'no drum 9 in the set of 3' <(err '/tune 9 A2')

@@ -8,7 +8,7 @@
 # several drums); every note's (1,1) partial within 1 % (17.2 cents) of its
 # scored pitch, for every drum and every sound (the cents printed); the low
 # drum, on the player's left, louder on the audience's right than the high
-# one. Skips while the daemon takes no `drums` line (the set of drums).
+# one.
 # Out: one "ok NAME" / "not ok NAME" line per check.
 set -u
 cd "$(dirname "$0")/../.."
@@ -34,10 +34,8 @@ R legato one_third mf 2 @2
 L legato one_third mf 2 @1
 R legato one_third mf 2 @4
 EOF_SCORE
-if ! "$daemon" check "$work/four.score" >"$work/check.out" 2>&1; then
-    echo "skip the daemon takes no set of drums yet ($(head -n 1 "$work/check.out"))"
-    exit 0
-fi
+"$daemon" check "$work/four.score" >"$work/check.out" 2>&1
+check "check takes the four-drum passage" test $? -eq 0
 
 # the primary impacts: time, drum, pitch_hz (by the header's column names)
 primaries() {

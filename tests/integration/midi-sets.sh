@@ -2,10 +2,8 @@
 # MIDI in on a set of drums: a part on the standard four (D2 A2 F2 D3, then
 # G2 and C3 by the pedal), written by mido, imported into the set with the
 # fewest retunings, and rendered: each primary impact within 2 ms RMS of its
-# note-on, at its MIDI pitch. The performer reaches only the drum in front of
-# the player until the body turns; until then render refuses the part and
-# this script says so ("skip"). The import's choices for this part are
-# checked in tests/integration/midi.sh.
+# note-on, at its MIDI pitch. The import's choices for this part are checked
+# in tests/integration/midi.sh.
 set -u
 cd "$(dirname "$0")/../.."
 daemon=${TIMPANISTD:-server/timpanistd}
@@ -21,10 +19,7 @@ parts=("$python" tests/integration/midi_parts.py)
 "${parts[@]}" write "$work"
 
 if ! "$daemon" render "$work/four-drums.mid" --events "$work/four-drums.csv" 2>"$work/render.err"; then
-    if grep -qF 'the performer cannot reach' "$work/render.err" && [ "$failures" -eq 0 ]; then
-        echo "skip the body does not turn to the other drums of a set yet ($(head -n 1 "$work/render.err"))"
-        exit 0
-    fi
+    cat "$work/render.err"
     check "render four-drums.mid" false
     exit 1
 fi

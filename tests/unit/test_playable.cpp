@@ -211,31 +211,32 @@ TEST_CASE("every shipped score is playable as written")
     }
 }
 
-TEST_CASE("a note on a drum other than the one in front of the player is refused: the "
-          "performer cannot reach it yet")
+TEST_CASE("every drum of a set is reachable; a note is refused when the torso cannot turn "
+          "to its drum in the time the score leaves")
 {
-    Validated front("drums 29:F2 26:A2 23:D3\nR legato one_third A2\nL legato one_third @2\n");
-    CHECK(front.status == 0);
     Validated side("drums 29:F2 26:A2 23:D3\nR legato one_third A2\nL legato one_third F2\n");
-    REQUIRE(side.parsed == 0);
-    REQUIRE(side.status == -1);
-    CHECK(side.err.line == 3);
-    CHECK(side.err.col == 1);
-    CHECK_THAT(side.message(), Catch::Contains("note 1: drum 1 (29-inch) is not the drum in "
-                                               "front of the player (drum 2, 26-inch): the "
-                                               "performer cannot reach it yet"));
-    Validated german("drums 32:D2 29:F2 26:A2 23:D3 20:G3\nsetup german\nR legato rim @3\n"
-                     "L legato rim @4\n");
-    CHECK_THAT(german.message(), Catch::Contains("drum 4 (23-inch) is not the drum in front"));
-    Validated four("drums 32:D2 29:F2 26:A2 23:D3\nR legato one_third A2\n");
-    REQUIRE(four.status == -1);
-    CHECK(four.err.line == 2);
-    CHECK_THAT(four.message(),
-               Catch::Contains("no drum of a set of 4 stands in front of the player (the "
-                               "middle two are to either side): the performer cannot reach "
-                               "drum 3 yet"));
+    CHECK(side.status == 0);
+    Validated four("drums 32:D2 29:F2 26:A2 23:D3 20:G3\nsetup german\nR legato rim @1\n"
+                   "L legato rim @5\nR legato one_third @3\n");
+    CHECK(four.status == 0);
     Validated other_size("drums 29:F2\nR legato one_third\n");
-    CHECK_THAT(other_size.message(),
-               Catch::Contains("the drum in front of the player (drum 1) is 29 inches: the "
-                               "performer aims at a 26-inch head (radius 0.33 m) only yet"));
+    CHECK(other_size.status == 0);
+    /* outer to outer, one hand to the other, in a quarter of a second */
+    Validated fast("drums 32:D2 29:F2 26:A2 23:D3\ntempo 240\nL legato one_third @1\n"
+                   "R legato one_third @4\n");
+    REQUIRE(fast.parsed == 0);
+    REQUIRE(fast.status == -1);
+    CHECK(fast.err.line == 4);
+    CHECK(fast.err.col == 1);
+    CHECK_THAT(fast.message(), Catch::Contains("note 1: the torso turns"));
+    CHECK_THAT(fast.message(), Catch::Contains("from the left hand's drum 1 (note 0) to the "
+                                               "right hand's drum 4 in 0.250 s, and needs"));
+    /* the same turn with a beat of room plays */
+    Validated slow("drums 32:D2 29:F2 26:A2 23:D3\ntempo 60\nL legato one_third @1\n"
+                   "R legato one_third @4\n");
+    CHECK(slow.status == 0);
+    /* the drums of one side, each hand on its own: no turn between them */
+    Validated pair("drums 32:D2 29:F2 26:A2 23:D3\ntempo 240\nL legato one_third @2\n"
+                   "L legato one_third @2\n");
+    CHECK(pair.status == 0);
 }

@@ -13,7 +13,8 @@
 #            (accelerando-decelerando), Figure 8 (legato and accents at a
 #            changing tempo) and an impact map like Figure 9(c), as
 #            OUT_DIR/fig6-gains.png, fig7-accel-decel.png, fig8-mixed.png,
-#            fig9c-impact-map.png, and the ready stance in a live session
+#            fig9c-impact-map.png, the impacts on every drum of
+#            four-drums.score as drums-map.png, and the ready stance in a live session
 #            over OSC (`timpanistd serve` and $BENCH_OSC session, see
 #            tests/bench/osc/bench-osc.c) as ready-stance.png (their data in
 #            OUT_DIR/figures/)
@@ -78,7 +79,7 @@ demo() {
     render four-drums "$out/four-drums" --audio "$out/four-drums.wav"
     plot_tips "$out/four-drums" "four-drums.score: stick-tip heights" split "$out/four-drums-tips.png"
     plot_drums "$scores/four-drums.score" "$out/four-drums" \
-        "four-drums.score: the impacts on each drum, from the player's left to right" \
+        "four-drums.score: the impacts on each drum, left to right as the player sees them" \
         "$out/four-drums-map.png"
     echo "wrote $out/four-drums.wav, $out/four-drums-events.csv," \
         "$out/four-drums-trajectory.csv, $out/four-drums-tips.png, $out/four-drums-map.png"
@@ -99,9 +100,13 @@ figures() {
         "$out/fig8-mixed.png"
     render impact-map "$work/impact-map"
     plot_map "$work/impact-map" "$out/fig9c-impact-map.png"
+    render four-drums "$work/four-drums"
+    plot_drums "$scores/four-drums.score" "$work/four-drums" \
+        "The impacts on each drum of the standard four, left to right as the player sees them" \
+        "$out/drums-map.png"
     ready_stance "$work"
     echo "wrote $out/fig6-gains.png, $out/fig7-accel-decel.png, $out/fig8-mixed.png," \
-        "$out/fig9c-impact-map.png, $out/ready-stance.png"
+        "$out/fig9c-impact-map.png, $out/drums-map.png, $out/ready-stance.png"
 }
 
 # The tip heights of a live session over the loopback: a daemon on a free
