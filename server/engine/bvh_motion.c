@@ -65,8 +65,35 @@ static int read_hierarchy(const char *gestures_dir, const struct tp_gesture_db *
     return tp_error_set(err, path, 0, 0, "no frame to take the root's pose from");
 }
 
-/* Writes every frame: the root's channels as in the unit's first frame, the
- * arms' as recorded, in degrees. */
+/* The root's channel, or -1 when it has none. */
+static int root_column(const struct tp_bvh *bvh, enum tp_bvh_channel wanted)
+{
+    int channel = bvh->joint_count > 0 ? tp_bvh_joint_channel(&bvh->joints[0], wanted) : -1;
+    return channel < 0 ? -1 : bvh->joints[0].first_channel + channel;
+}
+
+/* The root turned by yaw_rad about the take's axis, from its first frame's
+ * pose: its position about the axis, its Z rotation (the first of its
+ * rotation channels, so a turn about the world's vertical). */
+static void turn_root(const struct tp_bvh *bvh, const struct tp_motion_take *take,
+                      double yaw_rad, double *row)
+{
+    int x = root_column(bvh, TP_BVH_XPOSITION), y = root_column(bvh, TP_BVH_YPOSITION);
+    int z_turn = root_column(bvh, TP_BVH_ZROTATION);
+    if (x < 0 || y < 0 || z_turn < 0)
+        return;
+    /* the root stands at its offset plus its position channels */
+    const double *offset = bvh->joints[0].offset;
+    double c = cos(yaw_rad), s = sin(yaw_rad);
+    double dx = offset[0] + bvh->frames[x] - take->turn_axis_m[0];
+    double dy = offset[1] + bvh->frames[y] - take->turn_axis_m[1];
+    row[x] = take->turn_axis_m[0] + c * dx - s * dy - offset[0];
+    row[y] = take->turn_axis_m[1] + s * dx + c * dy - offset[1];
+    row[z_turn] = bvh->frames[z_turn] + yaw_rad * (180.0 / M_PI);
+}
+
+/* Writes every frame: the root's channels as in the unit's first frame (the
+ * torso's turn added), the arms' as recorded, in degrees. */
 static int write_frames(FILE *file, const struct tp_bvh *bvh,
                         const int column[TP_HAND_COUNT][TP_ARM_DOF],
                         const struct tp_motion_take *take)
@@ -77,6 +104,8 @@ static int write_frames(FILE *file, const struct tp_bvh *bvh,
     memcpy(row, bvh->frames, (size_t)bvh->channel_count * sizeof *row);
     int status = 0;
     for (int f = 0; f < take->frame_count && status == 0; f++) {
+        if (take->torso_yaw_rad)
+            turn_root(bvh, take, take->torso_yaw_rad[f], row);
         for (int h = 0; h < TP_HAND_COUNT; h++)
             for (int i = 0; i < TP_ARM_DOF; i++)
                 row[column[h][i]] = take->angles_rad[f][h][i] * (180.0 / M_PI);

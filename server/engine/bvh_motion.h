@@ -24,6 +24,10 @@ struct tp_motion_take {
     double (*angles_rad)[TP_HAND_COUNT][TP_ARM_DOF];
     int frame_count;
     double frame_time_s;
+    /* the torso's yaw per frame (rad, about +z), turning the root about the
+     * spine's vertical axis at turn_axis_m (x, y); NULL: facing front */
+    const double *torso_yaw_rad;
+    double turn_axis_m[2];
 };
 
 /* Writes take to path in the hierarchy of the first unit of the database

@@ -566,6 +566,20 @@ void tp_simulation_tips(const struct tp_simulation *sim, double left_m[3], doubl
     tp_body_tip(sim->engine->body, TP_RIGHT, right_m, NULL);
 }
 
+double tp_simulation_torso_yaw_rad(const struct tp_simulation *sim)
+{
+    struct tp_torso_state torso;
+    tp_body_read_torso(sim->engine->body, &torso);
+    return torso.yaw_rad;
+}
+
+void tp_simulation_turn_axis(const struct tp_simulation *sim, double axis_m[2])
+{
+    const struct tp_skeleton *sk = tp_planner_skeleton(sim->engine->planner);
+    axis_m[0] = sk->spine_m[0];
+    axis_m[1] = sk->spine_m[1];
+}
+
 void tp_simulation_angles(const struct tp_simulation *sim,
                           double angles_rad[TP_HAND_COUNT][TP_ARM_DOF])
 {

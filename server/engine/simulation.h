@@ -229,6 +229,11 @@ void tp_simulation_auto_gains(struct tp_simulation *sim);
 void tp_simulation_tips(const struct tp_simulation *sim, double left_m[3], double right_m[3]);
 
 /* The joint angles of both arms (as simulated), rad, for motion export. */
+/* The torso's yaw (rad, about +z, 0 facing front) and its turning axis (x,
+ * y in the world, m). */
+double tp_simulation_torso_yaw_rad(const struct tp_simulation *sim);
+void tp_simulation_turn_axis(const struct tp_simulation *sim, double axis_m[2]);
+
 void tp_simulation_angles(const struct tp_simulation *sim,
                           double angles_rad[TP_HAND_COUNT][TP_ARM_DOF]);
 

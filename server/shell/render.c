@@ -123,15 +123,27 @@ static int write_plan_motion(const struct tp_render_options *opt,
     take.frame_count = (int)ceil(end_s * opt->motion_rate_hz) + 1;
     take.frame_time_s = 1.0 / opt->motion_rate_hz;
     take.angles_rad = malloc(take.frame_count * sizeof *take.angles_rad);
-    if (!take.angles_rad) {
+    double *yaw_rad = malloc(take.frame_count * sizeof *yaw_rad);
+    if (!take.angles_rad || !yaw_rad) {
+        free(take.angles_rad);
+        free(yaw_rad);
         fprintf(stderr, "timpanistd render: out of memory for --motion\n");
         return 1;
     }
-    for (int f = 0; f < take.frame_count; f++)
-        plan_angles(planner, (double)f / opt->motion_rate_hz, take.angles_rad[f]);
-    int status =
-        tp_render_write_motion(opt, db, performer, tp_planner_skeleton(planner)->grip, &take);
+    const struct tp_skeleton *sk = tp_planner_skeleton(planner);
+    for (int f = 0; f < take.frame_count; f++) {
+        double t_s = (double)f / opt->motion_rate_hz;
+        plan_angles(planner, t_s, take.angles_rad[f]);
+        struct tp_torso_target torso;
+        tp_planner_torso(planner, t_s, &torso);
+        yaw_rad[f] = torso.yaw_rad;
+    }
+    take.torso_yaw_rad = yaw_rad;
+    take.turn_axis_m[0] = sk->spine_m[0];
+    take.turn_axis_m[1] = sk->spine_m[1];
+    int status = tp_render_write_motion(opt, db, performer, sk->grip, &take);
     free(take.angles_rad);
+    free(yaw_rad);
     return status;
 }
 

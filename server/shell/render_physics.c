@@ -27,6 +27,7 @@ struct hand_run {
     double (*tips)[4];                     /* time s, tip x, y, z m per sample */
     long tip_count, tip_capacity;
     double (*angles_rad)[TP_ARM_DOF]; /* per motion frame */
+    double *torso_yaw_rad;            /* per motion frame */
     long frame_count, frame_capacity;
     struct tp_contact_log contacts;
     int failed;
@@ -68,9 +69,13 @@ static int record_samples(struct hand_run *run, long step)
         memcpy(row + 1, tips_m[run->hand], sizeof tips_m[run->hand]);
     }
     if (run->motion_stride && step % run->motion_stride == 0) {
+        long capacity = run->frame_capacity;
         if (grow((void **)&run->angles_rad, &run->frame_capacity, run->frame_count,
-                 sizeof *run->angles_rad))
+                 sizeof *run->angles_rad) ||
+            grow((void **)&run->torso_yaw_rad, &capacity, run->frame_count,
+                 sizeof *run->torso_yaw_rad))
             return -1;
+        run->torso_yaw_rad[run->frame_count] = tp_simulation_torso_yaw_rad(run->sim);
         double angles_rad[TP_HAND_COUNT][TP_ARM_DOF];
         tp_simulation_angles(run->sim, angles_rad);
         memcpy(run->angles_rad[run->frame_count++], angles_rad[run->hand],
@@ -199,14 +204,27 @@ static int write_motion(const struct tp_render_options *opt, const struct tp_ges
         fprintf(stderr, "timpanistd render: out of memory for --motion\n");
         return 1;
     }
-    for (int f = 0; f < take.frame_count; f++)
+    double *yaw_rad = malloc((take.frame_count + 1) * sizeof *yaw_rad);
+    if (!yaw_rad) {
+        free(take.angles_rad);
+        fprintf(stderr, "timpanistd render: out of memory for --motion\n");
+        return 1;
+    }
+    /* each hand's run turns a torso of its own by the one plan: the BVH's one
+     * torso takes the mean */
+    for (int f = 0; f < take.frame_count; f++) {
         for (int h = 0; h < TP_HAND_COUNT; h++)
             memcpy(take.angles_rad[f][h], runs[h].angles_rad[f], sizeof take.angles_rad[f][h]);
+        yaw_rad[f] = 0.5 * (left->torso_yaw_rad[f] + right->torso_yaw_rad[f]);
+    }
+    take.torso_yaw_rad = yaw_rad;
+    tp_simulation_turn_axis(right->sim, take.turn_axis_m);
     int performer;
     enum tp_grip grip;
     tp_render_score_player(score, &performer, &grip);
     int status = tp_render_write_motion(opt, db, performer, grip, &take);
     free(take.angles_rad);
+    free(yaw_rad);
     return status;
 }
 
@@ -249,6 +267,7 @@ static void free_run(struct hand_run *run)
 {
     free(run->tips);
     free(run->angles_rad);
+    free(run->torso_yaw_rad);
     free(run->contacts.rows);
     tp_simulation_free(run->sim);
 }
