@@ -216,8 +216,8 @@ TEST_CASE("every drum of a set is reachable; a note is refused when the torso ca
 {
     Validated side("drums 29:F2 26:A2 23:D3\nR legato one_third A2\nL legato one_third F2\n");
     CHECK(side.status == 0);
-    Validated four("drums 32:D2 29:F2 26:A2 23:D3 20:G3\nsetup german\nR legato rim @1\n"
-                   "L legato rim @5\nR legato one_third @3\n");
+    Validated four("drums 32:D2 29:F2 26:A2 23:D3 20:G3\nsetup german\nR legato rim 2 @1\n"
+                   "L legato rim 2 @5\nR legato one_third @3\n");
     CHECK(four.status == 0);
     Validated other_size("drums 29:F2\nR legato one_third\n");
     CHECK(other_size.status == 0);
@@ -235,8 +235,8 @@ TEST_CASE("every drum of a set is reachable; a note is refused when the torso ca
     Validated slow("drums 32:D2 29:F2 26:A2 23:D3\ntempo 60\nL legato one_third @1\n"
                    "R legato one_third @4\n");
     CHECK(slow.status == 0);
-    /* the drums of one side, each hand on its own: no turn between them */
+    /* the middle two, each hand on the drum of its side: a small turn */
     Validated pair("drums 32:D2 29:F2 26:A2 23:D3\ntempo 240\nL legato one_third @2\n"
-                   "L legato one_third @2\n");
+                   "R legato one_third @3\n");
     CHECK(pair.status == 0);
 }
