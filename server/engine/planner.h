@@ -19,6 +19,7 @@
 #ifndef TP_PLANNER_H
 #define TP_PLANNER_H
 
+#include "drum_set.h"
 #include "error.h"
 #include "gesture_db.h"
 #include "score.h"
@@ -122,6 +123,48 @@ double tp_planner_downstroke_s(const struct tp_planner *planner,
 
 /* The last time any planned motion is still moving, s. */
 double tp_planner_end_s(const struct tp_planner *planner);
+
+/* Aims at the drums of a set (drum_set.h's places around the player, each
+ * head's radius) instead of the one drum of head_radius_m in front; re-aims
+ * the strokes planned so far. */
+void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *set);
+
+/* The torso's target at t_s: yaw about +z (0 facing front), rate and
+ * acceleration. The torso holds a stroke's yaw from its downstroke to its
+ * rebound and turns between strokes by a minimum-jerk turn no faster than a
+ * player's deliberate turn (planner.c: the rule when the turn does not fit). */
+struct tp_torso_target {
+    double yaw_rad, rate_rps, acceleration_rps2;
+};
+void tp_planner_torso(const struct tp_planner *planner, double t_s,
+                      struct tp_torso_target *out);
+
+/* 1 when some planned stroke has the torso turned from facing front. */
+int tp_planner_turns(const struct tp_planner *planner);
+
+/* The peak rate of the fastest minimum-jerk turn the planned strokes ask
+ * for between one impact and the next, rad/s (0 when none turns; the plan
+ * turns no faster than tp_planner_turn_peak_rps, the arms reaching the
+ * rest). */
+double tp_planner_needed_turn_rps(const struct tp_planner *planner);
+
+/* The torso's fastest turn, rad/s: the peak of a minimum-jerk turn. */
+double tp_planner_turn_peak_rps(void);
+
+/* The torso's yaw for a stroke of hand on drum (0-based place of the set in
+ * use), rad: facing the drum less the hand's share (see planner.c). */
+double tp_planner_hand_yaw_rad(const struct tp_planner *planner, enum tp_hand hand, int drum);
+
+/* The time between impacts the torso needs to turn from the yaw of one
+ * stroke (hand, drum) to another's, s (0 for the same yaw). */
+double tp_planner_turn_need_s(const struct tp_planner *planner, enum tp_hand from_hand,
+                              int from_drum, enum tp_hand to_hand, int to_drum);
+
+/* The earliest impact at or after t_s for a stroke of hand on drum that the
+ * torso can turn to from the planned stroke whose impact is last before it,
+ * s (t_s when none is planned, or no turn is needed). */
+double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand hand, int drum,
+                               double t_s);
 
 /* The skeleton the planner plans for. */
 const struct tp_skeleton *tp_planner_skeleton(const struct tp_planner *planner);

@@ -441,6 +441,15 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
         from_stance(sim, hit->variation, hit->location, hit->dynamic, hit->tempo_bpm);
     double earliest = e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic,
                                                  hit->tempo_bpm, from_top);
+    /* the torso turns to the drum from the stroke before, at its pace */
+    double turned = tp_planner_turn_ready_s(e->planner, hit->hand, hit->drum, earliest);
+    if (hit->impact_s >= 0 && hit->impact_s < turned && turned > earliest)
+        return tp_error_set(err, "", 0, 0,
+                            "hit: due %.0f ms before the torso can have turned to drum %d "
+                            "(at %.3f s at the earliest: it turns at most %.0f rad/s)",
+                            (turned - hit->impact_s) * 1e3, hit->drum + 1, turned,
+                            tp_planner_turn_peak_rps());
+    earliest = turned;
     double impact = hit->impact_s < 0 ? earliest : fmax(hit->impact_s, earliest);
     struct stroke_record record, *r = &record;
     memset(r, 0, sizeof *r);
@@ -555,6 +564,20 @@ void tp_simulation_tips(const struct tp_simulation *sim, double left_m[3], doubl
 {
     tp_body_tip(sim->engine->body, TP_LEFT, left_m, NULL);
     tp_body_tip(sim->engine->body, TP_RIGHT, right_m, NULL);
+}
+
+double tp_simulation_torso_yaw_rad(const struct tp_simulation *sim)
+{
+    struct tp_torso_state torso;
+    tp_body_read_torso(sim->engine->body, &torso);
+    return torso.yaw_rad;
+}
+
+void tp_simulation_turn_axis(const struct tp_simulation *sim, double axis_m[2])
+{
+    const struct tp_skeleton *sk = tp_planner_skeleton(sim->engine->planner);
+    axis_m[0] = sk->spine_m[0];
+    axis_m[1] = sk->spine_m[1];
 }
 
 void tp_simulation_angles(const struct tp_simulation *sim,

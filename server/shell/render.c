@@ -79,6 +79,16 @@ static void plan_angles(const struct tp_planner *planner, double t_s,
     }
 }
 
+/* A point of the torso's frame in the world's, the torso turned by yaw_rad
+ * about the spine. */
+static void turn_about_spine(const struct tp_skeleton *sk, double yaw_rad, double p_m[3])
+{
+    double c = cos(yaw_rad), s = sin(yaw_rad);
+    double dx = p_m[0] - sk->spine_m[0], dy = p_m[1] - sk->spine_m[1];
+    p_m[0] = sk->spine_m[0] + c * dx - s * dy;
+    p_m[1] = sk->spine_m[1] + s * dx + c * dy;
+}
+
 static int write_plan_trajectory(const struct tp_planner *planner, double end_s,
                                  const char *path)
 {
@@ -95,6 +105,10 @@ static int write_plan_trajectory(const struct tp_planner *planner, double end_s,
         struct tp_arm_pose left, right;
         tp_arm_fk(sk, TP_LEFT, q[TP_LEFT], &left);
         tp_arm_fk(sk, TP_RIGHT, q[TP_RIGHT], &right);
+        struct tp_torso_target torso;
+        tp_planner_torso(planner, t_s, &torso);
+        turn_about_spine(sk, torso.yaw_rad, left.tip_m);
+        turn_about_spine(sk, torso.yaw_rad, right.tip_m);
         tp_render_trajectory_row(file, t_s, left.tip_m, right.tip_m);
     }
     return tp_render_close_output(file, path);
@@ -109,15 +123,27 @@ static int write_plan_motion(const struct tp_render_options *opt,
     take.frame_count = (int)ceil(end_s * opt->motion_rate_hz) + 1;
     take.frame_time_s = 1.0 / opt->motion_rate_hz;
     take.angles_rad = malloc(take.frame_count * sizeof *take.angles_rad);
-    if (!take.angles_rad) {
+    double *yaw_rad = malloc(take.frame_count * sizeof *yaw_rad);
+    if (!take.angles_rad || !yaw_rad) {
+        free(take.angles_rad);
+        free(yaw_rad);
         fprintf(stderr, "timpanistd render: out of memory for --motion\n");
         return 1;
     }
-    for (int f = 0; f < take.frame_count; f++)
-        plan_angles(planner, (double)f / opt->motion_rate_hz, take.angles_rad[f]);
-    int status =
-        tp_render_write_motion(opt, db, performer, tp_planner_skeleton(planner)->grip, &take);
+    const struct tp_skeleton *sk = tp_planner_skeleton(planner);
+    for (int f = 0; f < take.frame_count; f++) {
+        double t_s = (double)f / opt->motion_rate_hz;
+        plan_angles(planner, t_s, take.angles_rad[f]);
+        struct tp_torso_target torso;
+        tp_planner_torso(planner, t_s, &torso);
+        yaw_rad[f] = torso.yaw_rad;
+    }
+    take.torso_yaw_rad = yaw_rad;
+    take.turn_axis_m[0] = sk->spine_m[0];
+    take.turn_axis_m[1] = sk->spine_m[1];
+    int status = tp_render_write_motion(opt, db, performer, sk->grip, &take);
     free(take.angles_rad);
+    free(yaw_rad);
     return status;
 }
 
@@ -140,6 +166,7 @@ static int render_kinematic(const struct tp_render_options *opt, const struct tp
         fprintf(stderr, "timpanistd render: cannot plan for performer %d\n", performer);
         return 1;
     }
+    tp_planner_use_set(planner, &score->set);
     struct tp_error err;
     int status = 0;
     if (tp_planner_add_score(planner, score, NULL, &err) != 0) {

@@ -239,10 +239,11 @@ void for_each_player(Visit visit)
 TEST_CASE("a set plays its drum in front of the player as the one drum: the same contacts, "
           "with that drum's place and pitch")
 {
+    /* each hand's first note names drum 2 (a hand's first note without one
+     * plays drum 1); on the one drum there is only drum 1 */
     const std::string notes =
-        "tempo 100\nR legato one_third\nL accent one_third f\n"
         "R staccato rim pp\nL tenuto centre\nR vertical_accent one_third ff\n";
-    score_text one(notes);
+    score_text one("tempo 100\nR legato one_third\nL accent one_third f\n" + notes);
     tp_simulation *sim = new_simulation();
     run_result alone = play(sim, one.score);
     tp_simulation_free(sim);
@@ -252,7 +253,9 @@ TEST_CASE("a set plays its drum in front of the player as the one drum: the same
         CHECK(c.pitch_hz == 150.0);
     }
     for (const char *setup : {"american", "german"}) {
-        score_text three(std::string("drums 29:F2 26:A2 23:D3\nsetup ") + setup + "\n" + notes);
+        score_text three(std::string("drums 29:F2 26:A2 23:D3\nsetup ") + setup +
+                         "\ntempo 100\nR legato one_third @2\nL accent one_third f @2\n" +
+                         notes);
         sim = new_simulation();
         run_result in_set = play(sim, three.score);
         tp_simulation_free(sim);
@@ -1447,6 +1450,104 @@ TEST_CASE("strokes of one hand at the shortest interval the rule allows strike l
          << 100 * worst_force << " % of an isolated stroke's, " << worst_ms << " ms, "
          << worst_r << " r/a off their spot");
     tp_planner_free(planner);
+}
+
+/* A passage on the standard four drums: every beat on the drum beside the
+ * last (drums 1 2 3 4 3 2 ...) or between the outer two (1 4 1 4 ...), the
+ * hands alternating. */
+/* A passage on the standard four, hands alternating from the left: slots
+ * counted from the player's left (the german setup's places mirrored). */
+static std::string four_drum_passage(const char *who, tp_grip grip, const char *setup,
+                                     int tempo_bpm, const std::vector<int> &slots)
+{
+    std::string text = std::string("performer ") + who + "\ngrip " + tp_grip_name(grip) +
+                       "\ndrums 32:D2 29:F2 26:A2 23:D3\nsetup " + setup + "\ntempo " +
+                       std::to_string(tempo_bpm) + "\n";
+    const bool german = std::string(setup) == "german";
+    for (size_t i = 0; i < slots.size(); i++)
+        text += std::string(i % 2 ? "R" : "L") + " legato one_third mf @" +
+                std::to_string(german ? 5 - slots[i] : slots[i]) + "\n";
+    return text;
+}
+
+struct four_drum_figures {
+    double rms_s = 0, worst_s = 0, worst_r = 0, needed_rps = 0;
+    int wrong_drum = 0, missing = 0, watchdogs = 0;
+};
+
+static four_drum_figures play_four_drums(const std::string &text)
+{
+    score_text passage(text);
+    tp_simulation *sim = new_simulation();
+    run_result r = play(sim, passage.score);
+    tp_simulation_free(sim);
+    four_drum_figures out;
+    out.watchdogs = r.watchdogs;
+    /* the torso's fastest turn the passage asks for, as planned */
+    tp_planner *planner = tp_planner_new(&shipped_database(), passage.score.notes[0].performer,
+                                         passage.score.notes[0].grip, TP_DEFAULT_DRUM_RADIUS_M);
+    tp_planner_use_set(planner, &passage.score.set);
+    tp_error err;
+    REQUIRE(tp_planner_add_score(planner, &passage.score, nullptr, &err) == 0);
+    out.needed_rps = tp_planner_needed_turn_rps(planner);
+    tp_planner_free(planner);
+    for (int n = 0; n < passage.score.note_count; n++) {
+        const tp_impact &hit = r.primaries[n];
+        if (hit.time_s < 0) {
+            out.missing++;
+            continue;
+        }
+        out.wrong_drum += hit.drum != passage.score.notes[n].drum + 1;
+        out.worst_r =
+            std::max(out.worst_r,
+                     std::fabs(hit.r - tp_location_radius(passage.score.notes[n].location)));
+    }
+    if (out.missing == 0)
+        onset_errors(passage.score, r, &out.rms_s, &out.worst_s);
+    return out;
+}
+
+static void check_four_drums(const char *who, tp_grip grip)
+{
+    const struct {
+        const char *name;
+        int tempo_bpm;
+        std::vector<int> drums;
+    } passages[] = {
+        /* the left hand on the left drum of each pair, the right on the right,
+         * the pair moving across the set and back */
+        {"adjacent drums at 120 bpm", 120, {1, 2, 1, 2, 2, 3, 2, 3, 3, 4,
+                                            3, 4, 2, 3, 2, 3, 1, 2, 1, 2}},
+        /* the left hand on the leftmost drum, the right on the rightmost */
+        {"outer drums at 60 bpm", 60, {1, 4, 1, 4, 1, 4, 1, 4}},
+    };
+    for (const char *setup : {"american", "german"})
+        for (const auto &p : passages) {
+            four_drum_figures f =
+                play_four_drums(four_drum_passage(who, grip, setup, p.tempo_bpm, p.drums));
+            INFO(who << " " << tp_grip_name(grip) << " " << setup << " " << p.name);
+            WARN("four drums, " << p.name << ", " << setup << ", " << who << " "
+                                << tp_grip_name(grip) << ": turn asked " << f.needed_rps
+                                << " rad/s at peak, " << f.missing << " missing, "
+                                << f.wrong_drum << " on another drum, largest r/a error "
+                                << f.worst_r << ", onset RMS " << 1000 * f.rms_s << " ms, max "
+                                << 1000 * f.worst_s << " ms, " << f.watchdogs
+                                << " watchdog resets");
+            CHECK(f.missing == 0);
+            CHECK(f.wrong_drum == 0);
+            CHECK(f.worst_r <= 0.05);
+            CHECK(f.rms_s <= 0.002);
+            CHECK(f.worst_s <= 0.005);
+            CHECK(f.watchdogs == 0);
+        }
+}
+
+/* Every primary on its drum, r/a within 0.05 of the location's, onsets
+ * within 2 ms RMS and 5 ms at worst, no reset: for every performer, grip and
+ * setup (the figures, and the peak turn each passage asks for, are printed). */
+TEST_CASE("the torso carries every performer's strokes to every drum of the standard four")
+{
+    for_each_player([](const char *who, tp_grip grip) { check_four_drums(who, grip); });
 }
 
 /* Steps sim until until_s; the primary contacts and the right tip's lowest
