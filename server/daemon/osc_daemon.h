@@ -81,6 +81,10 @@ struct tp_osc_status {
     long timetag_hits;                         /* timetagged hits that were on time */
     double timetag_error_ms, timetag_worst_ms; /* impact onset - timetag, wall clock */
     struct tp_osc_drums drums;
+    int rolling;                  /* a live roll is playing */
+    enum tp_dynamic roll_dynamic; /* the dynamic it goes to */
+    double roll_level;            /* its last stroke's, pp = 0 .. ff = 5 */
+    double roll_rate_hz;          /* its strokes per second */
 };
 
 enum tp_osc_outgoing_kind {
@@ -94,6 +98,8 @@ enum tp_osc_outgoing_kind {
     TP_OSC_OUT_ERROR,        /* /error to the sender */
     TP_OSC_OUT_FAULT,        /* /error to every subscriber and to `to` (if not one), logged */
     TP_OSC_OUT_HIT_CLEARED,  /* /hit/cleared to the sender */
+    TP_OSC_OUT_ROLL_PLANNED, /* /roll/planned to the sender */
+    TP_OSC_OUT_ROLL_ENDED,   /* /roll/ended to the sender */
     TP_OSC_OUT_LOG,          /* a line for stderr */
     TP_OSC_OUT_DRUM,         /* /drum to `to`, or to every subscriber when to.host is "" */
     TP_OSC_OUT_RETIRE_SCORE  /* a score or body the loop no longer needs, to free */
@@ -118,6 +124,12 @@ struct tp_osc_outgoing {
             double duration_s;
         } loaded;
         int cleared; /* hits cancelled by /hit/clear */
+        struct {
+            enum tp_hand hand; /* the first stroke's */
+            double in_ms;      /* from the command to the first (last) stroke's impact */
+            double rate_hz;
+            int strokes; /* the roll's, with those still to land */
+        } roll;
         struct {
             int index; /* 1-based */
             double size_in, pitch_hz, x_m, y_m;
@@ -148,6 +160,27 @@ struct tp_osc_pending_hit {
 
 /* /hit commands held while a /grip's body waits for the hits before it. */
 #define TP_OSC_HELD_HITS_MAX 64
+
+/* A live roll (osc_roll.c): its strokes are live hits of the variation
+ * roll, queued a little ahead of their motion and numbered from 0. */
+#define TP_OSC_ROLL_QUEUED_MAX 16
+
+struct tp_osc_roll {
+    int on;
+    struct tp_osc_reply_to reply; /* the sender of its /roll 1 */
+    enum tp_location location;
+    int drum;                           /* 0-based, in the live set */
+    double pitch_hz, rate_hz;           /* the drum's tuning; strokes per second */
+    enum tp_dynamic dynamic;            /* the dynamic it goes to */
+    double level;                       /* the last stroke's dynamic, pp = 0 .. ff = 5 */
+    double level_s;                     /* that stroke's impact, simulated time */
+    enum tp_hand hand;                  /* the next stroke's */
+    int stroke;                         /* the next stroke's number */
+    double next_s;                      /* the next stroke's impact; < 0 before the first */
+    int queued[TP_OSC_ROLL_QUEUED_MAX]; /* the ids of its strokes still to land, in order */
+    double queued_s[TP_OSC_ROLL_QUEUED_MAX];
+    int queued_count;
+};
 
 /* What the step loop owns. */
 struct tp_osc_live {
@@ -184,6 +217,7 @@ struct tp_osc_live {
     double watchdog_logged_s;             /* at this simulated time */
     long watchdog_unlogged;               /* resets since, counted but not logged */
     struct tp_osc_drums drums;
+    struct tp_osc_roll roll;
 };
 
 struct tp_osc_daemon {
@@ -234,6 +268,33 @@ void tp_osc_push_error(struct tp_osc_daemon *daemon, const struct tp_osc_reply_t
                        const char *address, const struct tp_error *err);
 void tp_osc_push_message(struct tp_osc_daemon *daemon, const struct tp_osc_reply_to *to,
                          const char *address, const char *message);
+
+/* A pending hit's record for a new live stroke (its id set), or NULL when
+ * TP_LIVE_STROKES_MAX are pending; and its end. */
+struct tp_osc_pending_hit *tp_osc_pending_new(struct tp_osc_live *live);
+void tp_osc_pending_end(struct tp_osc_live *live, struct tp_osc_pending_hit *pending);
+
+/* The simulated time now, s. */
+double tp_osc_now_s(const struct tp_osc_daemon *daemon);
+
+/* ---- the live roll (osc_roll.c), on the step loop ------------------------ */
+
+/* /roll 1 starts a roll or changes the one playing; /roll 0 ends it after
+ * the stroke in flight. Replies /roll/planned, /roll/ended or /error. */
+void tp_osc_roll_command(struct tp_osc_daemon *daemon,
+                         const struct tp_osc_loop_command *command);
+
+/* /dynamic while rolling: the roll swells or fades to it. */
+void tp_osc_roll_dynamic(struct tp_osc_daemon *daemon, enum tp_dynamic dynamic);
+
+/* After each step: queues the roll's strokes due; forgets those landed. */
+void tp_osc_roll_after_step(struct tp_osc_daemon *daemon);
+
+/* A live roll's stroke landed or will not be played. */
+void tp_osc_roll_stroke_done(struct tp_osc_live *live, int id);
+
+/* The roll stops without a reply (its strokes were cancelled). */
+void tp_osc_roll_forget(struct tp_osc_live *live);
 
 /* ---- the live drums (osc_drums.c), on the step loop ---------------------- */
 

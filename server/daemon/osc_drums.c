@@ -262,6 +262,9 @@ void tp_osc_drums_tune(struct tp_osc_daemon *daemon, const struct tp_osc_loop_co
                      drums->set.drums[d].size_in, tp_pitch_name(low_hz, low, sizeof low),
                      tp_pitch_name(high_hz, high, sizeof high));
         d = -1;
+    } else if (live->roll.on && live->roll.drum == d) {
+        tp_error_set(&err, "", 0, 0, "drum %d is rolling: send /roll 0 first", d + 1);
+        d = -1;
     } else if (strokes_on(live, d) > 0) {
         tp_error_set(&err, "", 0, 0,
                      "%d live strokes are still to come on drum %d: wait for them or send "

@@ -162,6 +162,23 @@ static struct tp_osc_pending_hit *new_pending(struct tp_osc_live *live)
     return NULL;
 }
 
+static void end_pending(struct tp_osc_live *live, struct tp_osc_pending_hit *pending);
+
+struct tp_osc_pending_hit *tp_osc_pending_new(struct tp_osc_live *live)
+{
+    return new_pending(live);
+}
+
+void tp_osc_pending_end(struct tp_osc_live *live, struct tp_osc_pending_hit *pending)
+{
+    end_pending(live, pending);
+}
+
+double tp_osc_now_s(const struct tp_osc_daemon *daemon)
+{
+    return now_s(daemon);
+}
+
 static struct tp_osc_pending_hit *find_pending(struct tp_osc_live *live, int id)
 {
     if (id < 0)
@@ -233,6 +250,12 @@ static void loop_hit(struct tp_osc_daemon *daemon, const struct tp_osc_loop_comm
     struct tp_osc_live *live = &daemon->live;
     const struct tp_osc_hit *asked = &command->osc.hit;
     live->motion_sender = command->reply;
+    if (live->roll.on) {
+        tp_osc_push_message(daemon, &command->reply, "/hit",
+                            "a roll is playing: /roll 0 ends it (no single hit comes between "
+                            "its strokes)");
+        return;
+    }
     if (check_timetag(daemon, command) != 0 || hold_for_grip(daemon, command))
         return;
     struct tp_hit hit = {
@@ -315,6 +338,7 @@ int tp_osc_loop_clear_hits(struct tp_osc_daemon *daemon, const char *why)
 {
     struct tp_osc_live *live = &daemon->live;
     tp_simulation_clear_hits(daemon->sim);
+    tp_osc_roll_forget(live);
     char cancelled[TP_LIVE_STROKES_MAX] = {0};
     int cleared = live->pending_count + live->held_count;
     for (int i = 0; i < TP_LIVE_STROKES_MAX; i++)
@@ -531,6 +555,10 @@ static void fill_status(struct tp_osc_daemon *daemon, struct tp_osc_status *stat
     status->timetag_error_ms = live->timetag_error_ms;
     status->timetag_worst_ms = live->timetag_worst_ms;
     status->drums = live->drums;
+    status->rolling = live->roll.on;
+    status->roll_dynamic = live->roll.on ? live->roll.dynamic : live->dynamic;
+    status->roll_level = live->roll.on ? live->roll.level : (double)live->dynamic;
+    status->roll_rate_hz = live->roll.on ? live->roll.rate_hz : 0.0;
 }
 
 static void loop_status(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
@@ -604,7 +632,10 @@ static void loop_settings(struct tp_osc_daemon *daemon,
         break;
     case TP_OSC_VARIATION: live->variation = osc->variation; break;
     case TP_OSC_LOCATION: live->location = osc->location; break;
-    case TP_OSC_DYNAMIC: live->dynamic = osc->dynamic; break;
+    case TP_OSC_DYNAMIC:
+        live->dynamic = osc->dynamic;
+        tp_osc_roll_dynamic(daemon, osc->dynamic);
+        break;
     case TP_OSC_TEMPO:
         live->tempo_bpm = osc->tempo_bpm;
         live->tempo_sent = 1;
@@ -629,6 +660,7 @@ static void loop_command(struct tp_osc_daemon *daemon,
 {
     switch (command->osc.kind) {
     case TP_OSC_HIT: loop_hit(daemon, command); break;
+    case TP_OSC_ROLL: tp_osc_roll_command(daemon, command); break;
     case TP_OSC_HIT_CLEAR: loop_hit_clear(daemon, command); break;
     case TP_OSC_SCORE_LOAD:
     case TP_OSC_SCORE_TEXT: loop_score_loaded(daemon, command); break;
@@ -663,6 +695,8 @@ static void note_live_impact(struct tp_osc_daemon *daemon, const struct tp_impac
     struct tp_osc_pending_hit *pending = find_pending(live, impact->hit);
     if (!pending || !impact->primary)
         return;
+    if (pending->variation == TP_ROLL)
+        tp_osc_roll_stroke_done(live, pending->id);
     live->latency_ms[pending->variation] = (impact->time_s - pending->received_s) * 1e3;
     if (pending->on_time) {
         double error_ms =
@@ -691,9 +725,13 @@ static void note_unplayed(struct tp_osc_daemon *daemon, const struct tp_event *e
     if (!pending)
         return;
     char text[240];
-    snprintf(text, sizeof text, "the %s hand's hit planned for %.3f s was not played: %s",
-             tp_hand_name(pending->hand), pending->planned_s, event->message);
-    tp_osc_push_message(daemon, &pending->reply, "/hit", text);
+    int rolled = pending->variation == TP_ROLL;
+    snprintf(text, sizeof text, "the %s hand's %s planned for %.3f s was not played: %s",
+             tp_hand_name(pending->hand), rolled ? "roll stroke" : "hit", pending->planned_s,
+             event->message);
+    tp_osc_push_message(daemon, &pending->reply, rolled ? "/roll" : "/hit", text);
+    if (rolled)
+        tp_osc_roll_stroke_done(&daemon->live, pending->id);
     end_pending(&daemon->live, pending);
 }
 
@@ -854,6 +892,7 @@ void tp_osc_loop_after_step(struct tp_osc_daemon *daemon)
     watchdog_flush(daemon);
     sweep_pending(daemon);
     loop_score_progress(daemon);
+    tp_osc_roll_after_step(daemon);
     tp_osc_drums_after_step(daemon);
 }
 

@@ -181,7 +181,12 @@ static int parse_grip(lo_arg **argv, const char *types, int argc,
 static int parse_variation_word(const char *word, int *out, struct tp_error *err)
 {
     enum tp_variation variation;
-    if (tp_variation_parse(word, &variation) != 0 || variation == TP_ROLL)
+    if (tp_variation_parse(word, &variation) == 0 && variation == TP_ROLL)
+        return tp_error_set(err, "", 0, 0,
+                            "a roll is not one hit: /roll 1 starts one and /roll 0 ends it "
+                            "(a single hit is legato, tenuto, accent, vertical_accent or "
+                            "staccato)");
+    if (tp_variation_parse(word, &variation) != 0)
         return tp_error_set(err, "", 0, 0,
                             "unknown variation '%.40s': expected legato, tenuto, accent, "
                             "vertical_accent or staccato",
@@ -403,6 +408,35 @@ static int parse_on_off(lo_arg **argv, const char *types, int argc,
     return 0;
 }
 
+/* /roll 1|0 [location] [dynamic] [pitch|@DRUM]: the words after the switch
+ * as a /hit's after its variation. */
+static int parse_roll(lo_arg **argv, const char *types, int argc,
+                      struct tp_osc_command *command, struct tp_error *err)
+{
+    if (parse_on_off(argv, types, argc, command, err) != 0)
+        return -1;
+    struct tp_osc_hit *roll = &command->hit;
+    roll->hand = TP_RIGHT;
+    roll->variation = TP_ROLL;
+    roll->location = roll->dynamic = -1;
+    roll->drum.by = TP_OSC_DRUM_NONE;
+    if (argc > 1) {
+        int names = parse_drum_word(string_arg(argv, argc - 1), &roll->drum, err);
+        if (names < 0)
+            return -1;
+        argc -= names;
+    }
+    if (argc > 3)
+        return tp_error_set(err, "", 0, 0,
+                            "'%.40s': expected a pitch or @DRUM after the dynamic",
+                            string_arg(argv, argc - 1));
+    if (argc > 1 && parse_location_word(string_arg(argv, 1), &roll->location, err) != 0)
+        return -1;
+    if (argc > 2 && parse_dynamic_word(string_arg(argv, 2), &roll->dynamic, err) != 0)
+        return -1;
+    return 0;
+}
+
 static int check_gain(const char *name, double value, struct tp_error *err)
 {
     if (value < 0 || value > TP_OSC_GAIN_MAX)
@@ -459,6 +493,10 @@ static const struct tp_osc_row tp_osc_rows[] = {
      "s hand [s variation] [s location] [s dynamic] [s pitch|@DRUM]",
      "strikes now, or at a bundle's timetag, on the drum tuned to pitch, or @DRUM (place or "
      "size), or the hand's last; replies /hit/planned"},
+    {TP_OSC_ROLL, "/roll", "i", "sss", parse_roll,
+     "i 1|0 [s location] [s dynamic] [s pitch|@DRUM]",
+     "1 starts a single-stroke roll (or changes it), at the drum's roll rate, hands "
+     "alternating; 0 ends it after the stroke in flight; replies /roll/planned, /roll/ended"},
     {TP_OSC_HIT_CLEAR, "/hit/clear", "", "", no_arguments, "",
      "cancels the hits still to come; replies /hit/cleared"},
     {TP_OSC_SCORE_LOAD, "/score/load", "s", "", parse_score_path, "s path",
@@ -549,6 +587,10 @@ static const struct {
     {"/tip", "s hand f x f y f z", "to subscribers at 100 Hz while /tips 1"},
     {"/pose", "s hand f*15", "reply: shoulder, elbow, wrist, fulcrum, tip (x y z)"},
     {"/hit/planned", "s hand f in_ms f late_ms", "reply to /hit"},
+    {"/roll/planned", "s hand f in_ms f rate_hz",
+     "reply to /roll 1: the first stroke's hand, when it lands, the strokes per second"},
+    {"/roll/ended", "i strokes f last_in_ms",
+     "reply to /roll 0: the roll's strokes (with those still to land), when the last lands"},
     {"/hit/cleared", "i hits", "reply to /hit/clear: how many were cancelled"},
     {"/score/loaded", "i notes f seconds", "reply to /score/load, /score/text"},
     {"/status", "key value ...", "reply to /status"},

@@ -51,7 +51,8 @@ enum tp_osc_command_kind {
     TP_OSC_POSE,
     TP_OSC_DRUMS,
     TP_OSC_TUNE,
-    TP_OSC_LIVE_READY
+    TP_OSC_LIVE_READY,
+    TP_OSC_ROLL
 };
 
 #define TP_OSC_DRUMS_SPEC_MAX 256 /* bytes of a /drums spec, with the NUL */
@@ -84,13 +85,13 @@ struct tp_osc_command {
     enum tp_osc_command_kind kind;
     char host[TP_OSC_HOST_MAX]; /* /subscribe, /unsubscribe: "" for the sender's */
     int port;                   /* /subscribe, /unsubscribe */
-    int on;                     /* /score/loop, /tips, /live/ready: 0 or 1 */
+    int on;                     /* /score/loop, /tips, /live/ready, /roll: 0 or 1 */
     enum tp_grip grip;
     enum tp_variation variation;
     enum tp_location location;
     enum tp_dynamic dynamic;
     double tempo_bpm;
-    struct tp_osc_hit hit;
+    struct tp_osc_hit hit;        /* /hit; /roll's location, dynamic and drum (hand unused) */
     char joint[TP_OSC_JOINT_MAX]; /* /gains: a name of tp_arm_dof_name */
     double ks, kd;                /* /gains: N·m/rad, N·m·s/rad */
     struct tp_osc_tune tune;

@@ -87,6 +87,10 @@ static lo_message status_message(struct serve *serve, const struct tp_osc_status
     add_pair_s(message, "location", tp_location_name(status->location));
     add_pair_s(message, "dynamic", tp_dynamic_name(status->dynamic));
     add_pair_f(message, "tempo_bpm", status->tempo_bpm);
+    add_pair_i(message, "rolling", status->rolling);
+    add_pair_s(message, "roll_dynamic", tp_dynamic_name(status->roll_dynamic));
+    add_pair_f(message, "roll_level", status->roll_level);
+    add_pair_f(message, "roll_rate_hz", status->roll_rate_hz);
     for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++) {
         char key[64];
         snprintf(key, sizeof key, "preparation_ms_%s", tp_variation_name((enum tp_variation)v));
@@ -183,6 +187,17 @@ static void send_reply(struct serve *serve, const struct tp_osc_outgoing *record
         lo_message_add_float(message, (float)record->u.planned.in_ms);
         lo_message_add_float(message, (float)record->u.planned.late_ms);
         address = "/hit/planned";
+    } else if (record->kind == TP_OSC_OUT_ROLL_PLANNED) {
+        message = lo_message_new();
+        lo_message_add_string(message, tp_hand_name(record->u.roll.hand));
+        lo_message_add_float(message, (float)record->u.roll.in_ms);
+        lo_message_add_float(message, (float)record->u.roll.rate_hz);
+        address = "/roll/planned";
+    } else if (record->kind == TP_OSC_OUT_ROLL_ENDED) {
+        message = lo_message_new();
+        lo_message_add_int32(message, record->u.roll.strokes);
+        lo_message_add_float(message, (float)record->u.roll.in_ms);
+        address = "/roll/ended";
     } else if (record->kind == TP_OSC_OUT_HIT_CLEARED) {
         message = lo_message_new();
         lo_message_add_int32(message, record->u.cleared);

@@ -308,14 +308,36 @@ double tp_simulation_hit_latency_s(const struct tp_simulation *sim, enum tp_vari
     return unit ? live_latency_s(sim, unit, variation, dynamic, tempo_bpm, from_top) : -1.0;
 }
 
+double tp_simulation_roll_latency_s(const struct tp_simulation *sim, enum tp_dynamic dynamic,
+                                    double rate_hz)
+{
+    const struct engine *e = sim->engine;
+    const struct tp_gesture_unit *unit =
+        tp_gesture_db_find(sim->config.db, e->grip, TP_ROLL, TP_ONE_THIRD, e->performer);
+    if (!unit || dynamic < 0 || dynamic >= TP_DYNAMIC_COUNT)
+        return -1.0;
+    struct tp_score_note note = {.variation = TP_ROLL, .dynamic = dynamic, .rate_hz = rate_hz};
+    double tempo_bpm = tp_note_stroke(&note, unit).tempo_bpm;
+    return live_latency_s(sim, unit, TP_ROLL, dynamic, tempo_bpm, 0);
+}
+
 static int check_hit(const struct tp_hit *hit, struct tp_error *err)
 {
     if (hit->hand != TP_LEFT && hit->hand != TP_RIGHT)
         return tp_error_set(err, "", 0, 0, "hit: expected the left or the right hand");
-    if (hit->variation < 0 || hit->variation >= TP_SINGLE_VARIATION_COUNT ||
-        hit->location < 0 || hit->location >= TP_LOCATION_COUNT || hit->dynamic < 0 ||
+    if (hit->variation < 0 || hit->variation >= TP_VARIATION_COUNT || hit->location < 0 ||
+        hit->location >= TP_LOCATION_COUNT || hit->dynamic < 0 ||
         hit->dynamic >= TP_DYNAMIC_COUNT)
         return tp_error_set(err, "", 0, 0, "hit: variation, location or dynamic out of range");
+    if ((hit->variation == TP_ROLL) !=
+        (hit->rate_hz >= TP_ROLL_RATE_MIN_HZ && hit->rate_hz <= TP_ROLL_RATE_MAX_HZ))
+        return tp_error_set(err, "", 0, 0,
+                            "hit: a roll's stroke needs a rate of %g..%g strokes per second, "
+                            "and only a roll's stroke has one (got %g)",
+                            TP_ROLL_RATE_MIN_HZ, TP_ROLL_RATE_MAX_HZ, hit->rate_hz);
+    if (!(hit->dynamic_step >= 0.0 && hit->dynamic_step <= 1.0))
+        return tp_error_set(err, "", 0, 0, "hit: dynamic step %g: expected 0..1",
+                            hit->dynamic_step);
     if (!(hit->tempo_bpm >= 20.0 && hit->tempo_bpm <= 400.0))
         return tp_error_set(err, "", 0, 0, "hit: tempo %g bpm: expected 20 to 400",
                             hit->tempo_bpm);
@@ -404,7 +426,7 @@ static int check_room(struct tp_simulation *sim, const struct tp_hit *hit,
                             "bpm needs %.3f s after it; the hand is free from %.3f s (in "
                             "%.0f ms)",
                             hand, before->onset_s, tp_variation_name(hit->variation),
-                            tp_dynamic_name(hit->dynamic), hit->tempo_bpm, need_s,
+                            tp_dynamic_name(hit->dynamic), stroke->tempo_bpm, need_s,
                             before->onset_s + need_s,
                             (before->onset_s + need_s - e->time_s) * 1e3);
     if (after) {
@@ -437,25 +459,30 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
         return tp_error_set(err, "", 0, 0, "hit: the gesture database has no %s %s %s unit",
                             tp_grip_name(e->grip), tp_variation_name(hit->variation),
                             tp_location_name(hit->location));
-    int from_top =
-        from_stance(sim, hit->variation, hit->location, hit->dynamic, hit->tempo_bpm);
-    double earliest = e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic,
-                                                 hit->tempo_bpm, from_top);
-    double impact = hit->impact_s < 0 ? earliest : fmax(hit->impact_s, earliest);
+    /* the stroke a score's note of the same words would give (a roll's
+     * stroke at its hand's beat, half the roll's rate) */
+    struct tp_score_note note = {.index = -1,
+                                 .tempo_bpm = hit->tempo_bpm,
+                                 .hand = hit->hand,
+                                 .variation = hit->variation,
+                                 .location = hit->location,
+                                 .dynamic = hit->dynamic,
+                                 .drum = hit->drum,
+                                 .pitch_hz = hit->pitch_hz,
+                                 .stroke = hit->stroke,
+                                 .dynamic_step = hit->dynamic_step,
+                                 .rate_hz = hit->rate_hz};
     struct stroke_record record, *r = &record;
     memset(r, 0, sizeof *r);
-    r->stroke = (struct tp_stroke){
-        .hand = hit->hand,
-        .unit = unit,
-        .impact_s = impact,
-        .lead_s = tp_sim_live_lead_s(&sim->live, hit->variation, hit->dynamic, hit->tempo_bpm),
-        .tempo_bpm = hit->tempo_bpm,
-        .dynamic = hit->dynamic,
-        .target_r = tp_location_radius(hit->location),
-        .note = -1,
-        .drum = hit->drum,
-        .pitch_hz = hit->pitch_hz,
-        .from_top = from_top};
+    r->stroke = tp_note_stroke(&note, unit);
+    double tempo_bpm = r->stroke.tempo_bpm;
+    int from_top = from_stance(sim, hit->variation, hit->location, hit->dynamic, tempo_bpm);
+    double earliest = e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic,
+                                                 tempo_bpm, from_top);
+    double impact = hit->impact_s < 0 ? earliest : fmax(hit->impact_s, earliest);
+    r->stroke.impact_s = impact;
+    r->stroke.lead_s = tp_sim_live_lead_s(&sim->live, hit->variation, hit->dynamic, tempo_bpm);
+    r->stroke.from_top = from_top;
     r->onset_s = impact;
     if (check_room(sim, hit, &r->stroke, impact, err) != 0 ||
         tp_live_add(e, r, hit->id, err) != 0)
@@ -468,6 +495,16 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
 void tp_simulation_use_set(struct tp_simulation *sim, const struct tp_drum_set *set)
 {
     tp_engine_use_set(sim->engine, set);
+}
+
+int tp_simulation_cancel_hit(struct tp_simulation *sim, int id)
+{
+    struct engine *e = sim->engine;
+    if (!tp_live_cancel_id(e, id))
+        return 0;
+    tp_live_note_strokes(e);
+    tp_engine_replan(e, NULL);
+    return 1;
 }
 
 int tp_simulation_live_pending(const struct tp_simulation *sim)

@@ -144,6 +144,13 @@ struct tp_hit {
     int id;          /* the caller's, given back in the impact (tp_impact.hit) */
     int drum;        /* the drum, 0-based place in the simulation's set */
     double pitch_hz; /* its tuning, Hz (0: its tuning in the set) */
+    /* A stroke of a live roll (variation TP_ROLL): the roll's strokes per
+     * second (TP_ROLL_RATE_MIN_HZ..TP_ROLL_RATE_MAX_HZ; 0 for any other
+     * variation), the stroke's number in the roll, and its place between
+     * dynamic and the next louder one (0..1), as a score's roll strokes. */
+    double rate_hz;
+    int stroke;
+    double dynamic_step;
 };
 
 /* Live strokes waiting or under way at most: a hit beyond is refused. They
@@ -160,6 +167,11 @@ struct tp_hit {
  * err (no room, TP_LIVE_STROKES_MAX are unresolved, or the hit is wrong). */
 int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
                       double *planned_impact_s, struct tp_error *err);
+
+/* Cancels the live stroke tp_hit.id id if it is still waiting or under way
+ * (no event for it); the hand is handed over smoothly to what is left.
+ * Returns 1 when it was cancelled, 0 when there was no such stroke. */
+int tp_simulation_cancel_hit(struct tp_simulation *sim, int id);
 
 /* Live strokes waiting or under way (not yet struck nor reported unplayed). */
 int tp_simulation_live_pending(const struct tp_simulation *sim);
@@ -179,6 +191,11 @@ int tp_simulation_prepare_live(struct tp_simulation *sim, struct tp_error *err);
 /* The preparation time of a live stroke: from the call to its impact, s. */
 double tp_simulation_hit_latency_s(const struct tp_simulation *sim, enum tp_variation variation,
                                    enum tp_dynamic dynamic, double tempo_bpm);
+
+/* The preparation time of a live roll's stroke at rate_hz strokes per
+ * second: from the call to its impact, s; < 0 without a roll unit. */
+double tp_simulation_roll_latency_s(const struct tp_simulation *sim, enum tp_dynamic dynamic,
+                                    double rate_hz);
 
 /* The earliest impact time, s (simulated), at which a stroke of this
  * variation and dynamic at tempo_bpm can be struck with hand and be played

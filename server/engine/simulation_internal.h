@@ -203,6 +203,9 @@ int tp_live_replan(struct engine *e, struct tp_error *err);
 /* Every unresolved live stroke dropped (the planner keeps those planned:
  * replan). Returns how many were dropped. */
 int tp_live_cancel(struct engine *e);
+/* Cancels the live stroke of that id if it is waiting or planned (the
+ * caller replans); 1 when it was, else 0. */
+int tp_live_cancel_id(struct engine *e, int id);
 
 /* The hand's strokes (score and live, not cancelled) whose impacts come
  * nearest before t_s (at or before) and after it; NULL when none. */

@@ -150,8 +150,8 @@ static void live_record(struct stroke_record *r, const struct tp_gesture_unit *u
     r->onset_s = t_s;
 }
 
-/* Isolated strokes of every single-stroke variation (live rolls are not
- * played) and dynamic at LIVE_CALIBRATION_BPM
+/* Isolated strokes of every variation (a roll's stroke as a live roll
+ * plays it, one by one) and dynamic at LIVE_CALIBRATION_BPM
  * (notes v * TP_DYNAMIC_COUNT + d), then one mf stroke of each variation at
  * LIVE_SLOPE_BPM (notes LIVE_SLOPE_NOTE + v); hands alternating. */
 #define LIVE_SLOPE_NOTE (TP_VARIATION_COUNT * TP_DYNAMIC_COUNT)
@@ -164,7 +164,7 @@ static int live_records(const struct tp_simulation *sim, const struct engine *e,
     int n = 0;
     double t_s = e->time_s + 1.0;
     for (int slow = 0; slow < 2; slow++)
-        for (int v = 0; v < TP_SINGLE_VARIATION_COUNT; v++)
+        for (int v = 0; v < TP_VARIATION_COUNT; v++)
             for (int d = slow ? TP_MF : 0; d < (slow ? TP_MF + 1 : TP_DYNAMIC_COUNT); d++) {
                 const struct tp_gesture_unit *unit = tp_gesture_db_find(
                     sim->config.db, e->grip, (enum tp_variation)v, TP_ONE_THIRD, e->performer);

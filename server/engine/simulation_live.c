@@ -50,21 +50,38 @@ static void heap_push(const struct live_strokes *live, int *heap, int *count, in
     }
 }
 
-static int heap_pop(const struct live_strokes *live, int *heap, int *count)
+static void sift_down(const struct live_strokes *live, int *heap, int count, int i)
 {
-    int top = heap[0];
-    heap[0] = heap[--*count];
-    for (int i = 0;;) {
+    for (;;) {
         int smallest = i, left = 2 * i + 1, right = left + 1;
-        if (left < *count && slot_onset(live, heap[left]) < slot_onset(live, heap[smallest]))
+        if (left < count && slot_onset(live, heap[left]) < slot_onset(live, heap[smallest]))
             smallest = left;
-        if (right < *count && slot_onset(live, heap[right]) < slot_onset(live, heap[smallest]))
+        if (right < count && slot_onset(live, heap[right]) < slot_onset(live, heap[smallest]))
             smallest = right;
         if (smallest == i)
-            break;
+            return;
         heap_swap(heap, i, smallest);
         i = smallest;
     }
+}
+
+/* Takes the entry at place i out of the heap. */
+static void heap_remove(const struct live_strokes *live, int *heap, int *count, int i)
+{
+    heap[i] = heap[--*count];
+    if (i == *count)
+        return;
+    while (i > 0 && slot_onset(live, heap[(i - 1) / 2]) > slot_onset(live, heap[i])) {
+        heap_swap(heap, i, (i - 1) / 2);
+        i = (i - 1) / 2;
+    }
+    sift_down(live, heap, *count, i);
+}
+
+static int heap_pop(const struct live_strokes *live, int *heap, int *count)
+{
+    int top = heap[0];
+    heap_remove(live, heap, count, 0);
     return top;
 }
 
@@ -232,9 +249,19 @@ void tp_live_note_strokes(struct engine *e)
     }
 }
 
+/* The strokes struck in the last LIVE_KEEP_S go back into the planner with
+ * those to come, as admit leaves them there: the motion into the next
+ * stroke (a roll's, say) blends from them as it did. */
 int tp_live_replan(struct engine *e, struct tp_error *err)
 {
     const struct live_strokes *live = &e->live;
+    for (int i = 0; i < live->done_count; i++) {
+        int slot = live->done[(live->done_head + i) % LIVE_SLOTS];
+        const struct live_stroke *s = &live->slot[slot];
+        if (!s->cancelled && s->record.struck && s->record.onset_s >= e->time_s - LIVE_KEEP_S &&
+            plan_slot(e, slot, err) != 0)
+            return -1;
+    }
     for (int i = 0; i < live->planned_count; i++)
         if (plan_slot(e, live->planned[i], err) != 0)
             return -1;
@@ -259,6 +286,35 @@ int tp_live_cancel(struct engine *e)
         mark_done(live, slot);
     }
     return cancelled;
+}
+
+/* Takes slot out of the heap holding it, if one does (linear: not in the step). */
+static int remove_from(struct live_strokes *live, int *heap, int *count, int slot)
+{
+    for (int i = 0; i < *count; i++)
+        if (heap[i] == slot) {
+            heap_remove(live, heap, count, i);
+            return 1;
+        }
+    return 0;
+}
+
+int tp_live_cancel_id(struct engine *e, int id)
+{
+    struct live_strokes *live = &e->live;
+    for (int slot = 0; slot < LIVE_SLOTS; slot++) {
+        struct live_stroke *s = &live->slot[slot];
+        if (s->id != id || (s->state != LIVE_WAITING && s->state != LIVE_PLANNED))
+            continue;
+        enum tp_hand hand = s->record.stroke.hand;
+        if (!remove_from(live, live->waiting[hand], &live->waiting_count[hand], slot) &&
+            !remove_from(live, live->planned, &live->planned_count, slot))
+            return 0;
+        s->cancelled = 1;
+        mark_done(live, slot);
+        return 1;
+    }
+    return 0;
 }
 
 /* ---- records for the contacts ------------------------------------------- */
