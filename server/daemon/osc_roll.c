@@ -4,7 +4,8 @@
  * strokes (the gesture database's roll units, played at their hand's beat,
  * half the roll's rate, as a score's roll is: planner.h, tp_note_stroke), on
  * one drum at its roll rate (tp_roll_rate_hz, as a score's roll without
- * `rate N`), the hands alternating from the right. Each stroke is queued
+ * `rate N`), the hands alternating from the right (or from the hand free
+ * sooner after strokes already planned). Each stroke is queued
  * when its impact is at most its preparation time and ROLL_AHEAD_PERIODS
  * periods away, so that the planner knows it while the same hand's stroke
  * before it is still under way (the hand goes from one stroke into the
@@ -166,6 +167,24 @@ static int take_words(struct tp_osc_daemon *daemon, const struct tp_osc_hit *ask
     return 0;
 }
 
+/* The first stroke: of the hand that can begin soonest after the strokes
+ * already planned (a /hit just before the roll, say), with the other hand
+ * free one period later; as soon as possible when both are free. */
+static void first_stroke(struct tp_osc_daemon *daemon)
+{
+    struct tp_osc_roll *roll = &daemon->live.roll;
+    double free_s[TP_HAND_COUNT];
+    for (int h = 0; h < TP_HAND_COUNT; h++)
+        free_s[h] = tp_simulation_hand_free_s(daemon->sim, (enum tp_hand)h, TP_ROLL,
+                                              roll->dynamic, daemon->live.tempo_bpm);
+    double period_s = 1.0 / roll->rate_hz;
+    double right_s = fmax(free_s[TP_RIGHT], free_s[TP_LEFT] - period_s);
+    double left_s = fmax(free_s[TP_LEFT], free_s[TP_RIGHT] - period_s);
+    roll->hand = left_s < right_s ? TP_LEFT : TP_RIGHT;
+    double at_s = fmin(left_s, right_s);
+    roll->next_s = at_s > tp_osc_now_s(daemon) ? at_s : -1.0;
+}
+
 static void start(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command *command)
 {
     struct tp_osc_roll *roll = &daemon->live.roll;
@@ -187,10 +206,10 @@ static void start(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command
         reply_roll(daemon, &command->reply, TP_OSC_OUT_ROLL_PLANNED, roll->next_s, 0);
         return;
     }
-    roll->hand = TP_RIGHT;
     roll->stroke = 0;
-    roll->next_s = -1.0;
     roll->queued_count = 0;
+    first_stroke(daemon);
+    enum tp_hand first_hand = roll->hand;
     roll->level = (double)roll->dynamic;
     roll->level_s = tp_osc_now_s(daemon);
     double first_s = 0;
@@ -200,7 +219,7 @@ static void start(struct tp_osc_daemon *daemon, const struct tp_osc_loop_command
     }
     roll->on = 1;
     struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_ROLL_PLANNED, .to = command->reply};
-    record.u.roll.hand = TP_RIGHT;
+    record.u.roll.hand = first_hand;
     record.u.roll.in_ms = (first_s - tp_osc_now_s(daemon)) * 1e3;
     record.u.roll.rate_hz = roll->rate_hz;
     tp_osc_push_outgoing(daemon, &record);
