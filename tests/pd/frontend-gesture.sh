@@ -2,7 +2,8 @@
 # frontend-gesture.sh — the gesture panel (patches/tp-gesture.pd) without a
 # daemon: tests/pd/frontend/gesture-test.pd sends it sync, a stroke, then
 # hand alternate and three strokes, then strokes with the drum choice (drum 3,
-# the pitch F2, the previous drum), and prints what it puts out for tp-client.
+# the pitch F2, the previous drum), the roll toggle on and off (on the
+# previous drum, then on drum 3), and prints what it puts out for tp-client.
 # Prints "ok NAME" / "not ok NAME" per check; exits 1 if any failed.
 set -u
 cd "$(dirname "$0")/../.."
@@ -24,6 +25,8 @@ check "with hand alternate, strokes change hands each time" \
     test "$(printf '%s\n' "$sent" | sed -n '8,10p' | cut -d' ' -f2 | tr '\n' ' ')" = "left right left "
 check "a stroke on drum 3 ends with @3, one on the pitch F2 with F2, one on the previous drum with neither" \
     test "$(printf '%s\n' "$sent" | sed -n '11,13p' | tr '\n' ';')" = "/hit right legato one_third mf @3;/hit right legato one_third mf F2;/hit right legato one_third mf;"
+check "the roll toggle on is /roll 1 with the location and dynamic, off is /roll 0, and on drum 3 it ends with @3" \
+    test "$(printf '%s\n' "$sent" | sed -n '14,17p' | tr '\n' ';')" = "/roll 1 one_third mf;/roll 0;/roll 1 one_third mf @3;/roll 0;"
 loads_cleanly() { [ "$status" -eq 0 ] && ! frontend_problems "$out/pd.log"; }
 check "the panel loads and quits with no error" loads_cleanly
 exit "$failed"
