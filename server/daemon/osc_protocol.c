@@ -495,8 +495,7 @@ static const struct tp_osc_row tp_osc_rows[] = {
      "size), or the hand's last; replies /hit/planned"},
     {TP_OSC_ROLL, "/roll", "i", "sss", parse_roll,
      "i 1|0 [s location] [s dynamic] [s pitch|@DRUM]",
-     "1 starts a single-stroke roll (or changes it), at the drum's roll rate, hands "
-     "alternating; 0 ends it after the stroke in flight; replies /roll/planned, /roll/ended"},
+     "1 starts (or changes) a single-stroke roll; 0 ends it after the stroke in flight"},
     {TP_OSC_HIT_CLEAR, "/hit/clear", "", "", no_arguments, "",
      "cancels the hits still to come; replies /hit/cleared"},
     {TP_OSC_SCORE_LOAD, "/score/load", "s", "", parse_score_path, "s path",

@@ -159,11 +159,10 @@ static int take_words(struct tp_osc_daemon *daemon, const struct tp_osc_hit *ask
     roll->pitch_hz = pitch_hz;
     roll->rate_hz = tp_roll_rate_hz(pitch_hz);
     if (asked->location >= 0 || !roll->on)
-        roll->location = asked->location >= 0 ? (enum tp_location)asked->location
-                                              : live->location;
+        roll->location =
+            asked->location >= 0 ? (enum tp_location)asked->location : live->location;
     if (asked->dynamic >= 0 || !roll->on)
-        roll->dynamic =
-            asked->dynamic >= 0 ? (enum tp_dynamic)asked->dynamic : live->dynamic;
+        roll->dynamic = asked->dynamic >= 0 ? (enum tp_dynamic)asked->dynamic : live->dynamic;
     return 0;
 }
 

@@ -102,7 +102,7 @@ void tp_engine_contact(struct engine *e, const struct tp_contact_report *c)
     fill_impact(c, r ? r->stroke.note : -1, r ? tp_engine_record_id(e, ref) : -1,
                 e->contact_primary[h], &event.impact);
     event.impact.pitch_hz = contact_pitch_hz(e, c, r);
-    event.impact.stroke = r && r->stroke.note >= 0 ? r->stroke.stroke : 0;
+    event.impact.stroke = r ? r->stroke.stroke : 0; /* a live roll's too */
     double centre_m[2], radius_m;
     tp_drum_head_place(e->drum, c->drum, centre_m, &radius_m);
     event.impact.drum_x_m = centre_m[0];

@@ -1515,3 +1515,62 @@ TEST_CASE("in the ready stance a live hit is only the downstroke and lands when 
     CHECK(std::fabs(z_m - rest_z_m) < 0.005);
     tp_simulation_free(sim);
 }
+
+TEST_CASE("live roll strokes at a rate strike evenly, hands alternating, numbered; a cancelled "
+          "one is not played and the one in flight still lands")
+{
+    tp_simulation *sim = new_simulation();
+    tp_error err;
+    const double rate_hz = tp_roll_rate_hz(150.0);
+    const int count = 12, cancel_from = 10;
+    tp_hit hit = {TP_RIGHT, TP_ROLL, TP_ONE_THIRD, TP_MF, 90.0, -1.0, 0};
+    double planned_s = 0;
+    CHECK(tp_simulation_hit(sim, &hit, &planned_s, &err) != 0); /* a roll stroke needs a rate */
+    hit.variation = TP_LEGATO;
+    hit.rate_hz = rate_hz;
+    CHECK(tp_simulation_hit(sim, &hit, &planned_s, &err) != 0); /* and only it has one */
+    hit.variation = TP_ROLL;
+    const double first_s = tp_simulation_time_s(sim) + 1.0;
+    for (int k = 0; k < count; k++) {
+        hit.hand = k % 2 ? TP_LEFT : TP_RIGHT;
+        hit.impact_s = first_s + k / rate_hz;
+        hit.id = 100 + k;
+        hit.stroke = k;
+        REQUIRE(tp_simulation_hit(sim, &hit, &planned_s, &err) == 0);
+        CHECK(planned_s == Approx(hit.impact_s).margin(1e-9));
+    }
+    run_result r;
+    const double cancel_at_s = first_s + (cancel_from - 1) / rate_hz - 0.03;
+    while (tp_simulation_time_s(sim) < cancel_at_s) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    for (int k = cancel_from; k < count; k++)
+        CHECK(tp_simulation_cancel_hit(sim, 100 + k) == 1);
+    CHECK(tp_simulation_cancel_hit(sim, 100 + cancel_from) == 0);
+    while (tp_simulation_time_s(sim) < first_s + count / rate_hz + 0.5) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    std::vector<double> onsets, forces;
+    for (const tp_impact &c : r.contacts) {
+        if (!c.primary)
+            continue;
+        int k = c.hit - 100;
+        REQUIRE(k == (int)onsets.size());
+        CHECK(c.stroke == k);
+        CHECK(c.hand == (k % 2 ? TP_LEFT : TP_RIGHT));
+        onsets.push_back(c.time_s);
+        forces.push_back(c.force_n);
+    }
+    CHECK(onsets.size() == (size_t)cancel_from);
+    std::vector<double> gaps;
+    for (size_t i = 1; i < onsets.size(); i++)
+        gaps.push_back(onsets[i] - onsets[i - 1]);
+    CHECK(coefficient_of_variation(gaps) <= 0.08);
+    CHECK(coefficient_of_variation(forces) <= 0.08);
+    for (const tp_event &e : r.events)
+        CHECK(e.kind != TP_EVENT_HIT_UNPLAYED);
+    CHECK(tp_simulation_live_pending(sim) == 0);
+    tp_simulation_free(sim);
+}
