@@ -287,6 +287,34 @@ static int parse_drum_word(const char *word, struct tp_osc_drum_choice *choice,
     return 1;
 }
 
+/* The words of a /hit after its hand, or of a /roll after its switch, from
+ * argv[first] on: [variation (a /hit's only)] [location] [dynamic] [pitch|@DRUM]. */
+static int parse_stroke_words(lo_arg **argv, int argc, int first, int with_variation,
+                              struct tp_osc_hit *hit, struct tp_error *err)
+{
+    hit->variation = hit->location = hit->dynamic = -1;
+    hit->drum.by = TP_OSC_DRUM_NONE;
+    if (argc > first) {
+        int names = parse_drum_word(string_arg(argv, argc - 1), &hit->drum, err);
+        if (names < 0)
+            return -1;
+        argc -= names;
+    }
+    if (argc > first + 2 + with_variation)
+        return tp_error_set(err, "", 0, 0,
+                            "'%.40s': expected a pitch or @DRUM after the dynamic",
+                            string_arg(argv, argc - 1));
+    int at = first;
+    if (with_variation && argc > at &&
+        parse_variation_word(string_arg(argv, at++), &hit->variation, err) != 0)
+        return -1;
+    if (argc > at && parse_location_word(string_arg(argv, at++), &hit->location, err) != 0)
+        return -1;
+    if (argc > at && parse_dynamic_word(string_arg(argv, at), &hit->dynamic, err) != 0)
+        return -1;
+    return 0;
+}
+
 static int parse_hit(lo_arg **argv, const char *types, int argc, struct tp_osc_command *command,
                      struct tp_error *err)
 {
@@ -295,25 +323,7 @@ static int parse_hit(lo_arg **argv, const char *types, int argc, struct tp_osc_c
     if (tp_hand_parse(string_arg(argv, 0), &hit->hand) != 0)
         return tp_error_set(err, "", 0, 0, "unknown hand '%.40s': expected L, R, left or right",
                             string_arg(argv, 0));
-    hit->variation = hit->location = hit->dynamic = -1;
-    hit->drum.by = TP_OSC_DRUM_NONE;
-    if (argc > 1) {
-        int names = parse_drum_word(string_arg(argv, argc - 1), &hit->drum, err);
-        if (names < 0)
-            return -1;
-        argc -= names;
-    }
-    if (argc > 4)
-        return tp_error_set(err, "", 0, 0,
-                            "'%.40s': expected a pitch or @DRUM after the dynamic",
-                            string_arg(argv, argc - 1));
-    if (argc > 1 && parse_variation_word(string_arg(argv, 1), &hit->variation, err) != 0)
-        return -1;
-    if (argc > 2 && parse_location_word(string_arg(argv, 2), &hit->location, err) != 0)
-        return -1;
-    if (argc > 3 && parse_dynamic_word(string_arg(argv, 3), &hit->dynamic, err) != 0)
-        return -1;
-    return 0;
+    return parse_stroke_words(argv, argc, 1, 1, hit, err);
 }
 
 /* /drums: the spec is parsed as a score's `drums` line by the OSC thread
@@ -408,32 +418,15 @@ static int parse_on_off(lo_arg **argv, const char *types, int argc,
     return 0;
 }
 
-/* /roll 1|0 [location] [dynamic] [pitch|@DRUM]: the words after the switch
- * as a /hit's after its variation. */
+/* /roll 1|0 [location] [dynamic] [pitch|@DRUM]. */
 static int parse_roll(lo_arg **argv, const char *types, int argc,
                       struct tp_osc_command *command, struct tp_error *err)
 {
-    if (parse_on_off(argv, types, argc, command, err) != 0)
+    if (parse_on_off(argv, types, argc, command, err) != 0 ||
+        parse_stroke_words(argv, argc, 1, 0, &command->hit, err) != 0)
         return -1;
-    struct tp_osc_hit *roll = &command->hit;
-    roll->hand = TP_RIGHT;
-    roll->variation = TP_ROLL;
-    roll->location = roll->dynamic = -1;
-    roll->drum.by = TP_OSC_DRUM_NONE;
-    if (argc > 1) {
-        int names = parse_drum_word(string_arg(argv, argc - 1), &roll->drum, err);
-        if (names < 0)
-            return -1;
-        argc -= names;
-    }
-    if (argc > 3)
-        return tp_error_set(err, "", 0, 0,
-                            "'%.40s': expected a pitch or @DRUM after the dynamic",
-                            string_arg(argv, argc - 1));
-    if (argc > 1 && parse_location_word(string_arg(argv, 1), &roll->location, err) != 0)
-        return -1;
-    if (argc > 2 && parse_dynamic_word(string_arg(argv, 2), &roll->dynamic, err) != 0)
-        return -1;
+    command->hit.hand = TP_RIGHT;
+    command->hit.variation = TP_ROLL;
     return 0;
 }
 
