@@ -181,7 +181,12 @@ static int parse_grip(lo_arg **argv, const char *types, int argc,
 static int parse_variation_word(const char *word, int *out, struct tp_error *err)
 {
     enum tp_variation variation;
-    if (tp_variation_parse(word, &variation) != 0 || variation == TP_ROLL)
+    if (tp_variation_parse(word, &variation) == 0 && variation == TP_ROLL)
+        return tp_error_set(err, "", 0, 0,
+                            "a roll is not one hit: /roll 1 starts one and /roll 0 ends it "
+                            "(a single hit is legato, tenuto, accent, vertical_accent or "
+                            "staccato)");
+    if (tp_variation_parse(word, &variation) != 0)
         return tp_error_set(err, "", 0, 0,
                             "unknown variation '%.40s': expected legato, tenuto, accent, "
                             "vertical_accent or staccato",
@@ -282,6 +287,34 @@ static int parse_drum_word(const char *word, struct tp_osc_drum_choice *choice,
     return 1;
 }
 
+/* The words of a /hit after its hand, or of a /roll after its switch, from
+ * argv[first] on: [variation (a /hit's only)] [location] [dynamic] [pitch|@DRUM]. */
+static int parse_stroke_words(lo_arg **argv, int argc, int first, int with_variation,
+                              struct tp_osc_hit *hit, struct tp_error *err)
+{
+    hit->variation = hit->location = hit->dynamic = -1;
+    hit->drum.by = TP_OSC_DRUM_NONE;
+    if (argc > first) {
+        int names = parse_drum_word(string_arg(argv, argc - 1), &hit->drum, err);
+        if (names < 0)
+            return -1;
+        argc -= names;
+    }
+    if (argc > first + 2 + with_variation)
+        return tp_error_set(err, "", 0, 0,
+                            "'%.40s': expected a pitch or @DRUM after the dynamic",
+                            string_arg(argv, argc - 1));
+    int at = first;
+    if (with_variation && argc > at &&
+        parse_variation_word(string_arg(argv, at++), &hit->variation, err) != 0)
+        return -1;
+    if (argc > at && parse_location_word(string_arg(argv, at++), &hit->location, err) != 0)
+        return -1;
+    if (argc > at && parse_dynamic_word(string_arg(argv, at), &hit->dynamic, err) != 0)
+        return -1;
+    return 0;
+}
+
 static int parse_hit(lo_arg **argv, const char *types, int argc, struct tp_osc_command *command,
                      struct tp_error *err)
 {
@@ -290,25 +323,7 @@ static int parse_hit(lo_arg **argv, const char *types, int argc, struct tp_osc_c
     if (tp_hand_parse(string_arg(argv, 0), &hit->hand) != 0)
         return tp_error_set(err, "", 0, 0, "unknown hand '%.40s': expected L, R, left or right",
                             string_arg(argv, 0));
-    hit->variation = hit->location = hit->dynamic = -1;
-    hit->drum.by = TP_OSC_DRUM_NONE;
-    if (argc > 1) {
-        int names = parse_drum_word(string_arg(argv, argc - 1), &hit->drum, err);
-        if (names < 0)
-            return -1;
-        argc -= names;
-    }
-    if (argc > 4)
-        return tp_error_set(err, "", 0, 0,
-                            "'%.40s': expected a pitch or @DRUM after the dynamic",
-                            string_arg(argv, argc - 1));
-    if (argc > 1 && parse_variation_word(string_arg(argv, 1), &hit->variation, err) != 0)
-        return -1;
-    if (argc > 2 && parse_location_word(string_arg(argv, 2), &hit->location, err) != 0)
-        return -1;
-    if (argc > 3 && parse_dynamic_word(string_arg(argv, 3), &hit->dynamic, err) != 0)
-        return -1;
-    return 0;
+    return parse_stroke_words(argv, argc, 1, 1, hit, err);
 }
 
 /* /drums: the spec is parsed as a score's `drums` line by the OSC thread
@@ -403,6 +418,18 @@ static int parse_on_off(lo_arg **argv, const char *types, int argc,
     return 0;
 }
 
+/* /roll 1|0 [location] [dynamic] [pitch|@DRUM]. */
+static int parse_roll(lo_arg **argv, const char *types, int argc,
+                      struct tp_osc_command *command, struct tp_error *err)
+{
+    if (parse_on_off(argv, types, argc, command, err) != 0 ||
+        parse_stroke_words(argv, argc, 1, 0, &command->hit, err) != 0)
+        return -1;
+    command->hit.hand = TP_RIGHT;
+    command->hit.variation = TP_ROLL;
+    return 0;
+}
+
 static int check_gain(const char *name, double value, struct tp_error *err)
 {
     if (value < 0 || value > TP_OSC_GAIN_MAX)
@@ -459,6 +486,9 @@ static const struct tp_osc_row tp_osc_rows[] = {
      "s hand [s variation] [s location] [s dynamic] [s pitch|@DRUM]",
      "strikes now, or at a bundle's timetag, on the drum tuned to pitch, or @DRUM (place or "
      "size), or the hand's last; replies /hit/planned"},
+    {TP_OSC_ROLL, "/roll", "i", "sss", parse_roll,
+     "i 1|0 [s location] [s dynamic] [s pitch|@DRUM]",
+     "1 starts (or changes) a single-stroke roll; 0 ends it after the stroke in flight"},
     {TP_OSC_HIT_CLEAR, "/hit/clear", "", "", no_arguments, "",
      "cancels the hits still to come; replies /hit/cleared"},
     {TP_OSC_SCORE_LOAD, "/score/load", "s", "", parse_score_path, "s path",
@@ -549,6 +579,10 @@ static const struct {
     {"/tip", "s hand f x f y f z", "to subscribers at 100 Hz while /tips 1"},
     {"/pose", "s hand f*15", "reply: shoulder, elbow, wrist, fulcrum, tip (x y z)"},
     {"/hit/planned", "s hand f in_ms f late_ms", "reply to /hit"},
+    {"/roll/planned", "s hand f in_ms f rate_hz",
+     "reply to /roll 1: the first stroke's hand, when it lands, the strokes per second"},
+    {"/roll/ended", "i strokes f last_in_ms",
+     "reply to /roll 0: the roll's strokes (with those still to land), when the last lands"},
     {"/hit/cleared", "i hits", "reply to /hit/clear: how many were cancelled"},
     {"/score/loaded", "i notes f seconds", "reply to /score/load, /score/text"},
     {"/status", "key value ...", "reply to /status"},
