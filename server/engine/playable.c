@@ -4,6 +4,7 @@
 #include <math.h>
 
 #include "planner.h"
+#include "sticking.h"
 #include "stroke_model.h"
 
 /* The stroke that plays note n. */
@@ -120,6 +121,13 @@ static int roll_gap_error(const struct tp_score_note *n, const struct tp_score_n
                         tp_dynamic_name(n->dynamic), need_s, roll_gap_advice(n));
 }
 
+double tp_note_gap_need_s(const struct tp_planner *planner, const struct tp_gesture_db *db,
+                          const struct tp_score_note *before, const struct tp_score_note *note)
+{
+    struct tp_stroke previous = note_stroke(before, db), stroke = note_stroke(note, db);
+    return tp_planner_shortest_gap_s(planner, &previous, &stroke);
+}
+
 /* The note comes late enough after its hand's previous one (NULL: none). */
 static int check_gap(const struct tp_score_note *n, const struct tp_score_note *previous,
                      const struct tp_planner *planner, const struct tp_gesture_db *db,
@@ -127,8 +135,7 @@ static int check_gap(const struct tp_score_note *n, const struct tp_score_note *
 {
     if (!previous)
         return 0;
-    struct tp_stroke before = note_stroke(previous, db), stroke = note_stroke(n, db);
-    double need_s = tp_planner_shortest_gap_s(planner, &before, &stroke);
+    double need_s = tp_note_gap_need_s(planner, db, previous, n);
     double gap_s = n->onset_s - previous->onset_s;
     if (gap_s >= need_s - 1e-9)
         return 0;
@@ -161,7 +168,26 @@ static int check_notes(const struct tp_score *score, const struct tp_gesture_db 
     return 0;
 }
 
-int tp_score_validate(const struct tp_score *score, const struct tp_gesture_db *db,
+struct gap_rule {
+    const struct tp_planner *planner;
+    const struct tp_gesture_db *db;
+};
+
+/* The gap rule for the sticking: a note without a unit in the database is
+ * left to check_unit (no time needed here). */
+static double gap_need_s(const void *context, const struct tp_score_note *before,
+                         const struct tp_score_note *note)
+{
+    const struct gap_rule *rule = context;
+    const struct tp_gesture_db *db = rule->db;
+    if (!tp_gesture_db_find(db, before->grip, before->variation, before->location,
+                            before->performer) ||
+        !tp_gesture_db_find(db, note->grip, note->variation, note->location, note->performer))
+        return 0.0;
+    return tp_note_gap_need_s(rule->planner, db, before, note);
+}
+
+int tp_score_validate(struct tp_score *score, const struct tp_gesture_db *db,
                       const char *filename, struct tp_error *err)
 {
     tp_error_clear(err);
@@ -175,7 +201,10 @@ int tp_score_validate(const struct tp_score *score, const struct tp_gesture_db *
     if (!planner)
         return tp_error_set(err, filename, first->line, first->col,
                             "out of memory for the planner");
-    int status = check_notes(score, db, planner, filename, err);
+    struct gap_rule rule = {planner, db};
+    int status = tp_sticking_choose(score, gap_need_s, &rule, filename, err);
+    if (status == 0)
+        status = check_notes(score, db, planner, filename, err);
     tp_planner_free(planner);
     return status;
 }

@@ -36,9 +36,19 @@ enum tp_reach {
 };
 enum tp_reach tp_drum_reach(const struct tp_drum_set *set, int drum);
 
-/* Checks every note of score (filename names it in errors). Returns 0, or
- * -1 with err at the first note that cannot be played as written. */
-int tp_score_validate(const struct tp_score *score, const struct tp_gesture_db *db,
+/* The shortest time after before (the same hand's previous stroke) at which
+ * note can be struck, s: the planner's playable-stroke rule
+ * (tp_planner_shortest_gap_s), which the check of every note and the
+ * sticking of `auto` notes share. Both notes' units must be in db. */
+struct tp_planner;
+double tp_note_gap_need_s(const struct tp_planner *planner, const struct tp_gesture_db *db,
+                          const struct tp_score_note *before, const struct tp_score_note *note);
+
+/* Chooses the hands of the score's `auto` notes (sticking.h, with the gap
+ * rule above), then checks every note (filename names it in errors).
+ * Returns 0, or -1 with err at the first note that no hand can play or that
+ * cannot be played as written. */
+int tp_score_validate(struct tp_score *score, const struct tp_gesture_db *db,
                       const char *filename, struct tp_error *err);
 
 #ifdef __cplusplus

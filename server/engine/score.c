@@ -12,6 +12,7 @@
  * A + (B - A) min(j / N, 1).
  */
 #include "score.h"
+#include "sticking.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -83,6 +84,7 @@ struct parser {
     int setup_line;                   /* 0 until a `setup` line */
     int first_tune_line;              /* 0 until a `tune` line */
     int hand_drum[TP_HAND_COUNT];     /* the drum of each hand's previous note */
+    int last_drum;                    /* the drum of the previous note */
     double tuned_hz[TP_DRUM_SET_MAX]; /* each drum's tuning after the lines read */
     int last_tuning[TP_DRUM_SET_MAX]; /* its latest `tune` (index), -1 for none */
     int tuning_capacity;
@@ -739,7 +741,8 @@ static int drum_of_pitch(struct parser *p, const struct word *w, double hz, int 
 /* The note's [PITCH | @DRUM] word, or NULL for the hand's previous drum. */
 static int choose_drum(struct parser *p, const struct word *w, struct tp_score_note *note)
 {
-    int hand_drum = p->hand_drum[note->hand];
+    int hand_drum =
+        note->sticking == TP_STICK_WRITTEN ? p->hand_drum[note->hand] : p->last_drum;
     if (!w) {
         note->drum = hand_drum;
         return 0;
@@ -1000,7 +1003,23 @@ static int store_note(struct parser *p, struct tp_score_note *note, enum tp_dyna
     return store_roll(p, note, dynamic_to, count);
 }
 
-static int do_note(struct parser *p, const struct statement *whole, enum tp_hand hand)
+/* The hands of a note read so far: the drum each plays next without a
+ * pitch. An `auto` note leaves the hands' drums as they were (its hand is
+ * chosen after parsing), a roll puts both hands on its drum. */
+static void note_hands(struct parser *p, const struct tp_score_note *note)
+{
+    p->last_drum = note->drum;
+    if (note->sticking == TP_STICK_WRITTEN || note->variation == TP_ROLL)
+        p->hand_drum[note->hand] = note->drum;
+    if (note->variation == TP_ROLL)
+        p->hand_drum[!note->hand] = note->drum;
+}
+
+static int do_both(struct parser *p, struct tp_score_note *note, const struct word *drum_word,
+                   const struct word *to);
+
+static int do_note(struct parser *p, const struct statement *whole, enum tp_hand hand,
+                   enum tp_sticking sticking)
 {
     struct statement words = *whole, *st = &words;
     const struct word *w = whole->words;
@@ -1008,6 +1027,7 @@ static int do_note(struct parser *p, const struct statement *whole, enum tp_hand
                                  .col = w[0].col,
                                  .beats = 1.0,
                                  .hand = hand,
+                                 .sticking = sticking,
                                  .grip = p->grip,
                                  .dynamic = p->dynamic,
                                  .performer = p->performer};
@@ -1032,16 +1052,104 @@ static int do_note(struct parser *p, const struct statement *whole, enum tp_hand
         return fail(p, w[3].col,
                     "a hairpin ('%s') is for a roll: expected one dynamic for a single stroke",
                     w[3].text);
+    if (sticking == TP_STICK_BOTH)
+        return do_both(p, &note, drum_word, to);
     if (choose_drum(p, drum_word, &note) < 0 ||
         begin_event(p, w[0].col, note.beats, &note.onset_s, &note.duration_s, &note.tempo_bpm) <
             0 ||
         check_tuned(p, drum_word ? drum_word->col : w[0].col, &note) < 0)
         return -1;
     note.pitch_hz = p->tuned_hz[note.drum];
-    p->hand_drum[hand] = note.drum;
-    if (note.variation == TP_ROLL)
-        p->hand_drum[!hand] = note.drum;
+    note_hands(p, &note);
     return store_note(p, &note, dynamic_to, to);
+}
+
+/* The drums of a `both` without a pitch: the set's one tuning (every drum
+ * tuned alike, or one drum), both hands on the drum of the previous note. */
+static int both_unnamed_drums(struct parser *p, const struct tp_score_note *note, int drum[2])
+{
+    for (int i = 1; i < p->score->set.count; i++)
+        if (!tp_pitch_same(p->tuned_hz[i], p->tuned_hz[0]))
+            return fail_at(p, note->col,
+                           "a double stop names its drums where the set's drums are tuned "
+                           "differently: expected both ... PITCH+PITCH, @DRUM+@DRUM, or one "
+                           "PITCH for both hands on one drum");
+    drum[0] = drum[1] = p->last_drum;
+    return 0;
+}
+
+/* One drum of a `both`: PITCH or @DRUM, text a part of the word at col. */
+static int both_drum(struct parser *p, char *text, int col, int *drum)
+{
+    struct word part = {text, col, (int)strlen(text)};
+    if (text[0] == '\0')
+        return fail_at(p, col, "a double stop's drums are PITCH+PITCH or @DRUM+@DRUM: "
+                               "expected a pitch or @DRUM on either side of '+'");
+    if (text[0] == '@')
+        return parse_drum_ref(p, text + 1, col, text, drum);
+    double hz;
+    if (parse_pitch(p, text, col, &hz) < 0)
+        return -1;
+    return drum_of_pitch(p, &part, hz, -1, drum);
+}
+
+/* The drums of a `both`: drum[0] the left hand's, drum[1] the right's (the
+ * one further left to the left hand); one drum for both hands when the word
+ * names one, or none in a set of one tuning. */
+static int both_drums(struct parser *p, const struct tp_score_note *note,
+                      const struct word *drum_word, int drum[2])
+{
+    if (!drum_word)
+        return both_unnamed_drums(p, note, drum);
+    char *plus = strchr(drum_word->text, '+');
+    if (plus)
+        *plus = '\0';
+    if (both_drum(p, drum_word->text, drum_word->col, &drum[0]) < 0)
+        return -1;
+    drum[1] = drum[0];
+    if (plus && both_drum(p, plus + 1, drum_word->col + count_chars(drum_word->text, (size_t)(plus - drum_word->text)) + 1,
+                          &drum[1]) < 0)
+        return -1;
+    if (tp_sticking_further_left(&p->score->set, drum[1], drum[0])) {
+        int swap = drum[0];
+        drum[0] = drum[1];
+        drum[1] = swap;
+    }
+    return 0;
+}
+
+/* A double stop: two entries at one onset, the left hand's first, one
+ * score note (one index). */
+static int do_both(struct parser *p, struct tp_score_note *note, const struct word *drum_word,
+                   const struct word *to)
+{
+    if (note->variation == TP_ROLL || to)
+        return fail_at(p, note->col,
+                       "a double stop cannot be a roll: a roll is single strokes, hands "
+                       "alternating (write `auto roll` or L/R roll for each drum)");
+    if (p->tie.active)
+        return fail_at(p, note->col,
+                       "a roll written `to` the note after it (line %d) ends on a single "
+                       "stroke, not on a double stop",
+                       p->tie.line);
+    int drum[2];
+    if (both_drums(p, note, drum_word, drum) < 0 ||
+        begin_event(p, note->col, note->beats, &note->onset_s, &note->duration_s,
+                    &note->tempo_bpm) < 0)
+        return -1;
+    note->index = p->note_number++;
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        struct tp_score_note one = *note;
+        one.hand = (enum tp_hand)h;
+        one.drum = drum[h];
+        one.pitch_hz = p->tuned_hz[drum[h]];
+        if (check_tuned(p, drum_word ? drum_word->col : note->col, &one) < 0 ||
+            store_entry(p, &one) < 0)
+            return -1;
+        p->hand_drum[h] = drum[h];
+    }
+    p->last_drum = drum[1];
+    return 0;
 }
 
 static int do_statement(struct parser *p, const struct statement *st)
@@ -1059,10 +1167,14 @@ static int do_statement(struct parser *p, const struct statement *st)
             return keywords[i].run(p, st);
     enum tp_hand hand;
     if (tp_hand_parse(first->text, &hand) == 0)
-        return do_note(p, st, hand);
+        return do_note(p, st, hand, TP_STICK_WRITTEN);
+    if (strcmp(first->text, "auto") == 0)
+        return do_note(p, st, TP_RIGHT, TP_STICK_AUTO);
+    if (strcmp(first->text, "both") == 0)
+        return do_note(p, st, TP_LEFT, TP_STICK_BOTH);
     enum tp_variation variation;
     if (st->count > 1 && tp_variation_parse(st->words[1].text, &variation) == 0)
-        return fail(p, first->col, "unknown hand '%s': expected L, R, left or right",
+        return fail(p, first->col, "unknown hand '%s': expected L, R, left, right, auto or both",
                     first->text);
     return fail(p, first->col,
                 "unknown word '%s': expected a note (" NOTE_FORM

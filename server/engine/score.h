@@ -18,6 +18,11 @@ extern "C" {
 
 #define TP_PERFORMER_NAME_MAX 32
 
+/* Who chose a note's hand: the score (L, R), the sticking pass for an
+ * `auto` note (sticking.h: TP_STICK_AUTO until it has, TP_STICK_CHOSEN
+ * after), or a `both` (a double stop: one entry per hand, same index). */
+enum tp_sticking { TP_STICK_WRITTEN, TP_STICK_AUTO, TP_STICK_CHOSEN, TP_STICK_BOTH };
+
 struct tp_score_note {
     int index;         /* 0-based note number in file order (rests not counted) */
     int line;          /* the line of the score that wrote it */
@@ -27,6 +32,7 @@ struct tp_score_note {
     double duration_s; /* the note's length, s (until the next event) */
     double tempo_bpm;  /* the tempo in force at the onset */
     enum tp_hand hand;
+    enum tp_sticking sticking;
     enum tp_grip grip;
     enum tp_variation variation;
     enum tp_location location;

@@ -115,15 +115,16 @@ static void print_summary(const char *path, const struct tp_score *score)
 
 static void print_notes(const struct tp_score *score)
 {
-    printf("  %5s %10s  %-5s  %-15s  %-9s  %-7s  %6s  %9s  %4s  %8s  %6s\n", "note", "onset_s",
-           "hand", "variation", "location", "dynamic", "beats", "tempo_bpm", "drum", "pitch_hz",
-           "stroke");
+    static const char *const sticking[] = {"written", "auto", "auto", "both"};
+    printf("  %5s %10s  %-5s  %-15s  %-9s  %-7s  %6s  %9s  %4s  %8s  %6s  %s\n", "note",
+           "onset_s", "hand", "variation", "location", "dynamic", "beats", "tempo_bpm", "drum",
+           "pitch_hz", "stroke", "sticking");
     for (int i = 0; i < score->note_count; i++) {
         const struct tp_score_note *n = &score->notes[i];
-        printf("  %5d %10.4f  %-5s  %-15s  %-9s  %-7s  %6g  %9.2f  %4d  %8.2f  %6d\n", n->index,
-               n->onset_s, tp_hand_name(n->hand), tp_variation_name(n->variation),
+        printf("  %5d %10.4f  %-5s  %-15s  %-9s  %-7s  %6g  %9.2f  %4d  %8.2f  %6d  %s\n",
+               n->index, n->onset_s, tp_hand_name(n->hand), tp_variation_name(n->variation),
                tp_location_name(n->location), tp_dynamic_name(n->dynamic), n->beats,
-               n->tempo_bpm, n->drum + 1, n->pitch_hz, n->stroke);
+               n->tempo_bpm, n->drum + 1, n->pitch_hz, n->stroke, sticking[n->sticking]);
     }
 }
 
