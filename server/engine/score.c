@@ -1083,8 +1083,9 @@ static int both_drum(struct parser *p, char *text, int col, int *drum)
 {
     struct word part = {text, col, (int)strlen(text)};
     if (text[0] == '\0')
-        return fail_at(p, col, "a double stop's drums are PITCH+PITCH or @DRUM+@DRUM: "
-                               "expected a pitch or @DRUM on either side of '+'");
+        return fail_at(p, col,
+                       "a double stop's drums are PITCH+PITCH or @DRUM+@DRUM: "
+                       "expected a pitch or @DRUM on either side of '+'");
     if (text[0] == '@')
         return parse_drum_ref(p, text + 1, col, text, drum);
     double hz;
@@ -1107,8 +1108,11 @@ static int both_drums(struct parser *p, const struct tp_score_note *note,
     if (both_drum(p, drum_word->text, drum_word->col, &drum[0]) < 0)
         return -1;
     drum[1] = drum[0];
-    if (plus && both_drum(p, plus + 1, drum_word->col + count_chars(drum_word->text, (size_t)(plus - drum_word->text)) + 1,
-                          &drum[1]) < 0)
+    if (plus &&
+        both_drum(p, plus + 1,
+                  drum_word->col +
+                      count_chars(drum_word->text, (size_t)(plus - drum_word->text)) + 1,
+                  &drum[1]) < 0)
         return -1;
     if (tp_sticking_further_left(&p->score->set, drum[1], drum[0])) {
         int swap = drum[0];
@@ -1174,8 +1178,8 @@ static int do_statement(struct parser *p, const struct statement *st)
         return do_note(p, st, TP_LEFT, TP_STICK_BOTH);
     enum tp_variation variation;
     if (st->count > 1 && tp_variation_parse(st->words[1].text, &variation) == 0)
-        return fail(p, first->col, "unknown hand '%s': expected L, R, left, right, auto or both",
-                    first->text);
+        return fail(p, first->col,
+                    "unknown hand '%s': expected L, R, left, right, auto or both", first->text);
     return fail(p, first->col,
                 "unknown word '%s': expected a note (" NOTE_FORM
                 ") or start, tempo, ramp, grip, performer, dynamic, rest, drums, setup, tune, "
