@@ -957,7 +957,9 @@ static int store_roll(struct parser *p, const struct tp_score_note *roll,
 }
 
 /* The note after a roll written `to` it is the roll's last stroke: the
- * roll's strokes are laid out again so that the note's hand comes next. */
+ * roll's strokes are laid out again so that the note's hand comes next.
+ * With `auto` on either, the strokes stay as the rate gives them and the
+ * sticking makes the hands alternate into the note. */
 static int tie_to_roll(struct parser *p, struct tp_score_note *note)
 {
     struct roll_tie *tie = &p->tie;
@@ -967,8 +969,9 @@ static int tie_to_roll(struct parser *p, struct tp_score_note *note)
                        "a roll written `to` the note after it (line %d) ends on a struck "
                        "note, not on another roll",
                        tie->line);
-    int count =
-        roll_stroke_count(tie->roll.duration_s, tie->roll.rate_hz, tie->roll.hand, note->hand);
+    int written = tie->roll.sticking == TP_STICK_WRITTEN && note->sticking == TP_STICK_WRITTEN;
+    int count = roll_stroke_count(tie->roll.duration_s, tie->roll.rate_hz, tie->roll.hand,
+                                  written ? (int)note->hand : -1);
     p->score->note_count -= tie->count;
     if (store_roll(p, &tie->roll, tie->dynamic_to, count) < 0)
         return -1;

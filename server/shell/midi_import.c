@@ -18,6 +18,7 @@
 
 #include "midi_drums.h"
 #include "midi_tremolo.h"
+#include "score.h"
 
 #define MAX_EVENT_BEATS 64.0
 #define TEMPO_MIN_BPM 30.0
@@ -284,6 +285,7 @@ static void write_header(struct text *t, const struct tp_midi_part *p, const cha
 
 struct writer {
     const struct tp_midi_part *part;
+    const struct timeline *tl;
     const struct tp_drums_plan *plan;
     const struct tp_tremolo *runs;
     int run_count, next_run;
@@ -291,37 +293,124 @@ struct writer {
     int bar;
     double bpm;
     const char *dynamic;
-    int hand; /* 0 right, 1 left: the next note's */
+    double rate_hz; /* the `rate` in force, 0 for none (the drum's default) */
 };
+
+/* The `tune` lines due after note i (its drum's last note at the old pitch). */
+static void write_retunes(struct text *t, struct writer *w, int i)
+{
+    while (w->next_retune < w->plan->retune_count &&
+           w->plan->retunes[w->next_retune].after <= i) {
+        const struct tp_drums_retune *r = &w->plan->retunes[w->next_retune++];
+        char name[16];
+        key_name(r->key, name, sizeof name);
+        add(t, "tune %d %s\n", r->drum + 1, name);
+    }
+}
 
 static void write_note(struct text *t, struct writer *w, int i, double beats)
 {
     const struct tp_midi_note *n = &w->part->notes[i];
-    if (w->next_run < w->run_count && w->runs[w->next_run].first == i) {
-        char name[16];
-        key_name(n->key, name, sizeof name);
-        add(t, "# a tremolo of %d notes of %s (written note by note: the score has no roll)\n",
-            w->runs[w->next_run].count, name);
-        w->next_run++;
-    }
     const char *dynamic = dynamic_of(n->velocity);
     if (!w->dynamic || strcmp(dynamic, w->dynamic) != 0)
         add(t, "dynamic %s\n", dynamic);
     w->dynamic = dynamic;
     char name[16];
     key_name(n->key, name, sizeof name);
-    add(t, "%s legato one_third %.10g %s\n", w->hand ? "L" : "R", beats, name);
-    w->hand = !w->hand;
-    while (w->next_retune < w->plan->retune_count &&
-           w->plan->retunes[w->next_retune].after == i) {
-        const struct tp_drums_retune *r = &w->plan->retunes[w->next_retune++];
-        key_name(r->key, name, sizeof name);
-        add(t, "tune %d %s\n", r->drum + 1, name);
-    }
+    add(t, "auto legato one_third %.10g %s\n", beats, name);
+    write_retunes(t, w, i);
 }
 
-static void write_event(struct text *t, struct writer *w, const struct event *e)
+static double key_hz(int key)
 {
+    return 440.0 * pow(2.0, (key - 69) / 12.0);
+}
+
+/* A tremolo as a roll: its notes, from event e on, as strokes at their mean
+ * interval (beats), then a rest for what is left of the last note's time. */
+struct roll_plan {
+    int strokes;
+    double interval_beats;
+    double rest_beats;
+};
+
+/* The tremolo starting at event e as a roll; strokes 0 when there is none,
+ * or it cannot be one (a rest or a tempo change inside it, a rate beyond a
+ * roll's, or its last note cut short by the next). */
+static struct roll_plan plan_roll(const struct writer *w, int e)
+{
+    const struct event *ev = w->tl->events;
+    struct roll_plan none = {0, 0.0, 0.0};
+    if (ev[e].note < 0 || w->next_run >= w->run_count ||
+        w->runs[w->next_run].first != ev[e].note)
+        return none;
+    int count = w->runs[w->next_run].count;
+    if (w->tl->event_of[ev[e].note + count - 1] != e + count - 1)
+        return none;
+    double beats = 0.0;
+    for (int k = 0; k < count; k++) {
+        if (ev[e + k].bpm != ev[e].bpm)
+            return none;
+        beats += k + 1 < count ? ev[e + k].beats : 0.0;
+    }
+    double interval = beats / (count - 1), rest = ev[e + count - 1].beats - interval;
+    int last = e + count == w->tl->count;
+    double rate_hz = ev[e].bpm / (60.0 * interval);
+    if ((!last && rest < -1e-9) || rate_hz < TP_ROLL_RATE_MIN_HZ ||
+        rate_hz > TP_ROLL_RATE_MAX_HZ)
+        return none;
+    return (struct roll_plan){count, interval, rest > 1e-9 ? rest : 0.0};
+}
+
+/* A `rate` line when the roll's strokes in duration_s are not what the rate
+ * in force (or the drum's default) gives. */
+static void write_rate(struct text *t, struct writer *w, int strokes, double duration_s,
+                       int key)
+{
+    double in_force = w->rate_hz > 0 ? w->rate_hz : tp_roll_rate_hz(key_hz(key));
+    double exact = duration_s * in_force;
+    if ((exact < 2.5 ? 2 : (int)lround(exact)) == strokes)
+        return;
+    w->rate_hz = strokes / duration_s;
+    add(t, "rate %.10g\n", w->rate_hz);
+}
+
+/* The roll's dynamic: its first note's, or a hairpin to its last note's. */
+static void roll_dynamic(int first_velocity, int last_velocity, char *buf, size_t size)
+{
+    const char *from = dynamic_of(first_velocity), *to = dynamic_of(last_velocity);
+    enum tp_dynamic a = TP_MF, b = TP_MF;
+    tp_dynamic_parse(from, &a);
+    tp_dynamic_parse(to, &b);
+    if (a == b)
+        snprintf(buf, size, "%s", from);
+    else
+        snprintf(buf, size, "%s%c%s", from, a < b ? '<' : '>', to);
+}
+
+/* The tremolo at event e as an `auto roll`; returns the events written. */
+static int write_roll(struct text *t, struct writer *w, int e, const struct roll_plan *roll)
+{
+    const struct event *ev = &w->tl->events[e];
+    const struct tp_midi_note *first = &w->part->notes[ev->note];
+    double beats = roll->interval_beats * roll->strokes;
+    char name[16], dynamic[16];
+    key_name(first->key, name, sizeof name);
+    add(t, "# a tremolo of %d notes of %s: a roll\n", roll->strokes, name);
+    write_rate(t, w, roll->strokes, 60.0 * beats / ev->bpm, first->key);
+    roll_dynamic(first->velocity, first[roll->strokes - 1].velocity, dynamic, sizeof dynamic);
+    add(t, "auto roll one_third %s %.10g %s\n", dynamic, beats, name);
+    if (roll->rest_beats > 0.0)
+        add(t, "rest %.10g\n", roll->rest_beats);
+    write_retunes(t, w, ev->note + roll->strokes - 1);
+    w->next_run++;
+    return roll->strokes;
+}
+
+/* Writes event e (and a tremolo's after it); returns the events written. */
+static int write_event(struct text *t, struct writer *w, int index)
+{
+    const struct event *e = &w->tl->events[index];
     int bar;
     double beat;
     tp_midi_bar_beat(w->part, e->pulse, &bar, &beat);
@@ -331,10 +420,20 @@ static void write_event(struct text *t, struct writer *w, const struct event *e)
     if (e->bpm != w->bpm)
         add(t, "tempo %.10g\n", e->bpm);
     w->bpm = e->bpm;
+    struct roll_plan roll = plan_roll(w, index);
+    if (roll.strokes > 0)
+        return write_roll(t, w, index, &roll);
+    if (w->next_run < w->run_count && e->note >= 0 && w->runs[w->next_run].first == e->note) {
+        char name[16];
+        key_name(w->part->notes[e->note].key, name, sizeof name);
+        add(t, "# a tremolo of %d notes of %s, note by note (a rest or a tempo change in it)\n",
+            w->runs[w->next_run++].count, name);
+    }
     if (e->note >= 0)
         write_note(t, w, e->note, e->beats);
     else
         add(t, "rest %.10g\n", e->beats);
+    return 1;
 }
 
 static int by_after(const void *a, const void *b)
@@ -357,12 +456,12 @@ static int write_score(const struct tp_midi_part *p, const struct timeline *tl,
             keys[i] = p->notes[i].key;
             onsets[i] = tl->events[tl->event_of[i]].onset_s;
         }
-        struct writer w = {.part = p, .plan = plan, .runs = runs};
+        struct writer w = {.part = p, .tl = tl, .plan = plan, .runs = runs};
         w.run_count = tp_tremolo_find(keys, onsets, p->note_count, runs);
         qsort(plan->retunes, (size_t)plan->retune_count, sizeof *plan->retunes, by_after);
         write_header(&t, p, path, s, plan);
-        for (int e = 0; e < tl->count; e++)
-            write_event(&t, &w, &tl->events[e]);
+        for (int e = 0; e < tl->count;)
+            e += write_event(&t, &w, e);
     } else
         t.failed = 1;
     free(keys);

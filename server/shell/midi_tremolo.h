@@ -1,9 +1,9 @@
 /* midi_tremolo.h — tremolos in a part: runs of fast repeated notes of one
  * pitch, which a timpanist plays as a roll.
  *
- * In: the notes' keys and onsets. Out: the runs (first note, length). The
- * score has no roll yet (server/doc/score-format.md, "Planned"): the runs
- * are named in the score's comments and their notes written one by one.
+ * In: the notes' keys and onsets. Out: the runs (first note, length), which
+ * the import writes as `roll` notes (midi_import.c; server/doc/
+ * score-format.md, "What import writes").
  */
 #ifndef TP_MIDI_TREMOLO_H
 #define TP_MIDI_TREMOLO_H

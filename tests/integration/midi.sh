@@ -49,7 +49,7 @@ printf "$H"'\0\0\0\1\1\340MTrk\0\0\0\14\0\220\60\100\203\140\60\0\0\377\57\0' >"
 "$daemon" import "$work/running.mid" >"$work/running.score" 2>"$work/running.err"
 check "running status: imported" test $? -eq 0
 check "running status: one note C3 lasting its quarter note" \
-    grep -qx 'R legato one_third 1 C3' "$work/running.score"
+    grep -qx 'auto legato one_third 1 C3' "$work/running.score"
 check "a score is still a score" bash -c "'$daemon' check data/scores/demo.score >/dev/null"
 
 # ---- the command line ------------------------------------------------------------
@@ -114,9 +114,9 @@ check "a MIDI file without .mid" bash -c "'$daemon' check '$work/part-without-su
 check "four-drums: the standard four, tuned as first played" grep -qx 'drums 32:D2 29:F2 26:A2 23:D3' "$work/four-drums.score"
 check "four-drums: two retunings, each after the drum's last note at its old pitch" \
     cmp -s <(grep -A1 '^tune' "$work/four-drums.score" | grep -v '^--') \
-    <(printf 'tune 2 G2\nL legato one_third 1 D3\ntune 3 C3\nR legato one_third 1 G2\n')
+    <(printf 'tune 2 G2\nauto legato one_third 1 D3\ntune 3 C3\nauto legato one_third 1 G2\n')
 check "four-drums: every note at its MIDI pitch" cmp -s \
-    <(grep '^[RL] ' "$work/four-drums.score" | grep -o '[A-G]b*[0-9]$') <(printf '%s\n' D2 A2 F2 D3 D2 A2 G2 D3 D2 C3 G2 D3)
+    <(grep '^auto ' "$work/four-drums.score" | grep -o '[A-G]b*[0-9]$') <(printf '%s\n' D2 A2 F2 D3 D2 A2 G2 D3 D2 C3 G2 D3)
 
 # errors naming the bar and beat
 refused_part() {
@@ -128,9 +128,22 @@ refused_part chord 'bar 2 beat 1.5: C3 and E3 at once: the score plays one note 
 refused_part too-low 'bar 1 beat 2: B0 (30.9 Hz) is outside every drum'
 refused_part chromatic 'bar 1 beat 1.25: no set of up to five drums can be tuned to D2 in time'
 
-# a tremolo is named, and written note by note (the score has no roll yet)
+# a tremolo is a roll, every note's hand `auto`, and the round trip puts each
+# of its strokes on its note-on
 "$daemon" import "$work/tremolo.mid" >"$work/tremolo.score"
-check "a tremolo is named" grep -qx '# a tremolo of 8 notes of C3 (written note by note: the score has no roll)' "$work/tremolo.score"
-check "a tremolo has all its notes" bash -c "grep -c '^[RL] legato' '$work/tremolo.score' | grep -qx 8"
-
+check "a tremolo is named" grep -qx '# a tremolo of 8 notes of C3: a roll' "$work/tremolo.score"
+check "a tremolo is one roll of its 8 notes' time" bash -c \
+    "grep -qx 'auto roll one_third mf 2 C3' '$work/tremolo.score' && ! grep -q 'legato' '$work/tremolo.score'"
+check "its 8 strokes a second are not the drum's roll rate: a rate line" grep -qx 'rate 8' "$work/tremolo.score"
+check "every hand is auto" bash -c "! grep -q '^[RL] ' '$work/tremolo.score' '$work/four-drums.score' '$work/one-drum-f1.score'"
+round_trip tremolo
+"$daemon" import "$work/default-tremolo.mid" >"$work/default-tremolo.score"
+check "a tremolo at the drum's own rate: no rate line" bash -c \
+    "grep -q '^auto roll' '$work/default-tremolo.score' && ! grep -q '^rate' '$work/default-tremolo.score'"
+round_trip default-tremolo
+"$daemon" import "$work/fast-tremolo.mid" >"$work/fast-tremolo.score"
+check "a tremolo of 12 a second writes its rate" grep -qx 'rate 12' "$work/fast-tremolo.score"
+check "the rest of its last note's time is a rest" bash -c \
+    "grep -A1 '^auto roll one_third mf 1.5 C3' '$work/fast-tremolo.score' | grep -qx 'rest 0.5'"
+round_trip fast-tremolo
 exit $((failures > 0))

@@ -76,6 +76,13 @@ def write(directory):
     # a tremolo: sixteenths of one pitch at 120 bpm
     save(f"{directory}/tremolo.mid",
          [[tempo(0, 120)], track_of([(i * q // 4, 48, 80, q // 8) for i in range(8)])])
+    # quintuplets at 120 (10 a second: the 26-inch drum's own roll rate at C3),
+    # and triplet sixteenths (12 a second), then a quarter note
+    save(f"{directory}/default-tremolo.mid",
+         [[tempo(0, 120)], track_of([(i * q // 5, 48, 80, q // 8) for i in range(8)])])
+    save(f"{directory}/fast-tremolo.mid",
+         [[tempo(0, 120)], track_of([(i * q // 6, 48, 80, q // 8) for i in range(9)] +
+                                    [(2 * q, 48, 100, q)])])
     # a chromatic run in sixteenths at 120: no set retunes that fast
     save(f"{directory}/chromatic.mid",
          [[tempo(0, 120)], track_of([(i * q // 4, 37 + i, 80, q // 8) for i in range(14)])])
@@ -114,29 +121,36 @@ def report(name, good, detail=""):
 
 
 def compare(mid, events_csv, check_v):
+    """A note-on is a score entry, in order: a note, or a stroke of a roll
+    (check -v's note and stroke columns), and its primary impact is the
+    events' primary of that note and stroke."""
     ons = note_ons(mid)
     first = ons[0][0]
     with open(events_csv) as f:
-        primary = {int(r["note"]): float(r["time"]) for r in csv.DictReader(f)
-                   if r["primary"] == "1"}
-    rows = {}
+        primary = {(int(r["note"]), int(r["stroke"])): float(r["time"])
+                   for r in csv.DictReader(f) if r["primary"] == "1"}
+    rows = []
     for line in open(check_v):
         words = line.split()
-        if len(words) >= 10 and words[0].isdigit():  # note .. pitch_hz [stroke]
-            rows[int(words[0])] = words
-    report(f"{mid}: a primary impact per note", len(primary) == len(ons),
-           f"{len(primary)} of {len(ons)}")
-    errors = [primary[i] - START_S - (t - first) for i, (t, _, _) in enumerate(ons)
-              if i in primary]
+        if len(words) >= 11 and words[0].isdigit():  # note .. pitch_hz stroke
+            rows.append(words)
+    keys = [(int(w[0]), int(w[10])) for w in rows]
+    report(f"{mid}: a score entry per note-on", len(rows) == len(ons),
+           f"{len(rows)} of {len(ons)}")
+    struck = [i for i in range(min(len(rows), len(ons))) if keys[i] in primary]
+    report(f"{mid}: a primary impact per note", len(struck) == len(ons),
+           f"{len(struck)} of {len(ons)}")
+    errors = [primary[keys[i]] - START_S - (ons[i][0] - first) for i in struck]
     rms = math.sqrt(sum(e * e for e in errors) / max(len(errors), 1))
     print(f"# {mid}: impact - note-on: rms {rms * 1e3:.3f} ms, "
-          f"largest {max(abs(e) for e in errors) * 1e3:.3f} ms over {len(errors)} notes")
+          f"largest {max((abs(e) for e in errors), default=0) * 1e3:.3f} ms over "
+          f"{len(errors)} notes")
     report(f"{mid}: impacts within 2 ms RMS of the note-ons", rms <= 0.002,
            f"{rms * 1e3:.3f} ms")
-    pitches = [abs(float(rows[i][9]) - 440.0 * 2 ** ((k - 69) / 12)) <= 0.01
-               for i, (_, k, _) in enumerate(ons) if i in rows]
+    pitches = [abs(float(rows[i][9]) - 440.0 * 2 ** ((ons[i][1] - 69) / 12)) <= 0.01
+               for i in range(min(len(rows), len(ons)))]
     report(f"{mid}: each note at its MIDI pitch", len(pitches) == len(ons) and all(pitches))
-    dynamics = [rows[i][5] == dynamic_of(v) for i, (_, _, v) in enumerate(ons) if i in rows]
+    dynamics = [rows[i][5] == dynamic_of(ons[i][2]) for i in range(min(len(rows), len(ons)))]
     report(f"{mid}: each note at its velocity's dynamic",
            len(dynamics) == len(ons) and all(dynamics))
 
