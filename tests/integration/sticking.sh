@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# HAND auto and both, played: `auto` at a fast tempo alternates the hands
+# and every note is struck; `both` strikes with both hands at once, the two
+# primary impacts within 2 ms of each other for every performer and grip
+# (the spreads are printed). The double stop on two drums (F2+C3) waits for
+# the body to turn to the other drums of a set: until render plays it, the
+# refusal is printed and the check left out. The chooser's rules are tested
+# without physics in tests/unit/test_sticking.cpp.
+set -u
+cd "$(dirname "$0")/../.."
+daemon=${TIMPANISTD:-server/timpanistd}
+work=tests/out/sticking
+rm -rf "$work" && mkdir -p "$work"
+failures=0
+
+. tests/integration/lib.bash
+
+# primaries CSV: "note hand time" of each primary impact
+primaries() {
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+             $col["primary"] == 1 { print $col["note"], $col["hand"], $col["time"] }' "$1"
+}
+
+# ---- auto at a fast tempo: alternating hands, every note struck ---------------
+{
+    echo "tempo 150"
+    for _ in $(seq 8); do echo "auto legato one_third f 0.5"; done
+} >"$work/fast.score"
+"$daemon" check -v "$work/fast.score" >"$work/fast.check"
+check "check -v fast auto notes" test $? -eq 0
+check "check -v shows each chosen hand, alternating" bash -c \
+    "grep -E '^ +[0-9]+ ' '$work/fast.check' | awk '{ print \$3, \$12 }' | tr '\n' ' ' | grep -qx 'right auto left auto right auto left auto right auto left auto right auto left auto '"
+"$daemon" render "$work/fast.score" --events "$work/fast.csv"
+check "render fast auto notes" test $? -eq 0
+primaries "$work/fast.csv" >"$work/fast.primaries"
+check "every note struck, once" bash -c "awk '{ print \$1 }' '$work/fast.primaries' | tr '\n' ' ' | grep -qx '0 1 2 3 4 5 6 7 '"
+check "the hands alternate" bash -c "awk '{ print \$2 }' '$work/fast.primaries' | tr '\n' ' ' | grep -qx 'right left right left right left right left '"
+
+# ---- both on the one drum: two primaries within 2 ms, every performer and grip --
+spread_of() { # CSV: the largest spread between a note's two primaries, ms, and their count
+    primaries "$1" | awk '{ n[$1]++; if (!($1 in lo) || $3 < lo[$1]) lo[$1] = $3; if (!($1 in hi) || $3 > hi[$1]) hi[$1] = $3 }
+        END { worst = 0; pairs = 0; for (k in n) { if (n[k] == 2) pairs++; d = (hi[k] - lo[k]) * 1000; if (d > worst) worst = d }
+              printf "%.2f %d\n", worst, pairs }'
+}
+for performer in $(ls data/gestures | sed -n 's/^\([a-z]*\)-\(french\|german\)-.*/\1/p' | sort -u); do
+    for grip in german french; do
+        name=$performer-$grip
+        printf 'grip %s\nperformer %s\nboth legato one_third f\nrest\nboth legato one_third f\ntempo 60\nboth legato one_third f\n' \
+            "$grip" "$performer" >"$work/$name.score"
+        "$daemon" render "$work/$name.score" --events "$work/$name.csv"
+        check "render $name's double stops" test $? -eq 0
+        read -r spread pairs < <(spread_of "$work/$name.csv")
+        echo "# both legato one_third f, $name: the two primaries within $spread ms (3 double stops)"
+        check "$name: a primary for each hand of each double stop" test "$pairs" -eq 3
+        check "$name: the hands within 2 ms" awk -v s="$spread" 'BEGIN { exit !(s <= 2.0) }'
+    done
+done
+primaries "$work/anna-german.csv" | awk '{ print $1, $2 }' | tr '\n' ' ' >"$work/both.notes"
+check "the events give both primaries the double stop's note number" \
+    grep -qx '0 left 0 right 1 left 1 right 2 left 2 right ' "$work/both.notes"
+
+# ---- both on two drums: F2 and C3, each hand on the nearer ----------------------
+printf 'drums 29:F2 26:C3 23:F3\nboth legato one_third f F2+C3\n' >"$work/two-drums.score"
+"$daemon" check -v "$work/two-drums.score" >"$work/two-drums.check" 2>&1
+if "$daemon" render "$work/two-drums.score" --events "$work/two-drums.csv" 2>"$work/two-drums.err"; then
+    read -r spread pairs < <(spread_of "$work/two-drums.csv")
+    echo "# both legato one_third f F2+C3: the two primaries within $spread ms"
+    check "F2+C3: a primary for each hand" test "$pairs" -eq 1
+    check "F2+C3: the hands within 2 ms" awk -v s="$spread" 'BEGIN { exit !(s <= 2.0) }'
+    check "F2+C3: the left hand on F2 (drum 1), the right on C3 (drum 2)" bash -c \
+        "awk -F, 'NR > 1 && \$4 == 1 { print \$2, \$13 }' '$work/two-drums.csv' | sort | tr '\n' ' ' | grep -qx 'left 1 right 2 '"
+elif grep -qF 'the performer cannot reach' "$work/two-drums.err"; then
+    echo "# F2+C3 on two drums waits for the body to turn: $(head -n 1 "$work/two-drums.err")"
+else
+    check "render F2+C3 on two drums" false
+fi
+
+exit $((failures > 0))
