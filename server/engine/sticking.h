@@ -1,7 +1,7 @@
 /* sticking.h — the hands of a score's `auto` notes (the planner's sticking),
  * chosen after parsing from the notes before and after each one, the set's
- * geometry and the playable-gap rule; server/doc/score-format.md, "Sticking:
- * auto", gives the rules and their reasons.
+ * geometry and the playable-gap rule; the rules and their reasons are in
+ * server/doc/score-format.md, "Sticking: auto".
  *
  * In: a parsed score (notes with TP_STICK_AUTO still on the right hand) and
  * the shortest time one hand needs between two strokes. Out: every `auto`

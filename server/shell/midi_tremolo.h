@@ -3,7 +3,7 @@
  *
  * In: the notes' keys and onsets. Out: the runs (first note, length), which
  * the import writes as `roll` notes (midi_import.c; server/doc/
- * score-format.md, "What import writes").
+ * score-format.md, "MIDI files").
  */
 #ifndef TP_MIDI_TREMOLO_H
 #define TP_MIDI_TREMOLO_H
