@@ -112,18 +112,43 @@ static int push_point(struct timeline *tl, const struct tp_midi_part *p, long pu
     return 0;
 }
 
+/* 1 when note i sounds with the note before it (a chord). */
+static int with_previous(const struct tp_midi_part *p, int i)
+{
+    return i > 0 && p->notes[i].pulse == p->notes[i - 1].pulse;
+}
+
+/* Two notes at once are a double stop (`both`); the same key twice, or
+ * three notes, cannot be played. */
+static int check_chords(const struct tp_midi_part *p, const char *path, struct tp_error *err)
+{
+    for (int i = 1; i < p->note_count; i++) {
+        if (!with_previous(p, i))
+            continue;
+        char a[16], b[16], c[16];
+        key_name(p->notes[i - 1].key, a, sizeof a);
+        key_name(p->notes[i].key, b, sizeof b);
+        if (p->notes[i].key == p->notes[i - 1].key)
+            return where_error(p, p->notes[i].pulse, path, err,
+                               "%s twice at once: one drum, one note (take one track or "
+                               "channel with --track, --channel)",
+                               a);
+        if (i + 1 < p->note_count && with_previous(p, i + 1)) {
+            key_name(p->notes[i + 1].key, c, sizeof c);
+            return where_error(p, p->notes[i].pulse, path, err,
+                               "%s, %s and %s at once: a timpanist plays at most two notes "
+                               "at once, one a hand (take one track or channel with "
+                               "--track, --channel)",
+                               a, b, c);
+        }
+    }
+    return 0;
+}
+
 static int check_part(const struct tp_midi_part *p, const char *path, struct tp_error *err)
 {
-    for (int i = 1; i < p->note_count; i++)
-        if (p->notes[i].pulse == p->notes[i - 1].pulse) {
-            char a[16], b[16];
-            key_name(p->notes[i - 1].key, a, sizeof a);
-            key_name(p->notes[i].key, b, sizeof b);
-            return where_error(p, p->notes[i].pulse, path, err,
-                               "%s and %s at once: the score plays one note at a time "
-                               "(take one track or channel with --track, --channel)",
-                               a, b);
-        }
+    if (check_chords(p, path, err) < 0)
+        return -1;
     for (int i = 0; i < p->tempo_count; i++) {
         double bpm = p->tempos[i].bpm;
         long at = p->tempos[i].pulse;
@@ -153,7 +178,12 @@ static int build_timeline(const struct tp_midi_part *p, struct timeline *tl)
     int t = 0;
     for (int i = 0; i < p->note_count; i++) {
         long at = p->notes[i].pulse;
-        long next = i + 1 < p->note_count ? p->notes[i + 1].pulse : -1;
+        if (with_previous(p, i)) { /* a chord: one event */
+            tl->event_of[i] = tl->event_of[i - 1];
+            continue;
+        }
+        int n = i + 1 < p->note_count && with_previous(p, i + 1) ? i + 2 : i + 1;
+        long next = n < p->note_count ? p->notes[n].pulse : -1;
         while (t < p->tempo_count && p->tempos[t].pulse <= at)
             t++;
         long until = next;
@@ -308,17 +338,24 @@ static void write_retunes(struct text *t, struct writer *w, int i)
     }
 }
 
+/* Note i, or the chord of notes i and i + 1 as a double stop. */
 static void write_note(struct text *t, struct writer *w, int i, double beats)
 {
     const struct tp_midi_note *n = &w->part->notes[i];
-    const char *dynamic = dynamic_of(n->velocity);
+    int chord = i + 1 < w->part->note_count && with_previous(w->part, i + 1);
+    int velocity = chord && n[1].velocity > n->velocity ? n[1].velocity : n->velocity;
+    const char *dynamic = dynamic_of(velocity);
     if (!w->dynamic || strcmp(dynamic, w->dynamic) != 0)
         add(t, "dynamic %s\n", dynamic);
     w->dynamic = dynamic;
-    char name[16];
+    char name[16], other[16];
     key_name(n->key, name, sizeof name);
-    add(t, "auto legato one_third %.10g %s\n", beats, name);
-    write_retunes(t, w, i);
+    if (chord) {
+        key_name(n[1].key, other, sizeof other);
+        add(t, "both legato one_third %.10g %s+%s\n", beats, name, other);
+    } else
+        add(t, "auto legato one_third %.10g %s\n", beats, name);
+    write_retunes(t, w, chord ? i + 1 : i);
 }
 
 static double key_hz(int key)

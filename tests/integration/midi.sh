@@ -118,13 +118,26 @@ check "four-drums: two retunings, each after the drum's last note at its old pit
 check "four-drums: every note at its MIDI pitch" cmp -s \
     <(grep '^auto ' "$work/four-drums.score" | grep -o '[A-G]b*[0-9]$') <(printf '%s\n' D2 A2 F2 D3 D2 A2 G2 D3 D2 C3 G2 D3)
 
+# two notes at once are a double stop, the lower on the left (the drums' order)
+"$daemon" import "$work/chord.mid" >"$work/chord.score"
+check "a chord of two is a both" bash -c \
+    "grep -qx 'both legato one_third 1 C3+E3' '$work/chord.score'"
+out=$("$daemon" check -v "$work/chord.score" 2>&1)
+if grep -qF 'the performer cannot reach' <<<"$out"; then
+    echo "# the double stop on two drums waits for the body to turn: $(head -n 1 <<<"$out")"
+else
+    check "check -v chord.score: the left hand on C3, the right on E3" bash -c \
+        "grep -E '^ +1 ' <<<'$out' | awk '{ print \$3, \$10 }' | tr '\n' ' ' | grep -qx 'left 130.81 right 164.81 '"
+    round_trip chord
+fi
+
 # errors naming the bar and beat
 refused_part() {
     local name=$1 text=$2 out
     out=$("$daemon" import "$work/$name.mid" 2>&1 >/dev/null)
     check "import $name: $text" grep -qF "$work/$name.mid: error: $text" <<<"$out"
 }
-refused_part chord 'bar 2 beat 1.5: C3 and E3 at once: the score plays one note at a time'
+refused_part chord3 'bar 1 beat 2: C3, E3 and G3 at once: a timpanist plays at most two notes at once'
 refused_part too-low 'bar 1 beat 2: B0 (30.9 Hz) is outside every drum'
 refused_part chromatic 'bar 1 beat 1.25: no set of up to five drums can be tuned to D2 in time'
 

@@ -92,6 +92,10 @@ def write(directory):
     save(f"{directory}/chord.mid",
          [[tempo(0, 120)], track_of([(0, 48, 80, q), (4 * q + q // 2, 48, 80, q),
                                      (4 * q + q // 2, 52, 80, q)])])
+    # three notes at once
+    save(f"{directory}/chord3.mid",
+         [[tempo(0, 120)], track_of([(0, 48, 80, q), (q, 48, 80, q), (q, 52, 80, q),
+                                     (q, 55, 80, q)])])
 
 
 def note_ons(path, channel=None):
@@ -121,20 +125,21 @@ def report(name, good, detail=""):
 
 
 def compare(mid, events_csv, check_v):
-    """A note-on is a score entry, in order: a note, or a stroke of a roll
-    (check -v's note and stroke columns), and its primary impact is the
-    events' primary of that note and stroke."""
-    ons = note_ons(mid)
+    """A note-on is a score entry, in order: a note, a stroke of a roll, or a
+    hand of a double stop, the lower note's first (check -v's note, stroke
+    and hand columns), and its primary impact is the events' primary of that
+    note, stroke and hand."""
+    ons = sorted(note_ons(mid), key=lambda on: (on[0], on[1]))
     first = ons[0][0]
     with open(events_csv) as f:
-        primary = {(int(r["note"]), int(r["stroke"])): float(r["time"])
+        primary = {(int(r["note"]), int(r["stroke"]), r["hand"]): float(r["time"])
                    for r in csv.DictReader(f) if r["primary"] == "1"}
     rows = []
     for line in open(check_v):
         words = line.split()
         if len(words) >= 11 and words[0].isdigit():  # note .. pitch_hz stroke
             rows.append(words)
-    keys = [(int(w[0]), int(w[10])) for w in rows]
+    keys = [(int(w[0]), int(w[10]), w[2]) for w in rows]
     report(f"{mid}: a score entry per note-on", len(rows) == len(ons),
            f"{len(rows)} of {len(ons)}")
     struck = [i for i in range(min(len(rows), len(ons))) if keys[i] in primary]
