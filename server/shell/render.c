@@ -52,11 +52,15 @@ static int load_inputs(const struct tp_render_options *opt, struct tp_gesture_db
         tp_gesture_db_free(db);
         return 2;
     }
-    if (opt->humanize_ms > 0.0)
+    /* --humanize keeps each hand's notes apart, so the `auto` hands are
+     * chosen (and the score checked) on the onsets as written first. */
+    int humanized =
+        opt->humanize_ms > 0.0 && tp_score_validate(score, db, opt->score, &err) == 0;
+    if (humanized)
         tp_score_humanize(score, opt->humanize_ms * 1e-3, opt->seed);
     if (tp_score_validate(score, db, opt->score, &err) != 0) {
         tp_render_print_error(&err);
-        if (opt->humanize_ms > 0.0)
+        if (humanized)
             fprintf(stderr,
                     "timpanistd render: (with --humanize %g ms, which moves the "
                     "onsets)\n",
