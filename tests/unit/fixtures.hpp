@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <string>
 #include <vector>
 
 extern "C" {
@@ -37,6 +38,30 @@ inline tp_performer_names shipped_performers()
     }
     return {names.data(), db.performer_count};
 }
+
+/* A score parsed from text against the shipped performers (status 0 or -1,
+ * err the error), freed at the end of its scope. */
+struct score_from_text {
+    tp_score score{};
+    tp_error err{};
+    int status;
+    score_from_text(const std::string &text, const char *filename)
+    {
+        tp_performer_names performers = shipped_performers();
+        status = tp_score_parse(text.c_str(), filename, &performers, &score, &err);
+    }
+    ~score_from_text()
+    {
+        tp_score_free(&score);
+    }
+    score_from_text(const score_from_text &) = delete;
+    score_from_text &operator=(const score_from_text &) = delete;
+    std::string error() const
+    {
+        char buf[600];
+        return tp_error_format(&err, buf, sizeof buf);
+    }
+};
 
 /* A playing pose: the right arm's angles found by inverse kinematics with the
  * tip 10 cm above the beating spot, the left arm its mirror image. */

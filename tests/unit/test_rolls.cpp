@@ -22,23 +22,9 @@ extern "C" {
 namespace
 {
 
-struct parsed {
-    tp_score score{};
-    tp_error err{};
-    int status;
-    explicit parsed(const std::string &text)
+struct parsed : score_from_text {
+    explicit parsed(const std::string &text) : score_from_text(text, "roll.score")
     {
-        tp_performer_names performers = shipped_performers();
-        status = tp_score_parse(text.c_str(), "roll.score", &performers, &score, &err);
-    }
-    ~parsed()
-    {
-        tp_score_free(&score);
-    }
-    std::string error() const
-    {
-        char buf[600];
-        return tp_error_format(&err, buf, sizeof buf);
     }
 };
 

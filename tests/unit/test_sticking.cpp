@@ -20,23 +20,9 @@ namespace
 
 const char *const FOUR = "drums 32:D2 29:F2 26:A2 23:D3\n";
 
-struct parsed {
-    tp_score score{};
-    tp_error err{};
-    int status;
-    explicit parsed(const std::string &text)
+struct parsed : score_from_text {
+    explicit parsed(const std::string &text) : score_from_text(text, "t.score")
     {
-        tp_performer_names performers = shipped_performers();
-        status = tp_score_parse(text.c_str(), "t.score", &performers, &score, &err);
-    }
-    ~parsed()
-    {
-        tp_score_free(&score);
-    }
-    std::string error() const
-    {
-        char buf[600];
-        return tp_error_format(&err, buf, sizeof buf);
     }
 };
 
