@@ -94,7 +94,7 @@ done
 printf 'tempo 60\nramp 120 4\nR legato rim\nL accent centre ff\nrest\nR staccato one_third pp 0.5\n' \
     >"$tmp/ramp.score"
 run check --verbose "$tmp/ramp.score"
-onsets=$(awk '$1 ~ /^[0-9]+$/ && NF == 11 { printf "%s %s %s %s %s %s %s;", $1, $2, $3, $8, $9, $10, $11 }' "$tmp/out")
+onsets=$(awk '$1 ~ /^[0-9]+$/ && NF == 12 { printf "%s %s %s %s %s %s %s;", $1, $2, $3, $8, $9, $10, $11 }' "$tmp/out")
 report "check --verbose lists each note's index, onset, hand, tempo, drum, pitch and stroke" \
     $([ $status -eq 0 ] && \
       [ "$onsets" = "0 1.0000 right 60.00 1 150.00 0;1 2.0000 left 75.00 1 150.00 0;2 3.4667 right 105.00 1 150.00 0;" ]; echo $?)
@@ -106,7 +106,7 @@ report "check summarises notes per hand, rests, end and tempo range" \
 
 printf 'tempo 60\nrate 8\nR roll one_third p<f 1\nrest\nL legato centre\n' >"$tmp/roll.score"
 run check --verbose "$tmp/roll.score"
-strokes=$(awk '$1 ~ /^[0-9]+$/ && NF == 11 && $4 == "roll" { printf "%s%s ", substr($3, 1, 1), $11 }' "$tmp/out")
+strokes=$(awk '$1 ~ /^[0-9]+$/ && NF == 12 && $4 == "roll" { printf "%s%s ", substr($3, 1, 1), $11 }' "$tmp/out")
 report "check --verbose lists a roll's strokes, hands alternating, numbered within its note" \
     $([ $status -eq 0 ] && [ "$strokes" = "r0 l1 r2 l3 r4 l5 r6 l7 " ]; echo $?)
 report "check summarises a roll: notes, strokes per hand, rolls and their rate" \
