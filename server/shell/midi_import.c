@@ -18,6 +18,7 @@
 
 #include "midi_drums.h"
 #include "midi_tremolo.h"
+#include "score.h"
 
 #define MAX_EVENT_BEATS 64.0
 #define TEMPO_MIN_BPM 30.0
@@ -111,18 +112,43 @@ static int push_point(struct timeline *tl, const struct tp_midi_part *p, long pu
     return 0;
 }
 
+/* 1 when note i sounds with the note before it (a chord). */
+static int with_previous(const struct tp_midi_part *p, int i)
+{
+    return i > 0 && p->notes[i].pulse == p->notes[i - 1].pulse;
+}
+
+/* Two notes at once are a double stop (`both`); the same key twice, or
+ * three notes, cannot be played. */
+static int check_chords(const struct tp_midi_part *p, const char *path, struct tp_error *err)
+{
+    for (int i = 1; i < p->note_count; i++) {
+        if (!with_previous(p, i))
+            continue;
+        char a[16], b[16], c[16];
+        key_name(p->notes[i - 1].key, a, sizeof a);
+        key_name(p->notes[i].key, b, sizeof b);
+        if (p->notes[i].key == p->notes[i - 1].key)
+            return where_error(p, p->notes[i].pulse, path, err,
+                               "%s twice at once: one drum, one note (take one track or "
+                               "channel with --track, --channel)",
+                               a);
+        if (i + 1 < p->note_count && with_previous(p, i + 1)) {
+            key_name(p->notes[i + 1].key, c, sizeof c);
+            return where_error(p, p->notes[i].pulse, path, err,
+                               "%s, %s and %s at once: a timpanist plays at most two notes "
+                               "at once, one a hand (take one track or channel with "
+                               "--track, --channel)",
+                               a, b, c);
+        }
+    }
+    return 0;
+}
+
 static int check_part(const struct tp_midi_part *p, const char *path, struct tp_error *err)
 {
-    for (int i = 1; i < p->note_count; i++)
-        if (p->notes[i].pulse == p->notes[i - 1].pulse) {
-            char a[16], b[16];
-            key_name(p->notes[i - 1].key, a, sizeof a);
-            key_name(p->notes[i].key, b, sizeof b);
-            return where_error(p, p->notes[i].pulse, path, err,
-                               "%s and %s at once: the score plays one note at a time "
-                               "(take one track or channel with --track, --channel)",
-                               a, b);
-        }
+    if (check_chords(p, path, err) < 0)
+        return -1;
     for (int i = 0; i < p->tempo_count; i++) {
         double bpm = p->tempos[i].bpm;
         long at = p->tempos[i].pulse;
@@ -152,7 +178,12 @@ static int build_timeline(const struct tp_midi_part *p, struct timeline *tl)
     int t = 0;
     for (int i = 0; i < p->note_count; i++) {
         long at = p->notes[i].pulse;
-        long next = i + 1 < p->note_count ? p->notes[i + 1].pulse : -1;
+        if (with_previous(p, i)) { /* a chord: one event */
+            tl->event_of[i] = tl->event_of[i - 1];
+            continue;
+        }
+        int n = i + 1 < p->note_count && with_previous(p, i + 1) ? i + 2 : i + 1;
+        long next = n < p->note_count ? p->notes[n].pulse : -1;
         while (t < p->tempo_count && p->tempos[t].pulse <= at)
             t++;
         long until = next;
@@ -284,6 +315,7 @@ static void write_header(struct text *t, const struct tp_midi_part *p, const cha
 
 struct writer {
     const struct tp_midi_part *part;
+    const struct timeline *tl;
     const struct tp_drums_plan *plan;
     const struct tp_tremolo *runs;
     int run_count, next_run;
@@ -291,37 +323,131 @@ struct writer {
     int bar;
     double bpm;
     const char *dynamic;
-    int hand; /* 0 right, 1 left: the next note's */
+    double rate_hz; /* the `rate` in force, 0 for none (the drum's default) */
 };
 
-static void write_note(struct text *t, struct writer *w, int i, double beats)
+/* The `tune` lines due after note i (its drum's last note at the old pitch). */
+static void write_retunes(struct text *t, struct writer *w, int i)
 {
-    const struct tp_midi_note *n = &w->part->notes[i];
-    if (w->next_run < w->run_count && w->runs[w->next_run].first == i) {
-        char name[16];
-        key_name(n->key, name, sizeof name);
-        add(t, "# a tremolo of %d notes of %s (written note by note: the score has no roll)\n",
-            w->runs[w->next_run].count, name);
-        w->next_run++;
-    }
-    const char *dynamic = dynamic_of(n->velocity);
-    if (!w->dynamic || strcmp(dynamic, w->dynamic) != 0)
-        add(t, "dynamic %s\n", dynamic);
-    w->dynamic = dynamic;
-    char name[16];
-    key_name(n->key, name, sizeof name);
-    add(t, "%s legato one_third %.10g %s\n", w->hand ? "L" : "R", beats, name);
-    w->hand = !w->hand;
     while (w->next_retune < w->plan->retune_count &&
-           w->plan->retunes[w->next_retune].after == i) {
+           w->plan->retunes[w->next_retune].after <= i) {
         const struct tp_drums_retune *r = &w->plan->retunes[w->next_retune++];
+        char name[16];
         key_name(r->key, name, sizeof name);
         add(t, "tune %d %s\n", r->drum + 1, name);
     }
 }
 
-static void write_event(struct text *t, struct writer *w, const struct event *e)
+/* Note i, or the chord of notes i and i + 1 as a double stop. */
+static void write_note(struct text *t, struct writer *w, int i, double beats)
 {
+    const struct tp_midi_note *n = &w->part->notes[i];
+    int chord = i + 1 < w->part->note_count && with_previous(w->part, i + 1);
+    int velocity = chord && n[1].velocity > n->velocity ? n[1].velocity : n->velocity;
+    const char *dynamic = dynamic_of(velocity);
+    if (!w->dynamic || strcmp(dynamic, w->dynamic) != 0)
+        add(t, "dynamic %s\n", dynamic);
+    w->dynamic = dynamic;
+    char name[16], other[16];
+    key_name(n->key, name, sizeof name);
+    if (chord) {
+        key_name(n[1].key, other, sizeof other);
+        add(t, "both legato one_third %.10g %s+%s\n", beats, name, other);
+    } else
+        add(t, "auto legato one_third %.10g %s\n", beats, name);
+    write_retunes(t, w, chord ? i + 1 : i);
+}
+
+static double key_hz(int key)
+{
+    return 440.0 * pow(2.0, (key - 69) / 12.0);
+}
+
+/* A tremolo as a roll: its notes, from event e on, as strokes at their mean
+ * interval (beats), then a rest for what is left of the last note's time. */
+struct roll_plan {
+    int strokes;
+    double interval_beats;
+    double rest_beats;
+};
+
+/* The tremolo starting at event e as a roll; strokes 0 when there is none,
+ * or it cannot be one (a rest or a tempo change inside it, a rate beyond a
+ * roll's, or its last note cut short by the next). */
+static struct roll_plan plan_roll(const struct writer *w, int e)
+{
+    const struct event *ev = w->tl->events;
+    struct roll_plan none = {0, 0.0, 0.0};
+    if (ev[e].note < 0 || w->next_run >= w->run_count ||
+        w->runs[w->next_run].first != ev[e].note)
+        return none;
+    int count = w->runs[w->next_run].count;
+    if (w->tl->event_of[ev[e].note + count - 1] != e + count - 1)
+        return none;
+    double beats = 0.0;
+    for (int k = 0; k < count; k++) {
+        if (ev[e + k].bpm != ev[e].bpm)
+            return none;
+        beats += k + 1 < count ? ev[e + k].beats : 0.0;
+    }
+    double interval = beats / (count - 1), rest = ev[e + count - 1].beats - interval;
+    int last = e + count == w->tl->count;
+    double rate_hz = ev[e].bpm / (60.0 * interval);
+    if ((!last && rest < -1e-9) || rate_hz < TP_ROLL_RATE_MIN_HZ ||
+        rate_hz > TP_ROLL_RATE_MAX_HZ)
+        return none;
+    return (struct roll_plan){count, interval, rest > 1e-9 ? rest : 0.0};
+}
+
+/* A `rate` line when the roll's strokes in duration_s are not what the rate
+ * in force (or the drum's default) gives. */
+static void write_rate(struct text *t, struct writer *w, int strokes, double duration_s,
+                       int key)
+{
+    double in_force = w->rate_hz > 0 ? w->rate_hz : tp_roll_rate_hz(key_hz(key));
+    double exact = duration_s * in_force;
+    if ((exact < 2.5 ? 2 : (int)lround(exact)) == strokes)
+        return;
+    w->rate_hz = strokes / duration_s;
+    add(t, "rate %.10g\n", w->rate_hz);
+}
+
+/* The roll's dynamic: its first note's, or a hairpin to its last note's. */
+static void roll_dynamic(int first_velocity, int last_velocity, char *buf, size_t size)
+{
+    const char *from = dynamic_of(first_velocity), *to = dynamic_of(last_velocity);
+    enum tp_dynamic a = TP_MF, b = TP_MF;
+    tp_dynamic_parse(from, &a);
+    tp_dynamic_parse(to, &b);
+    if (a == b)
+        snprintf(buf, size, "%s", from);
+    else
+        snprintf(buf, size, "%s%c%s", from, a < b ? '<' : '>', to);
+}
+
+/* The tremolo at event e as an `auto roll`; returns the events written. */
+static int write_roll(struct text *t, struct writer *w, int e, const struct roll_plan *roll)
+{
+    const struct event *ev = &w->tl->events[e];
+    const struct tp_midi_note *first = &w->part->notes[ev->note];
+    double beats = roll->interval_beats * roll->strokes;
+    char name[16], dynamic[16];
+    key_name(first->key, name, sizeof name);
+    add(t, "# a tremolo of %d notes of %s: a roll\n", roll->strokes, name);
+    write_rate(t, w, roll->strokes, 60.0 * beats / ev->bpm, first->key);
+    roll_dynamic(first->velocity, first[roll->strokes - 1].velocity, dynamic, sizeof dynamic);
+    add(t, "auto roll one_third %s %.10g %s\n", dynamic, beats, name);
+    if (roll->rest_beats > 0.0)
+        add(t, "rest %.10g\n", roll->rest_beats);
+    write_retunes(t, w, ev->note + roll->strokes - 1);
+    w->next_run++;
+    return roll->strokes;
+}
+
+/* Writes event e (and a tremolo's after it); returns the events written. */
+static int write_event(struct text *t, struct writer *w, int index)
+{
+    const struct event *e = &w->tl->events[index];
     int bar;
     double beat;
     tp_midi_bar_beat(w->part, e->pulse, &bar, &beat);
@@ -331,10 +457,20 @@ static void write_event(struct text *t, struct writer *w, const struct event *e)
     if (e->bpm != w->bpm)
         add(t, "tempo %.10g\n", e->bpm);
     w->bpm = e->bpm;
+    struct roll_plan roll = plan_roll(w, index);
+    if (roll.strokes > 0)
+        return write_roll(t, w, index, &roll);
+    if (w->next_run < w->run_count && e->note >= 0 && w->runs[w->next_run].first == e->note) {
+        char name[16];
+        key_name(w->part->notes[e->note].key, name, sizeof name);
+        add(t, "# a tremolo of %d notes of %s, note by note (a rest or a tempo change in it)\n",
+            w->runs[w->next_run++].count, name);
+    }
     if (e->note >= 0)
         write_note(t, w, e->note, e->beats);
     else
         add(t, "rest %.10g\n", e->beats);
+    return 1;
 }
 
 static int by_after(const void *a, const void *b)
@@ -357,12 +493,12 @@ static int write_score(const struct tp_midi_part *p, const struct timeline *tl,
             keys[i] = p->notes[i].key;
             onsets[i] = tl->events[tl->event_of[i]].onset_s;
         }
-        struct writer w = {.part = p, .plan = plan, .runs = runs};
+        struct writer w = {.part = p, .tl = tl, .plan = plan, .runs = runs};
         w.run_count = tp_tremolo_find(keys, onsets, p->note_count, runs);
         qsort(plan->retunes, (size_t)plan->retune_count, sizeof *plan->retunes, by_after);
         write_header(&t, p, path, s, plan);
-        for (int e = 0; e < tl->count; e++)
-            write_event(&t, &w, &tl->events[e]);
+        for (int e = 0; e < tl->count;)
+            e += write_event(&t, &w, e);
     } else
         t.failed = 1;
     free(keys);
