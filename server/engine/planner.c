@@ -83,14 +83,17 @@
 #define AIM_ANGLE_RAD 0.2
 #define AIM_IK_ITERATIONS 60
 /* The torso's fastest turn between two strokes: the peak rate of its
- * minimum-jerk turn, rad/s (about 460 deg/s: an estimate, a quick twist of
- * the trunk, less than half the upper trunk's peak axial rotation in
- * pitching, about 1100-1200 deg/s: Fleisig et al. 1999, "Kinematic and
- * kinetic comparison of baseball pitching among various levels of
- * development", J. Biomech. 32). A minimum-jerk turn of D rad in T s peaks
- * at 1.875 D / T. */
-#define TORSO_TURN_PEAK_RPS 8.0
+ * minimum-jerk turn, rad/s, and its peak angular acceleration, rad/s^2
+ * (about 570 deg/s and 5700 deg/s^2: estimates, a quick twist of the
+ * trunk, about half the upper trunk's peak axial rotation in pitching,
+ * 1100-1200 deg/s: Fleisig et al. 1999, "Kinematic and kinetic comparison
+ * of baseball pitching among various levels of development", J. Biomech.
+ * 32). A minimum-jerk turn of D rad in T s peaks at 1.875 D / T in rate and
+ * at 5.774 D / T^2 in acceleration. */
+#define TORSO_TURN_PEAK_RPS 10.0
+#define TORSO_TURN_PEAK_RPS2 100.0
 #define MIN_JERK_PEAK_FACTOR 1.875
+#define MIN_JERK_ACCELERATION_FACTOR 5.774
 /* Each hand's natural spot: as far from the turning axis as the paper's
  * drum's beating spot, straight in front of its shoulder (this fraction of
  * the shoulder's distance from the middle, sideways; an estimate of how far
@@ -867,7 +870,16 @@ static int first_after(const struct stroke_list *list, double t_s)
 /* The time a turn of turn_rad needs, s. */
 static double turn_time_s(double turn_rad)
 {
-    return MIN_JERK_PEAK_FACTOR * fabs(turn_rad) / TORSO_TURN_PEAK_RPS;
+    double d = fabs(turn_rad);
+    return fmax(MIN_JERK_PEAK_FACTOR * d / TORSO_TURN_PEAK_RPS,
+                sqrt(MIN_JERK_ACCELERATION_FACTOR * d / TORSO_TURN_PEAK_RPS2));
+}
+
+/* The largest turn the torso makes in window_s, rad. */
+static double turn_reach_rad(double window_s)
+{
+    return fmin(TORSO_TURN_PEAK_RPS * window_s / MIN_JERK_PEAK_FACTOR,
+                TORSO_TURN_PEAK_RPS2 * window_s * window_s / MIN_JERK_ACCELERATION_FACTOR);
 }
 
 /* The stroke of either hand with the next impact from the heads k[] of the
@@ -887,16 +899,49 @@ static struct planned_stroke *next_in_time(struct tp_planner *planner, int k[TP_
 /* The yaw a stroke asks for: its drum's, less its hand's share (the hand
  * reaches that far sideways, so the torso turns less); facing front for the
  * drum in front, and where the share would turn it past front. */
-double tp_planner_hand_yaw_rad(const struct tp_planner *planner, enum tp_hand hand, int drum)
+static double hand_yaw_rad(const struct tp_planner *planner, enum tp_hand hand, int drum)
 {
     double facing = aimed_drum(planner, drum)->yaw_rad;
     double yaw = facing - planner->share_rad[hand];
     return yaw * facing > 0.0 ? yaw : 0.0;
 }
 
-static double wanted_yaw_rad(const struct tp_planner *planner, const struct planned_stroke *ps)
+/* The other hand on the same drum. */
+static int partner_on_drum(const struct tp_turn_stroke *s, const struct tp_turn_stroke *other)
 {
-    return tp_planner_hand_yaw_rad(planner, ps->stroke.hand, ps->stroke.drum);
+    return other && other->hand != s->hand && other->drum == s->drum;
+}
+
+double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
+                                 const struct tp_turn_stroke *before,
+                                 const struct tp_turn_stroke *s,
+                                 const struct tp_turn_stroke *after)
+{
+    /* both hands on one drum, one after the other (a roll, a double stop on
+     * it): facing it, each hand on its side of the beating spot */
+    if (partner_on_drum(s, before) ||
+        (s->scored && after && after->scored && partner_on_drum(s, after)))
+        return aimed_drum(planner, s->drum)->yaw_rad;
+    return hand_yaw_rad(planner, s->hand, s->drum);
+}
+
+static struct tp_turn_stroke turn_stroke(const struct planned_stroke *ps)
+{
+    return (struct tp_turn_stroke){ps->stroke.hand, ps->stroke.drum, ps->plan_impact_s,
+                                   ps->stroke.note >= 0};
+}
+
+static double wanted_yaw_rad(const struct tp_planner *planner,
+                             const struct planned_stroke *before,
+                             const struct planned_stroke *ps,
+                             const struct planned_stroke *after)
+{
+    struct tp_turn_stroke b, s = turn_stroke(ps), a;
+    if (before)
+        b = turn_stroke(before);
+    if (after)
+        a = turn_stroke(after);
+    return tp_planner_stroke_yaw_rad(planner, before ? &b : NULL, &s, after ? &a : NULL);
 }
 
 /* Sets every stroke's yaw by the rule above; re-aims the strokes whose yaw
@@ -905,15 +950,15 @@ static void plan_torso(struct tp_planner *planner)
 {
     int k[TP_HAND_COUNT] = {0, 0};
     const struct planned_stroke *before = NULL;
-    struct planned_stroke *ps;
+    struct planned_stroke *ps = next_in_time(planner, k);
     planner->turns = 0;
     planner->needed_peak_rps = 0.0;
-    while ((ps = next_in_time(planner, k)) != NULL) {
-        double wanted = wanted_yaw_rad(planner, ps), yaw = wanted;
+    while (ps) {
+        struct planned_stroke *after = next_in_time(planner, k);
+        double wanted = wanted_yaw_rad(planner, before, ps, after), yaw = wanted;
         if (before) {
             double window_s = ps->plan_impact_s - before->plan_impact_s;
-            double reach =
-                window_s > 0 ? TORSO_TURN_PEAK_RPS * window_s / MIN_JERK_PEAK_FACTOR : 0.0;
+            double reach = window_s > 0 ? turn_reach_rad(window_s) : 0.0;
             double turn = fabs(wanted - before->yaw_rad);
             if (turn > 0.0)
                 planner->needed_peak_rps =
@@ -928,6 +973,7 @@ static void plan_torso(struct tp_planner *planner)
         }
         planner->turns |= yaw != 0.0;
         before = ps;
+        ps = after;
     }
 }
 
@@ -979,16 +1025,14 @@ double tp_planner_needed_turn_rps(const struct tp_planner *planner)
     return planner->needed_peak_rps;
 }
 
+double tp_planner_turn_time_s(double turn_rad)
+{
+    return turn_time_s(turn_rad);
+}
+
 double tp_planner_turn_peak_rps(void)
 {
     return TORSO_TURN_PEAK_RPS;
-}
-
-double tp_planner_turn_need_s(const struct tp_planner *planner, enum tp_hand from_hand,
-                              int from_drum, enum tp_hand to_hand, int to_drum)
-{
-    return turn_time_s(tp_planner_hand_yaw_rad(planner, to_hand, to_drum) -
-                       tp_planner_hand_yaw_rad(planner, from_hand, from_drum));
 }
 
 double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand hand, int drum,
@@ -998,7 +1042,9 @@ double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand ha
     strokes_around(planner, t_s, &last, &next);
     if (!last)
         return t_s;
-    double need_s = turn_time_s(tp_planner_hand_yaw_rad(planner, hand, drum) - last->yaw_rad);
+    struct tp_turn_stroke before = turn_stroke(last), s = {hand, drum, t_s, 0};
+    double need_s =
+        turn_time_s(tp_planner_stroke_yaw_rad(planner, &before, &s, NULL) - last->yaw_rad);
     return fmax(t_s, last->plan_impact_s + need_s);
 }
 

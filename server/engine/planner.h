@@ -151,14 +151,29 @@ double tp_planner_needed_turn_rps(const struct tp_planner *planner);
 /* The torso's fastest turn, rad/s: the peak of a minimum-jerk turn. */
 double tp_planner_turn_peak_rps(void);
 
-/* The torso's yaw for a stroke of hand on drum (0-based place of the set in
- * use), rad: facing the drum less the hand's share (see planner.c). */
-double tp_planner_hand_yaw_rad(const struct tp_planner *planner, enum tp_hand hand, int drum);
+/* A stroke as the torso's turn sees it: its hand, drum (0-based place),
+ * impact, and whether it is a score's (whose next stroke is known when it
+ * is planned; a live hit's is not). */
+struct tp_turn_stroke {
+    enum tp_hand hand;
+    int drum;
+    double impact_s;
+    int scored;
+};
 
-/* The time between impacts the torso needs to turn from the yaw of one
- * stroke (hand, drum) to another's, s (0 for the same yaw). */
-double tp_planner_turn_need_s(const struct tp_planner *planner, enum tp_hand from_hand,
-                              int from_drum, enum tp_hand to_hand, int to_drum);
+/* The torso's yaw for stroke s between the strokes before and after it (of
+ * either hand, in the order of their impacts; NULL for none), rad: the
+ * hand's yaw (its drum's less its share, see planner.c); facing the drum when the other
+ * hand plays the same drum just before or after (a roll: each hand on its
+ * side of the beating spot). The planner and the playability check share
+ * it. */
+double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
+                                 const struct tp_turn_stroke *before,
+                                 const struct tp_turn_stroke *s,
+                                 const struct tp_turn_stroke *after);
+
+/* The time a turn of turn_rad needs, s. */
+double tp_planner_turn_time_s(double turn_rad);
 
 /* The earliest impact at or after t_s for a stroke of hand on drum that the
  * torso can turn to from the planned stroke whose impact is last before it,

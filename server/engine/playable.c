@@ -55,30 +55,55 @@ static int check_player(const struct tp_score_note *n, const struct tp_score_not
     return 0;
 }
 
-/* The torso can turn from the note before (of either hand) to this one's
- * drum in the time between their onsets, at its fastest turn. */
-static int check_turn(const struct tp_score_note *n, const struct tp_score_note *before,
-                      const struct tp_planner *planner, const char *filename,
-                      struct tp_error *err)
+/* Note i of the score as the torso's turn sees it. */
+static struct tp_turn_stroke turn_note(const struct tp_score *score, int i)
 {
-    if (!before)
+    const struct tp_score_note *n = &score->notes[i];
+    return (struct tp_turn_stroke){n->hand, n->drum, n->onset_s, 1};
+}
+
+/* The torso's yaw for note i, between its neighbours (the planner's rule). */
+static double note_yaw_rad(const struct tp_score *score, int i,
+                           const struct tp_planner *planner)
+{
+    struct tp_turn_stroke before, s = turn_note(score, i), after;
+    if (i > 0)
+        before = turn_note(score, i - 1);
+    if (i + 1 < score->note_count)
+        after = turn_note(score, i + 1);
+    return tp_planner_stroke_yaw_rad(planner, i > 0 ? &before : NULL, &s,
+                                     i + 1 < score->note_count ? &after : NULL);
+}
+
+/* The torso can turn from the note before (of either hand) to note i's yaw
+ * in the time between their onsets, at its fastest turn. */
+static int check_turn(const struct tp_score *score, int i, const struct tp_planner *planner,
+                      const char *filename, struct tp_error *err)
+{
+    if (i == 0)
         return 0;
-    double need_s =
-        tp_planner_turn_need_s(planner, before->hand, before->drum, n->hand, n->drum);
+    const struct tp_score_note *n = &score->notes[i], *before = &score->notes[i - 1];
+    double turn_rad = note_yaw_rad(score, i, planner) - note_yaw_rad(score, i - 1, planner);
+    double need_s = tp_planner_turn_time_s(turn_rad);
     double gap_s = n->onset_s - before->onset_s;
     if (need_s <= gap_s + 1e-9)
         return 0;
-    double turn_deg = fabs(tp_planner_hand_yaw_rad(planner, n->hand, n->drum) -
-                           tp_planner_hand_yaw_rad(planner, before->hand, before->drum)) *
-                      180.0 / M_PI;
+    if (gap_s < 1e-9 && n->drum != before->drum)
+        return tp_error_set(err, filename, n->line, n->col,
+                            "note %d: a double stop on drums %d and %d asks the torso to face "
+                            "two ways at once (%.0f deg apart), and the arms do not reach "
+                            "that far apart: play it on one drum, or as two notes %.3f s "
+                            "apart",
+                            n->index, before->drum + 1, n->drum + 1,
+                            fabs(turn_rad) * 180.0 / M_PI, need_s);
     return tp_error_set(err, filename, n->line, n->col,
                         "note %d: the torso turns %.0f deg from the %s hand's drum %d (note "
                         "%d) to the %s hand's drum %d in %.3f s, and needs %.3f s (it turns "
                         "at most %.0f rad/s): give the note more time, or play it on a "
                         "nearer drum or with the other hand",
-                        n->index, turn_deg, tp_hand_name(before->hand), before->drum + 1,
-                        before->index, tp_hand_name(n->hand), n->drum + 1, gap_s, need_s,
-                        tp_planner_turn_peak_rps());
+                        n->index, fabs(turn_rad) * 180.0 / M_PI, tp_hand_name(before->hand),
+                        before->drum + 1, before->index, tp_hand_name(n->hand), n->drum + 1,
+                        gap_s, need_s, tp_planner_turn_peak_rps());
 }
 
 /* What would make a roll's stroke, the note a roll is tied to, or the note
@@ -145,7 +170,7 @@ static int check_notes(const struct tp_score *score, const struct tp_gesture_db 
         const struct tp_score_note *n = &score->notes[i];
         if (check_unit(n, db, filename, err) != 0 ||
             check_player(n, &score->notes[0], db, filename, err) != 0 ||
-            check_turn(n, i > 0 ? &score->notes[i - 1] : NULL, planner, filename, err) != 0 ||
+            check_turn(score, i, planner, filename, err) != 0 ||
             check_gap(n, last[n->hand], planner, db, filename, err) != 0)
             return -1;
         last[n->hand] = n;

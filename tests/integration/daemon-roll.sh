@@ -167,7 +167,14 @@ print("err_switch", refusal("/roll", 2))
 print("err_hit_roll", refusal("/hit", "R", "roll"))
 client.send("/drums", "29:F2 26:A2 23:D3")
 client.collect(0.5)
-print("err_reach", refusal("/roll", 1, "one_third", "mf", "F2"))
+# a roll on the drum on the player's side: the torso turns to it, and every
+# stroke is on it
+client.send("/roll", 1, "one_third", "mf", "F2")
+side = client.collect(1.5)
+client.send("/roll", 0)
+side += client.collect(0.8)
+print("side_drums", *sorted(set(int(args[8]) for t, a, args in side if a == "/impact")))
+print("side_strokes", sum(1 for t, a, args in side if a == "/impact"))
 client.send("/tune", 2, "C3")
 print("err_pedal", refusal("/roll", 1, "one_third", "mf", "@2"))
 client.send("/unsubscribe", client.port)
@@ -213,6 +220,7 @@ check "an unknown location is refused" refused err_location "unknown location 'e
 check "a pitch no drum is tuned to is refused" refused err_pitch "no drum is tuned to E2"
 check "a switch other than 0 or 1 is refused" refused err_switch "expected 0 or 1"
 check "/hit R roll is refused, pointing to /roll" refused err_hit_roll "/roll 1 starts one"
-check "a roll on a drum the performer cannot reach is refused" refused err_reach "cannot reach it"
+check "a roll on the set's drum 1 (F2) plays every stroke on it ($(value side_strokes "$R") strokes)" \
+    bash -c "[ '$(value side_drums "$R")' = 1 ] && [ '$(value side_strokes "$R")' -ge 8 ]"
 check "a roll on a drum whose pedal moves is refused" refused err_pedal "being retuned"
 exit $((failures > 0))

@@ -123,13 +123,8 @@ check "four-drums: every note at its MIDI pitch" cmp -s \
 check "a chord of two is a both" bash -c \
     "grep -qx 'both legato one_third 1 C3+E3' '$work/chord.score'"
 out=$("$daemon" check -v "$work/chord.score" 2>&1)
-if grep -qF 'the performer cannot reach' <<<"$out"; then
-    echo "# the double stop on two drums waits for the body to turn: $(head -n 1 <<<"$out")"
-else
-    check "check -v chord.score: the left hand on C3, the right on E3" bash -c \
-        "grep -E '^ +1 ' <<<'$out' | awk '{ print \$3, \$10 }' | tr '\n' ' ' | grep -qx 'left 130.81 right 164.81 '"
-    round_trip chord
-fi
+check "check refuses the double stop on two drums, saying why" \
+    grep -qF 'a double stop on drums 1 and 2 asks the torso to face two ways at once' <<<"$out"
 
 # errors naming the bar and beat
 refused_part() {

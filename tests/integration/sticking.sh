@@ -2,9 +2,9 @@
 # HAND auto and both, played: `auto` at a fast tempo alternates the hands
 # and every note is struck; `both` strikes with both hands at once, the two
 # primary impacts within 2 ms of each other for every performer and grip
-# (the spreads are printed). The double stop on two drums (F2+C3) waits for
-# the body to turn to the other drums of a set: until render plays it, the
-# refusal is printed and the check left out. The chooser's rules are tested
+# (the spreads are printed). A double stop on two drums (F2+C3) is refused:
+# the torso cannot face two ways, and the arms do not reach that far apart.
+# The chooser's rules are tested
 # without physics in tests/unit/test_sticking.cpp.
 set -u
 cd "$(dirname "$0")/../.."
@@ -59,20 +59,13 @@ primaries "$work/anna-german.csv" | awk '{ print $1, $2 }' | tr '\n' ' ' >"$work
 check "the events give both primaries the double stop's note number" \
     grep -qx '0 left 0 right 1 left 1 right 2 left 2 right ' "$work/both.notes"
 
-# ---- both on two drums: F2 and C3, each hand on the nearer ----------------------
+# ---- both on two drums: refused, saying why --------------------------------
 printf 'drums 29:F2 26:C3 23:F3\nboth legato one_third f F2+C3\n' >"$work/two-drums.score"
-"$daemon" check -v "$work/two-drums.score" >"$work/two-drums.check" 2>&1
-if "$daemon" render "$work/two-drums.score" --events "$work/two-drums.csv" 2>"$work/two-drums.err"; then
-    read -r spread pairs < <(spread_of "$work/two-drums.csv")
-    echo "# both legato one_third f F2+C3: the two primaries within $spread ms"
-    check "F2+C3: a primary for each hand" test "$pairs" -eq 1
-    check "F2+C3: the hands within 2 ms" awk -v s="$spread" 'BEGIN { exit !(s <= 2.0) }'
-    check "F2+C3: the left hand on F2 (drum 1), the right on C3 (drum 2)" bash -c \
-        "awk -F, 'NR > 1 && \$4 == 1 { print \$2, \$13 }' '$work/two-drums.csv' | sort | tr '\n' ' ' | grep -qx 'left 1 right 2 '"
-elif grep -qF 'the performer cannot reach' "$work/two-drums.err"; then
-    echo "# F2+C3 on two drums waits for the body to turn: $(head -n 1 "$work/two-drums.err")"
-else
-    check "render F2+C3 on two drums" false
-fi
+"$daemon" check "$work/two-drums.score" >"$work/two-drums.check" 2>&1
+status=$?
+check "both F2+C3 on two drums: check exits 2, naming the line" \
+    bash -c "[ $status -eq 2 ] && grep -q '^$work/two-drums.score:2:1: error: ' '$work/two-drums.check'"
+check "both F2+C3: the torso cannot face two ways at once" \
+    grep -qF 'a double stop on drums 1 and 2 asks the torso to face two ways at once' "$work/two-drums.check"
 
 exit $((failures > 0))
