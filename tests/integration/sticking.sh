@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # HAND auto and both, played: `auto` at a fast tempo alternates the hands
-# and every note is struck; `both` strikes with both hands at once, the two
+# and every note is struck; `auto` on the standard four never crosses the
+# arms and puts every note on its drum; `both` strikes with both hands at once, the two
 # primary impacts within 2 ms of each other for every performer and grip
 # (the spreads are printed). A double stop on two drums (F2+C3) is refused:
 # the torso cannot face two ways, and the arms do not reach that far apart.
@@ -35,6 +36,28 @@ check "render fast auto notes" test $? -eq 0
 primaries "$work/fast.csv" >"$work/fast.primaries"
 check "every note struck, once" bash -c "awk '{ print \$1 }' '$work/fast.primaries' | tr '\n' ' ' | grep -qx '0 1 2 3 4 5 6 7 '"
 check "the hands alternate" bash -c "awk '{ print \$2 }' '$work/fast.primaries' | tr '\n' ' ' | grep -qx 'right left right left right left right left '"
+
+# ---- auto on the standard four: the arms never cross, every note on its drum ----
+{
+    printf 'drums 32:D2 29:F2 26:A2 23:D3\ntempo 100\n'
+    for pitch in D2 A2 F2 A2 D2 D3 A2 D3 F2 A2 D2 F2 A2 D3 A2 F2 D2; do
+        echo "auto legato one_third mf $pitch"
+    done
+} >"$work/four-auto.score"
+"$daemon" check -v "$work/four-auto.score" >"$work/four-auto.check" 2>&1
+check "check -v an auto passage on the standard four" test $? -eq 0
+# the chosen hands: between two notes on different drums, the one further
+# left (a lower place in the american setup) is the left hand's
+check "auto on four drums: never crossing (the left hand on the drum further left)" \
+    bash -c "grep -E '^ +[0-9]+ ' '$work/four-auto.check' | awk '{ d = \$9; h = \$3
+        if (NR > 1 && d != pd && ((d < pd && h != \"left\") || (d > pd && h != \"right\"))) bad = 1
+        pd = d } END { exit bad }'"
+"$daemon" render "$work/four-auto.score" --events "$work/four-auto.csv" 2>"$work/four-auto.err"
+check "render the auto passage on four drums" test $? -eq 0
+check "auto on four drums: every note struck once, by its chosen hand, on its drum" bash -c \
+    "diff <(grep -E '^ +[0-9]+ ' '$work/four-auto.check' | awk '{ print \$1, \$3, \$9 }') \
+          <(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[\$i] = i; next }
+                     \$c[\"primary\"] == 1 { print \$c[\"note\"], \$c[\"hand\"], \$c[\"drum\"] }' '$work/four-auto.csv')"
 
 # ---- both on the one drum: two primaries within 2 ms, every performer and grip --
 spread_of() { # CSV: the largest spread between a note's two primaries, ms, and their count
