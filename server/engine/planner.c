@@ -1038,14 +1038,21 @@ double tp_planner_turn_peak_rps(void)
 double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand hand, int drum,
                                double t_s)
 {
-    const struct planned_stroke *last, *next;
-    strokes_around(planner, t_s, &last, &next);
-    if (!last)
-        return t_s;
-    struct tp_turn_stroke before = turn_stroke(last), s = {hand, drum, t_s, 0};
-    double need_s =
-        turn_time_s(tp_planner_stroke_yaw_rad(planner, &before, &s, NULL) - last->yaw_rad);
-    return fmax(t_s, last->plan_impact_s + need_s);
+    /* after the planned strokes the turn to or from it would not fit
+     * between, then far enough after the last of them */
+    for (;;) {
+        const struct planned_stroke *last, *next;
+        strokes_around(planner, t_s, &last, &next);
+        struct tp_turn_stroke s = {hand, drum, t_s, 0}, before;
+        if (last)
+            before = turn_stroke(last);
+        double yaw = tp_planner_stroke_yaw_rad(planner, last ? &before : NULL, &s, NULL);
+        if (next && turn_time_s(next->yaw_rad - yaw) > next->plan_impact_s - t_s) {
+            t_s = next->plan_impact_s;
+            continue;
+        }
+        return last ? fmax(t_s, last->plan_impact_s + turn_time_s(yaw - last->yaw_rad)) : t_s;
+    }
 }
 
 void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *set)

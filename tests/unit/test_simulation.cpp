@@ -1675,3 +1675,55 @@ TEST_CASE("live roll strokes at a rate strike evenly, hands alternating, numbere
     CHECK(tp_simulation_live_pending(sim) == 0);
     tp_simulation_free(sim);
 }
+
+TEST_CASE("a live hit on a drum across the set waits for the torso's turn, and a timetagged "
+          "one due before it can turn is refused")
+{
+    score_text four("drums 32:D2 29:F2 26:A2 23:D3\nR legato one_third\n");
+    tp_simulation *sim = new_simulation();
+    tp_simulation_use_set(sim, &four.score.set);
+    tp_error err;
+    REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
+    run_result r;
+    while (tp_simulation_time_s(sim) < 0.5) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    /* the right hand on the 23-inch drum, on its side */
+    tp_hit low{TP_RIGHT, TP_LEGATO, TP_ONE_THIRD, TP_MF, 90.0, -1.0, 1, 3, 0.0, 0.0, 0, 0.0};
+    double low_s = 0;
+    REQUIRE(tp_simulation_hit(sim, &low, &low_s, &err) == 0);
+    /* the left hand on the 32-inch drum, across the set, 50 ms after */
+    tp_hit high{TP_LEFT, TP_LEGATO, TP_ONE_THIRD, TP_MF, 90.0, low_s + 0.05,
+                2,       0,         0.0,          0.0,   0,    0.0};
+    CHECK(tp_simulation_hit(sim, &high, nullptr, &err) == -1);
+    CHECK_THAT(std::string(err.msg),
+               Catch::Contains("before the torso can have turned to drum 1"));
+    high.impact_s = -1.0;
+    double high_s = 0;
+    REQUIRE(tp_simulation_hit(sim, &high, &high_s, &err) == 0);
+    WARN("the 32-inch drum's hit lands " << 1000 * (high_s - low_s)
+                                         << " ms after the 23-inch's");
+    CHECK(high_s - low_s > 0.3);
+    while (tp_simulation_time_s(sim) < high_s + 0.3) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    std::vector<tp_impact> primaries;
+    for (const tp_impact &c : r.contacts)
+        if (c.primary)
+            primaries.push_back(c);
+    REQUIRE(primaries.size() == 2);
+    CHECK(primaries[0].drum == 4);
+    CHECK(primaries[1].drum == 1);
+    for (const tp_impact &p : primaries)
+        WARN("drum " << p.drum << ": " << 1000 * (p.time_s - (p.drum == 4 ? low_s : high_s))
+                     << " ms from its plan, r/a " << p.r);
+    /* a live stroke's lead is measured on a still torso: within 5 ms */
+    CHECK(std::fabs(primaries[0].time_s - low_s) < 0.005);
+    CHECK(std::fabs(primaries[1].time_s - high_s) < 0.005);
+    CHECK(std::fabs(primaries[0].r - 0.667) < 0.05);
+    CHECK(std::fabs(primaries[1].r - 0.667) < 0.05);
+    CHECK(r.watchdogs == 0);
+    tp_simulation_free(sim);
+}
