@@ -919,7 +919,7 @@ double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
 {
     /* both hands on one drum, one after the other (a roll, a double stop on
      * it): facing it, each hand on its side of the beating spot */
-    if (partner_on_drum(s, before) ||
+    if (s->roll || partner_on_drum(s, before) ||
         (s->scored && after && after->scored && partner_on_drum(s, after)))
         return aimed_drum(planner, s->drum)->yaw_rad;
     return hand_yaw_rad(planner, s->hand, s->drum);
@@ -927,8 +927,9 @@ double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
 
 static struct tp_turn_stroke turn_stroke(const struct planned_stroke *ps)
 {
+    const struct tp_gesture_unit *unit = ps->stroke.unit;
     return (struct tp_turn_stroke){ps->stroke.hand, ps->stroke.drum, ps->plan_impact_s,
-                                   ps->stroke.note >= 0};
+                                   ps->stroke.note >= 0, unit && unit->variation == TP_ROLL};
 }
 
 static double wanted_yaw_rad(const struct tp_planner *planner,
@@ -1036,14 +1037,14 @@ double tp_planner_turn_peak_rps(void)
 }
 
 double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand hand, int drum,
-                               double t_s)
+                               int roll, double t_s)
 {
     /* after the planned strokes the turn to or from it would not fit
      * between, then far enough after the last of them */
     for (;;) {
         const struct planned_stroke *last, *next;
         strokes_around(planner, t_s, &last, &next);
-        struct tp_turn_stroke s = {hand, drum, t_s, 0}, before;
+        struct tp_turn_stroke s = {hand, drum, t_s, 0, roll}, before;
         if (last)
             before = turn_stroke(last);
         double yaw = tp_planner_stroke_yaw_rad(planner, last ? &before : NULL, &s, NULL);

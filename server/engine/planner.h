@@ -159,13 +159,14 @@ struct tp_turn_stroke {
     int drum;
     double impact_s;
     int scored;
+    int roll; /* a roll's stroke: both hands play its drum in turn */
 };
 
 /* The torso's yaw for stroke s between the strokes before and after it (of
  * either hand, in the order of their impacts; NULL for none), rad: the
- * hand's yaw (its drum's less its share, see planner.c); facing the drum when the other
- * hand plays the same drum just before or after (a roll: each hand on its
- * side of the beating spot). The planner and the playability check share
+ * hand's yaw (its drum's less its share, see planner.c); facing the drum for a
+ * roll's stroke and when the other hand plays the same drum just before or
+ * after (each hand on its side of the beating spot). The planner and the playability check share
  * it. */
 double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
                                  const struct tp_turn_stroke *before,
@@ -179,7 +180,7 @@ double tp_planner_turn_time_s(double turn_rad);
  * torso can turn to from the planned stroke whose impact is last before it,
  * s (t_s when none is planned, or no turn is needed). */
 double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand hand, int drum,
-                               double t_s);
+                               int roll, double t_s);
 
 /* The skeleton the planner plans for. */
 const struct tp_skeleton *tp_planner_skeleton(const struct tp_planner *planner);

@@ -59,7 +59,7 @@ static int check_player(const struct tp_score_note *n, const struct tp_score_not
 static struct tp_turn_stroke turn_note(const struct tp_score *score, int i)
 {
     const struct tp_score_note *n = &score->notes[i];
-    return (struct tp_turn_stroke){n->hand, n->drum, n->onset_s, 1};
+    return (struct tp_turn_stroke){n->hand, n->drum, n->onset_s, 1, n->variation == TP_ROLL};
 }
 
 /* The torso's yaw for note i, between its neighbours (the planner's rule). */

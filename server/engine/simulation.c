@@ -480,7 +480,8 @@ int tp_simulation_hit(struct tp_simulation *sim, const struct tp_hit *hit,
     double earliest = e->time_s + live_latency_s(sim, unit, hit->variation, hit->dynamic,
                                                  tempo_bpm, from_top);
     /* the torso turns to the drum from the stroke before, at its pace */
-    double turned = tp_planner_turn_ready_s(e->planner, hit->hand, hit->drum, earliest);
+    double turned = tp_planner_turn_ready_s(e->planner, hit->hand, hit->drum,
+                                            hit->variation == TP_ROLL, earliest);
     if (hit->impact_s >= 0 && hit->impact_s < turned && turned > earliest)
         return tp_error_set(err, "", 0, 0,
                             "hit: due %.0f ms before the torso can have turned to drum %d "
