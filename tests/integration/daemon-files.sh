@@ -15,7 +15,7 @@ mkdir -p "$OUT"
 failures=0
 DPID=""
 
-cleanup() { [ -n "$DPID" ] && kill -KILL "$DPID" 2>/dev/null; rm -rf "$OUT/root" "$OUT/data"; }
+cleanup() { [ -n "$DPID" ] && kill -TERM "$DPID" 2>/dev/null; rm -rf "$OUT/root" "$OUT/data"; }
 trap cleanup EXIT
 
 . tests/integration/lib.bash

@@ -14,7 +14,7 @@ mkdir -p "$OUT"
 failures=0
 DPID=""
 
-cleanup() { [ -n "$DPID" ] && kill -KILL "$DPID" 2>/dev/null; }
+cleanup() { [ -n "$DPID" ] && kill -TERM "$DPID" 2>/dev/null; }
 trap cleanup EXIT
 
 . tests/integration/lib.bash

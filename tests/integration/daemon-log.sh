@@ -15,7 +15,7 @@ mkdir -p "$OUT"
 failures=0
 DPID=""
 
-cleanup() { [ -n "$DPID" ] && kill -KILL "$DPID" 2>/dev/null; rm -rf "$OUT/scores"; }
+cleanup() { [ -n "$DPID" ] && kill -TERM "$DPID" 2>/dev/null; rm -rf "$OUT/scores"; }
 trap cleanup EXIT
 
 . tests/integration/lib.bash

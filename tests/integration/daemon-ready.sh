@@ -15,7 +15,7 @@ OUT=tests/out/daemon-ready
 mkdir -p "$OUT"
 failures=0
 DPID=""
-trap '[ -n "$DPID" ] && kill -KILL "$DPID" 2>/dev/null' EXIT
+trap '[ -n "$DPID" ] && kill -TERM "$DPID" 2>/dev/null' EXIT
 
 . tests/integration/lib.bash
 
