@@ -84,11 +84,10 @@ static void turn_root(const struct tp_bvh *bvh, const struct tp_motion_take *tak
         return;
     /* the root stands at its offset plus its position channels */
     const double *offset = bvh->joints[0].offset;
-    double c = cos(yaw_rad), s = sin(yaw_rad);
-    double dx = offset[0] + bvh->frames[x] - take->turn_axis_m[0];
-    double dy = offset[1] + bvh->frames[y] - take->turn_axis_m[1];
-    row[x] = take->turn_axis_m[0] + c * dx - s * dy - offset[0];
-    row[y] = take->turn_axis_m[1] + s * dx + c * dy - offset[1];
+    double root_m[2] = {offset[0] + bvh->frames[x], offset[1] + bvh->frames[y]};
+    tp_turn_about_axis(take->turn_axis_m, yaw_rad, root_m);
+    row[x] = root_m[0] - offset[0];
+    row[y] = root_m[1] - offset[1];
     row[z_turn] = bvh->frames[z_turn] + yaw_rad * (180.0 / M_PI);
 }
 

@@ -602,11 +602,9 @@ static const struct aim_drum *aimed_drum(const struct tp_planner *planner, int d
 static void drum_in_torso(const struct tp_planner *planner, const struct aim_drum *drum,
                           double yaw_rad, double out[2])
 {
-    double dx = drum->centre_m[0] - planner->seat_m[0];
-    double dy = drum->centre_m[1] - planner->seat_m[1];
-    double c = cos(yaw_rad), s = sin(yaw_rad);
-    out[0] = c * dx + s * dy + planner->seat_m[0];
-    out[1] = -s * dx + c * dy + planner->seat_m[1];
+    out[0] = drum->centre_m[0];
+    out[1] = drum->centre_m[1];
+    tp_turn_about_axis(planner->seat_m, -yaw_rad, out);
 }
 
 /* The joint offset that moves the tip of the impact pose onto the aimed

@@ -239,6 +239,14 @@ void tp_skeleton_build(struct tp_skeleton *sk, double height_m, double mass_kg,
 /* Reflection in y = 0 keeps rotations about Y and negates those about X, Z. */
 static const double mirror_sign[TP_ARM_DOF] = {1, -1, -1, 1, -1, 1, -1, 1, -1};
 
+void tp_turn_about_axis(const double axis_m[2], double yaw_rad, double p_m[2])
+{
+    double c = cos(yaw_rad), s = sin(yaw_rad);
+    double dx = p_m[0] - axis_m[0], dy = p_m[1] - axis_m[1];
+    p_m[0] = axis_m[0] + c * dx - s * dy;
+    p_m[1] = axis_m[1] + s * dx + c * dy;
+}
+
 void tp_arm_mirror(const double in[TP_ARM_DOF], double out[TP_ARM_DOF])
 {
     for (int i = 0; i < TP_ARM_DOF; i++)

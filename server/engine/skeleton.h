@@ -142,6 +142,11 @@ void tp_arm_fk(const struct tp_skeleton *sk, enum tp_hand hand, const double q[T
  * rotations about X and Z. in and out may be the same array. */
 void tp_arm_mirror(const double in[TP_ARM_DOF], double out[TP_ARM_DOF]);
 
+/* Turns the point p_m (x, y in the world, m) by yaw_rad about the vertical
+ * axis through axis_m (x, y): where a point of the torso's frame stands when
+ * the torso has turned by yaw_rad about the spine. */
+void tp_turn_about_axis(const double axis_m[2], double yaw_rad, double p_m[2]);
+
 /* Inverse kinematics on the mallet tip: moves q (in/out, rad) so that the tip
  * reaches target_m, by weighted damped least squares. mobility[i] >= 0 says
  * how freely joint i moves (0: held); rest[i] is the posture the solution is

@@ -83,16 +83,6 @@ static void plan_angles(const struct tp_planner *planner, double t_s,
     }
 }
 
-/* A point of the torso's frame in the world's, the torso turned by yaw_rad
- * about the spine. */
-static void turn_about_spine(const struct tp_skeleton *sk, double yaw_rad, double p_m[3])
-{
-    double c = cos(yaw_rad), s = sin(yaw_rad);
-    double dx = p_m[0] - sk->spine_m[0], dy = p_m[1] - sk->spine_m[1];
-    p_m[0] = sk->spine_m[0] + c * dx - s * dy;
-    p_m[1] = sk->spine_m[1] + s * dx + c * dy;
-}
-
 static int write_plan_trajectory(const struct tp_planner *planner, double end_s,
                                  const char *path)
 {
@@ -111,8 +101,8 @@ static int write_plan_trajectory(const struct tp_planner *planner, double end_s,
         tp_arm_fk(sk, TP_RIGHT, q[TP_RIGHT], &right);
         struct tp_torso_target torso;
         tp_planner_torso(planner, t_s, &torso);
-        turn_about_spine(sk, torso.yaw_rad, left.tip_m);
-        turn_about_spine(sk, torso.yaw_rad, right.tip_m);
+        tp_turn_about_axis(sk->spine_m, torso.yaw_rad, left.tip_m);
+        tp_turn_about_axis(sk->spine_m, torso.yaw_rad, right.tip_m);
         tp_render_trajectory_row(file, t_s, left.tip_m, right.tip_m);
     }
     return tp_render_close_output(file, path);

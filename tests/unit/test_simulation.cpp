@@ -103,6 +103,21 @@ void take_events(tp_simulation *sim, run_result &r)
     }
 }
 
+/* Steps sim until until_s, taking its events into r; the primary contacts
+ * of r so far. */
+std::vector<tp_impact> step_until(tp_simulation *sim, double until_s, run_result &r)
+{
+    while (tp_simulation_time_s(sim) < until_s) {
+        tp_simulation_step(sim);
+        take_events(sim, r);
+    }
+    std::vector<tp_impact> primaries;
+    for (const tp_impact &c : r.contacts)
+        if (c.primary)
+            primaries.push_back(c);
+    return primaries;
+}
+
 /* Plays a score from the simulation's present time to its end; tip ranges
  * are taken from the second note on. Impact times are returned relative to
  * the score's time 0. */
@@ -888,14 +903,7 @@ TEST_CASE("a live hit lands when it was planned to, now or at a future time")
     REQUIRE(tp_simulation_hit(sim, &hit, &later_s, &err) == 0);
     CHECK(later_s == hit.impact_s);
     run_result r;
-    while (tp_simulation_time_s(sim) < later_s + 0.5) {
-        tp_simulation_step(sim);
-        take_events(sim, r);
-    }
-    std::vector<tp_impact> primaries;
-    for (const tp_impact &c : r.contacts)
-        if (c.primary)
-            primaries.push_back(c);
+    std::vector<tp_impact> primaries = step_until(sim, later_s + 0.5, r);
     REQUIRE(primaries.size() == 2);
     WARN("live hits: errors " << 1000 * (primaries[0].time_s - soon_s) << " ms and "
                               << 1000 * (primaries[1].time_s - later_s) << " ms");
@@ -1555,17 +1563,10 @@ TEST_CASE("the torso carries every performer's strokes to every drum of the stan
 static std::vector<tp_impact> step_live(tp_simulation *sim, double until_s, double *final_z_m)
 {
     run_result r;
+    std::vector<tp_impact> primaries = step_until(sim, until_s, r);
     double left[3], right[3];
-    while (tp_simulation_time_s(sim) < until_s) {
-        tp_simulation_step(sim);
-        take_events(sim, r);
-    }
     tp_simulation_tips(sim, left, right);
     *final_z_m = right[2];
-    std::vector<tp_impact> primaries;
-    for (const tp_impact &c : r.contacts)
-        if (c.primary)
-            primaries.push_back(c);
     return primaries;
 }
 
@@ -1685,10 +1686,7 @@ TEST_CASE("a live hit on a drum across the set waits for the torso's turn, and a
     tp_error err;
     REQUIRE(tp_simulation_prepare_live(sim, &err) == 0);
     run_result r;
-    while (tp_simulation_time_s(sim) < 0.5) {
-        tp_simulation_step(sim);
-        take_events(sim, r);
-    }
+    step_until(sim, 0.5, r);
     /* the right hand on the 23-inch drum, on its side */
     tp_hit low{TP_RIGHT, TP_LEGATO, TP_ONE_THIRD, TP_MF, 90.0, -1.0, 1, 3, 0.0, 0.0, 0, 0.0};
     double low_s = 0;
@@ -1705,14 +1703,7 @@ TEST_CASE("a live hit on a drum across the set waits for the torso's turn, and a
     WARN("the 32-inch drum's hit lands " << 1000 * (high_s - low_s)
                                          << " ms after the 23-inch's");
     CHECK(high_s - low_s > 0.3);
-    while (tp_simulation_time_s(sim) < high_s + 0.3) {
-        tp_simulation_step(sim);
-        take_events(sim, r);
-    }
-    std::vector<tp_impact> primaries;
-    for (const tp_impact &c : r.contacts)
-        if (c.primary)
-            primaries.push_back(c);
+    std::vector<tp_impact> primaries = step_until(sim, high_s + 0.3, r);
     REQUIRE(primaries.size() == 2);
     CHECK(primaries[0].drum == 4);
     CHECK(primaries[1].drum == 1);
