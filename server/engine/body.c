@@ -16,7 +16,11 @@
  * on the torso's z, y and x axes (in that order, the slots of TP_SHOULDER_Z, _Y, _X): its
  * velocity is the upper arm's angular velocity, its torque the AMotor's,
  * with no singularity anywhere (control.c servos the shoulder's orientation
- * accordingly). The left arm
+ * accordingly). A hand whose stroke is turned about the vertical through
+ * its shoulder (tp_body_set_swing: a side drum's, a double stop's) is read
+ * and driven in that turned frame, its velocity forces including the
+ * frame's turn, so that the stroke meets the inertias it has unturned
+ * (gravity is the same about any vertical axis). The left arm
  * is read and driven in its mirror image (the right arm's space, reflection
  * S = diag(1, -1, 1)): positions p -> S p, rotations R -> S R S, angular
  * vectors w -> -S w, and generalized quantities by tp_arm_mirror.
@@ -53,6 +57,9 @@ struct tp_body {
     dJointID torso_hinge;
     double seat_m[3];
     double torso_acceleration_rps2; /* the torso's planned angular acceleration */
+    /* each hand's shoulder frame turned about its shoulder (right arm's
+     * space): angle, rate and acceleration (tp_body_set_swing) */
+    double swing_rad[TP_HAND_COUNT], swing_rps[TP_HAND_COUNT], swing_rps2[TP_HAND_COUNT];
     int free_mallet;
     struct tp_skeleton sk;
 };
@@ -462,8 +469,47 @@ static void point_in_torso(const struct tp_body *body, const double rt[9], const
         out[k] += body->seat_m[k];
 }
 
-/* The segments of one arm in the torso's frame, right arm's space, their
- * angular velocities relative to the torso's. */
+/* The turn from the right-arm-space torso frame into a hand's swung frame
+ * (Rz(-swing)); 0 when it is not swung. */
+static int swing_rotation(const struct tp_body *body, enum tp_hand hand, double r[9])
+{
+    if (body->swing_rad[hand] == 0.0 && body->swing_rps[hand] == 0.0)
+        return 0;
+    tp_rot_axis(2, -body->swing_rad[hand], r);
+    return 1;
+}
+
+/* A point of the right arm's space turned by r about the vertical through
+ * the right shoulder. */
+static void swing_point(const struct tp_body *body, const double r[9], double p[3])
+{
+    const double *o = body->sk.shoulder_m[TP_RIGHT];
+    double d[3] = {p[0] - o[0], p[1] - o[1], p[2] - o[2]};
+    tp_rot_apply(r, d, p);
+    for (int k = 0; k < 3; k++)
+        p[k] += o[k];
+}
+
+/* One segment's frame turned into the hand's swung frame by r, its angular
+ * velocity made relative to that frame (turning at rate_rps about z). */
+static void swing_segment(const struct tp_body *body, const double r[9], double rate_rps,
+                          struct frame *f)
+{
+    double m[9];
+    tp_rot_mul(r, f->rotation, m);
+    memcpy(f->rotation, m, sizeof m);
+    rotate_tensor(r, f->inertia, m);
+    memcpy(f->inertia, m, sizeof m);
+    swing_point(body, r, f->position_m);
+    swing_point(body, r, f->proximal_m);
+    double w[3];
+    tp_rot_apply(r, f->angular_rps, w);
+    w[2] -= rate_rps;
+    copy3(f->angular_rps, w);
+}
+
+/* The segments of one arm in the torso's frame (or the hand's swung frame),
+ * right arm's space, their angular velocities relative to that frame's. */
 static void read_frames(const struct tp_body *body, enum tp_hand hand,
                         struct frame f[TP_SEGMENT_COUNT])
 {
@@ -496,6 +542,10 @@ static void read_frames(const struct tp_body *body, enum tp_hand hand,
             mirror_pseudovector(f[s].angular_rps);
         }
     }
+    double swing[9];
+    if (swing_rotation(body, hand, swing))
+        for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+            swing_segment(body, swing, body->swing_rps[hand], &f[s]);
 }
 
 /* R_a^T R_b */
@@ -640,10 +690,12 @@ static void chain_loads(const struct frame f[TP_SEGMENT_COUNT], double axis[TP_A
                 dot3(axis[i], angular[j]) + dot3(twist_linear[i], momentum[j]);
 }
 
-/* The torso's turn as the arm feels it, in the torso's frame (right arm's
- * space): its angular velocity and acceleration, and a point of its axis. */
+/* The torso's turn as the arm feels it, in the arm's frame (right arm's
+ * space): its angular velocity and acceleration, and a point of its axis;
+ * and the turn of the shoulder's axes (the torso's, plus the arm's swing). */
 struct turning_frame {
     double angular_rps[3], acceleration_rps2[3], axis_m[3];
+    double axes_rps[3], axes_rps2[3];
 };
 
 /* The generalized velocity-product forces (Coriolis, centrifugal,
@@ -660,13 +712,14 @@ static void velocity_forces(const struct frame f[TP_SEGMENT_COUNT], double axis[
     static const int last_dof[TP_SEGMENT_COUNT] = {TP_SHOULDER_X, TP_FOREARM_ROLL, TP_WRIST_DEV,
                                                    TP_GRIP_Z};
     double w[3], alpha[3];
-    copy3(w, base->angular_rps);
-    copy3(alpha, base->acceleration_rps2);
+    copy3(w, base->axes_rps);
+    copy3(alpha, base->axes_rps2);
     double seg_w[TP_SEGMENT_COUNT][3], seg_alpha[TP_SEGMENT_COUNT][3];
     for (int k = 0, s = 0; k < TP_ARM_DOF; k++) {
         double turn[3];
-        /* the shoulder's axes are the torso's, turning with it */
-        cross3(k > TP_SHOULDER_X ? w : base->angular_rps, axis[k], turn);
+        /* the shoulder's axes are the torso's (or the swung frame's), turning
+         * with it */
+        cross3(k > TP_SHOULDER_X ? w : base->axes_rps, axis[k], turn);
         for (int i = 0; i < 3; i++) {
             alpha[i] += rate[k] * turn[i];
             w[i] += rate[k] * axis[k][i];
@@ -727,14 +780,17 @@ void tp_body_read_angles(const struct tp_body *body, enum tp_hand hand,
                          double angle_rad[TP_ARM_DOF])
 {
     struct frame f[TP_SEGMENT_COUNT];
-    double r[9], rt[9];
+    double r[9], rt[9], swing[9];
     torso_rotation(body, r, rt);
+    int swung = swing_rotation(body, hand, swing);
     for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
         double world[9];
         from_ode_rotation(dBodyGetRotation(body->arm[hand].segment[s]), world);
         tp_rot_mul(rt, world, f[s].rotation);
         if (hand == TP_LEFT)
             mirror_matrix(f[s].rotation);
+        if (swung)
+            tp_rot_mul(swing, f[s].rotation, f[s].rotation);
     }
     decompose(f, angle_rad);
     if (hand == TP_LEFT)
@@ -750,7 +806,8 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
     dof_axes(f, axis);
     joint_rates(f, axis, out->velocity_rps);
     chain_loads(f, axis, out->mass_matrix, out->gravity_nm);
-    struct turning_frame base = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    struct turning_frame base;
+    memset(&base, 0, sizeof base);
     copy3(base.axis_m, body->seat_m);
     if (!body->free_mallet) {
         base.angular_rps[2] = dJointGetHingeAngleRate(body->torso_hinge);
@@ -760,6 +817,14 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
         mirror_pseudovector(base.angular_rps);
         mirror_pseudovector(base.acceleration_rps2);
         mirror_point(base.axis_m);
+    }
+    copy3(base.axes_rps, base.angular_rps);
+    copy3(base.axes_rps2, base.acceleration_rps2);
+    double swing[9];
+    if (swing_rotation(body, hand, swing)) {
+        swing_point(body, swing, base.axis_m);
+        base.axes_rps[2] += body->swing_rps[hand];
+        base.axes_rps2[2] += body->swing_rps2[hand];
     }
     velocity_forces(f, axis, out->velocity_rps, &base, out->velocity_nm);
     if (hand == TP_LEFT) {
@@ -811,6 +876,14 @@ void tp_body_apply(struct tp_body *body, enum tp_hand hand, const struct tp_arm_
     if (hand == TP_LEFT)
         tp_arm_mirror(torque, torque);
     joint_torques((const double(*)[3])state->axis, torque, tau);
+    double swing[9];
+    if (swing_rotation(body, hand, swing)) {
+        /* back from the swung frame: its transpose, Rz(+swing) */
+        double back[9];
+        tp_rot_axis(2, body->swing_rad[hand], back);
+        for (int s = 0; s < TP_SEGMENT_COUNT; s++)
+            tp_rot_apply(back, tau[s], tau[s]);
+    }
     if (hand == TP_LEFT)
         for (int s = 0; s < TP_SEGMENT_COUNT; s++)
             mirror_pseudovector(tau[s]);
@@ -931,6 +1004,16 @@ void tp_body_set_torso_free(struct tp_body *body, int free)
 void tp_body_set_torso_acceleration(struct tp_body *body, double acceleration_rps2)
 {
     body->torso_acceleration_rps2 = acceleration_rps2;
+}
+
+void tp_body_set_swing(struct tp_body *body, enum tp_hand hand, double yaw_rad, double rate_rps,
+                       double acceleration_rps2)
+{
+    if (hand != TP_LEFT && hand != TP_RIGHT)
+        return;
+    body->swing_rad[hand] = yaw_rad;
+    body->swing_rps[hand] = rate_rps;
+    body->swing_rps2[hand] = acceleration_rps2;
 }
 
 void tp_body_apply_torso(struct tp_body *body, double torque_nm)

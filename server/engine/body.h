@@ -114,6 +114,17 @@ void tp_body_set_torso_free(struct tp_body *body, int free);
  * arms' next read: their velocity forces include the turning frame's. */
 void tp_body_set_torso_acceleration(struct tp_body *body, double acceleration_rps2);
 
+/* The frame a hand's shoulder is read and driven in, turned from the
+ * torso's by yaw_rad about the vertical through the shoulder (right arm's
+ * convention for either hand), turning at rate_rps and accelerating at
+ * acceleration_rps2: the arm's swing of a stroke (planner.h, swing_rad).
+ * tp_body_read and tp_body_apply then give and take the hand's angles and
+ * torques in that frame, so that a stroke swung about the shoulder meets the
+ * same inertias, and the same servo gains, as the stroke itself (gravity is
+ * the same about any vertical axis). 0 (as made): the torso's frame. */
+void tp_body_set_swing(struct tp_body *body, enum tp_hand hand, double yaw_rad, double rate_rps,
+                       double acceleration_rps2);
+
 /* Adds a torque (N m, about +z) on the torso's hinge for the next step. */
 void tp_body_apply_torso(struct tp_body *body, double torque_nm);
 

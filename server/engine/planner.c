@@ -156,6 +156,9 @@ struct planned_stroke {
     double blend_from_s, blend_to_s; /* cross-fade towards what follows */
     int via_ready;                   /* the next stroke starts after the cross-fade to ready */
     double yaw_rad;                  /* the torso's yaw from its downstroke to its rebound */
+    int stop_drum;    /* in a double stop, the other hand's drum; else -1 */
+    double swing_rad; /* the arm's turn about its shoulder at impact (right arm's
+                         convention): on a set, its reach to the drum's spot */
 };
 
 struct stroke_list {
@@ -551,7 +554,8 @@ static double scale_at(const struct planned_stroke *ps, double u_s, const double
     return u_s >= p->contact_u_s && u_s <= p->lift_u_s ? 1.0 : ps->scale;
 }
 
-/* The targets of one planned stroke at t_s, in the right arm's convention. */
+/* The targets of one planned stroke at t_s, in the right arm's convention,
+ * the angles before its swing (tp_planner_sample swings them). */
 static void stroke_eval(const struct planned_stroke *ps, double t_s, struct tp_arm_target *out)
 {
     double q[TP_ARM_DOF], dq[TP_ARM_DOF], u_rate;
@@ -563,6 +567,8 @@ static void stroke_eval(const struct planned_stroke *ps, double t_s, struct tp_a
     double scale = scale_at(ps, u, &pivot);
     double rate, w = offset_weight(ps, t_s, &rate);
     out->striking = u >= ps->profile.contact_u_s && u <= ps->profile.impact_u_s;
+    out->swing_rad = w * ps->swing_rad;
+    out->swing_rps = rate * ps->swing_rad;
     for (int j = 0; j < TP_ARM_DOF; j++) {
         double angle = pivot[j] + scale * (q[j] - pivot[j]) + w * ps->offset_q[j];
         double velocity = scale * dq[j] * u_rate + rate * ps->offset_q[j];
@@ -607,6 +613,19 @@ static void drum_in_torso(const struct tp_planner *planner, const struct aim_dru
     tp_turn_about_axis(planner->seat_m, -yaw_rad, out);
 }
 
+/* The turn about the shoulder's vertical axis that brings the tip of the
+ * right arm's pose q in line with target (x, y), rad. */
+static double swing_to_rad(const struct tp_skeleton *sk, const double q[TP_ARM_DOF],
+                           const double target[2])
+{
+    struct tp_arm_pose pose;
+    tp_arm_fk(sk, TP_RIGHT, q, &pose);
+    const double *s = pose.shoulder_m;
+    double turn = atan2(target[1] - s[1], target[0] - s[0]) -
+                  atan2(pose.tip_m[1] - s[1], pose.tip_m[0] - s[0]);
+    return remainder(turn, 2.0 * M_PI);
+}
+
 /* The joint offset that moves the tip of the impact pose onto the aimed
  * point (at the height it strikes at on the captured performer's skeleton),
  * for the right arm; the left plays its mirror image. */
@@ -628,6 +647,15 @@ static void solve_location_offset(const struct tp_planner *planner, struct plann
     double r_m = ps->stroke.target_r * drum->radius_m;
     double target[3] = {centre[0] + r_m * cos(AIM_ANGLE_RAD),
                         centre[1] + r_m * sin(AIM_ANGLE_RAD), tip_height_m(&sk, impact)};
+    /* off the drum in front, or from a turned torso, the arm turns about
+     * its shoulder to face its drum's spot, and aims the rest in the turned
+     * frame: the target turned back (the drum in front from a still torso is
+     * played as the one drum) */
+    ps->swing_rad = 0.0;
+    if (drum->yaw_rad != 0.0 || ps->yaw_rad != 0.0) {
+        ps->swing_rad = swing_to_rad(&planner->skeleton, impact, target);
+        tp_turn_about_axis(planner->skeleton.shoulder_m[TP_RIGHT], -ps->swing_rad, target);
+    }
     memcpy(q, impact, sizeof q);
     tp_arm_ik_tip(&planner->skeleton, TP_RIGHT, target, mobility, impact, 0.0, q,
                   AIM_IK_ITERATIONS);
@@ -860,10 +888,20 @@ static int first_after(const struct stroke_list *list, double t_s)
  * past facing front, and not at all for the drum in front. A stroke gets
  * that yaw when the turn from the impact before fits in the time between at
  * TORSO_TURN_PEAK_RPS; else the torso turns only as far as it can towards
- * it, and the arm reaches the rest (its location offset is solved in the
- * torso frame at that yaw). The arms' servos feel the turn: body.c reads
- * their velocity forces in the turning frame, with the planned angular
- * acceleration. */
+ * it, and the arm reaches the rest. A double stop on two drums faces the
+ * torso between them (the mean of their yaws).
+ *
+ * On a set the arm reaches the rest by turning as a whole about the
+ * vertical through its shoulder (swing_rad: tp_arm_swing), to the beating
+ * spot's azimuth, and its location offset corrects the distance in the
+ * turned frame (solve_location_offset). A turn about a vertical axis keeps
+ * every point's height, so the stroke keeps its timing and its striking
+ * speed; the body drives it in the turned frame (tp_body_set_swing), where
+ * it meets the same inertias and gains as the stroke itself. A joint offset
+ * alone would aim it too, but a large one changes the arm's posture and with
+ * it the stroke's speed and force (a side drum's f 40 % louder at 120 bpm).
+ * The arms' servos feel the turns: body.c reads their velocity forces in
+ * the turning frame, with the planned angular accelerations. */
 
 /* The time a turn of turn_rad needs, s. */
 static double turn_time_s(double turn_rad)
@@ -915,6 +953,11 @@ double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
                                  const struct tp_turn_stroke *s,
                                  const struct tp_turn_stroke *after)
 {
+    /* a double stop on two drums: facing between them, each arm turned
+     * about its shoulder to its drum */
+    if (s->stop_drum >= 0 && s->stop_drum != s->drum)
+        return 0.5 * (aimed_drum(planner, s->drum)->yaw_rad +
+                      aimed_drum(planner, s->stop_drum)->yaw_rad);
     /* both hands on one drum, one after the other (a roll, a double stop on
      * it): facing it, each hand on its side of the beating spot */
     if (s->roll || partner_on_drum(s, before) ||
@@ -926,8 +969,9 @@ double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
 static struct tp_turn_stroke turn_stroke(const struct planned_stroke *ps)
 {
     const struct tp_gesture_unit *unit = ps->stroke.unit;
-    return (struct tp_turn_stroke){ps->stroke.hand, ps->stroke.drum, ps->plan_impact_s,
-                                   ps->stroke.note >= 0, unit && unit->variation == TP_ROLL};
+    return (struct tp_turn_stroke){ps->stroke.hand,     ps->stroke.drum,
+                                   ps->plan_impact_s,   ps->stroke.note >= 0,
+                                   unit && unit->variation == TP_ROLL, ps->stop_drum};
 }
 
 static double wanted_yaw_rad(const struct tp_planner *planner,
@@ -943,8 +987,21 @@ static double wanted_yaw_rad(const struct tp_planner *planner,
     return tp_planner_stroke_yaw_rad(planner, before ? &b : NULL, &s, after ? &a : NULL);
 }
 
-/* Sets every stroke's yaw by the rule above; re-aims the strokes whose yaw
- * changed. */
+/* The other hand's drum when ps and the stroke before or after it in time
+ * are one score note's (a double stop), else -1. */
+static int double_stop_drum(const struct planned_stroke *ps, const struct planned_stroke *before,
+                            const struct planned_stroke *after)
+{
+    const struct planned_stroke *other[2] = {before, after};
+    for (int k = 0; k < 2; k++)
+        if (other[k] && ps->stroke.note >= 0 && other[k]->stroke.note == ps->stroke.note &&
+            other[k]->stroke.hand != ps->stroke.hand)
+            return other[k]->stroke.drum;
+    return -1;
+}
+
+/* Sets every stroke's yaw by the rule above, and pairs a double stop's two
+ * strokes; re-aims the strokes whose yaw or pairing changed. */
 static void plan_torso(struct tp_planner *planner)
 {
     int k[TP_HAND_COUNT] = {0, 0};
@@ -954,6 +1011,9 @@ static void plan_torso(struct tp_planner *planner)
     planner->needed_peak_rps = 0.0;
     while (ps) {
         struct planned_stroke *after = next_in_time(planner, k);
+        int stop_drum = double_stop_drum(ps, before, after);
+        int restop = stop_drum != ps->stop_drum;
+        ps->stop_drum = stop_drum;
         double wanted = wanted_yaw_rad(planner, before, ps, after), yaw = wanted;
         if (before) {
             double window_s = ps->plan_impact_s - before->plan_impact_s;
@@ -965,7 +1025,7 @@ static void plan_torso(struct tp_planner *planner)
                          window_s > 0 ? MIN_JERK_PEAK_FACTOR * turn / window_s : INFINITY);
             yaw = before->yaw_rad + clamp(wanted - before->yaw_rad, -reach, reach);
         }
-        if (yaw != ps->yaw_rad) {
+        if (yaw != ps->yaw_rad || restop) {
             ps->yaw_rad = yaw;
             solve_location_offset(planner, ps);
             plan_limits(planner, ps);
@@ -1029,6 +1089,33 @@ double tp_planner_turn_time_s(double turn_rad)
     return turn_time_s(turn_rad);
 }
 
+/* The unit has frames to play. */
+static int unit_usable(const struct tp_gesture_unit *unit)
+{
+    return unit && unit->frame_rate_hz > 0 && unit->frame_count >= 2;
+}
+
+double tp_planner_double_stop_reach_rad(const struct tp_planner *planner,
+                                        const struct tp_stroke *left,
+                                        const struct tp_stroke *right)
+{
+    const struct tp_stroke *pair[TP_HAND_COUNT] = {left, right};
+    double reach = 0.0;
+    for (int h = 0; h < TP_HAND_COUNT; h++) {
+        if (!unit_usable(pair[h]->unit))
+            continue;
+        struct planned_stroke ps;
+        memset(&ps, 0, sizeof ps);
+        ps.stroke = *pair[h];
+        ps.stop_drum = pair[1 - h]->drum;
+        struct tp_turn_stroke s = turn_stroke(&ps);
+        ps.yaw_rad = tp_planner_stroke_yaw_rad(planner, NULL, &s, NULL);
+        solve_location_offset(planner, &ps);
+        reach = fmax(reach, fabs(ps.swing_rad));
+    }
+    return reach;
+}
+
 double tp_planner_turn_peak_rps(void)
 {
     return TORSO_TURN_PEAK_RPS;
@@ -1042,7 +1129,7 @@ double tp_planner_turn_ready_s(const struct tp_planner *planner, enum tp_hand ha
     for (;;) {
         const struct planned_stroke *last, *next;
         strokes_around(planner, t_s, &last, &next);
-        struct tp_turn_stroke s = {hand, drum, t_s, 0, roll}, before;
+        struct tp_turn_stroke s = {hand, drum, t_s, 0, roll, -1}, before;
         if (last)
             before = turn_stroke(last);
         double yaw = tp_planner_stroke_yaw_rad(planner, last ? &before : NULL, &s, NULL);
@@ -1081,11 +1168,6 @@ void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *se
     plan_torso(planner);
 }
 
-/* The unit has frames to play. */
-static int unit_usable(const struct tp_gesture_unit *unit)
-{
-    return unit && unit->frame_rate_hz > 0 && unit->frame_count >= 2;
-}
 
 int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *stroke,
                           struct tp_error *err)
@@ -1111,6 +1193,7 @@ int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *st
     memset(&ps, 0, sizeof ps);
     ps.stroke = *stroke;
     ps.plan_impact_s = stroke->impact_s - stroke->lead_s;
+    ps.stop_drum = -1;
     struct unit_profile scratch;
     ps.profile = *unit_profile_of(planner, unit, 1, &scratch);
 
@@ -1273,6 +1356,7 @@ static void ready_target(const struct tp_planner *planner, const struct stroke_l
     memcpy(out->angle_rad, planner->rest_q[list - planner->hand], sizeof out->angle_rad);
     memset(out->velocity_rps, 0, sizeof out->velocity_rps);
     out->striking = 0;
+    out->swing_rad = out->swing_rps = 0.0;
 }
 
 /* Element k of a hand's sequence: ready (k < 0 or k >= count) or stroke k. */
@@ -1321,6 +1405,9 @@ static void fade(const struct tp_planner *planner, const struct stroke_list *lis
             c * (next.velocity_rps[j] - out->velocity_rps[j]) + rate * difference;
         out->angle_rad[j] += c * difference;
     }
+    double difference = next.swing_rad - out->swing_rad;
+    out->swing_rps += c * (next.swing_rps - out->swing_rps) + rate * difference;
+    out->swing_rad += c * difference;
 }
 
 void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, double t_s,
@@ -1339,6 +1426,7 @@ void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, doub
         ready_window(&list->items[k + 1], &from, &to);
         fade(planner, list, -1, k + 1, from, to, t_s, out);
     }
+    tp_arm_swing_rates(out->angle_rad, out->velocity_rps, out->swing_rad, out->swing_rps);
     if (hand == TP_LEFT) {
         tp_arm_mirror(out->angle_rad, out->angle_rad);
         tp_arm_mirror(out->velocity_rps, out->velocity_rps);

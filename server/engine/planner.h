@@ -34,6 +34,11 @@ struct tp_arm_target {
     double velocity_rps[TP_ARM_DOF];
     int striking; /* 1 from the planned contact to the lowest point: the
                      head, not the arm, brakes the stick there */
+    /* The arm's turn about the vertical through its shoulder that the
+     * angles include (tp_arm_swing: on a set of drums, the arm's reach to
+     * the drum's spot), rad, and its rate, rad/s, in the right arm's
+     * convention for either hand; 0 on the one drum. */
+    double swing_rad, swing_rps;
 };
 
 struct tp_stroke {
@@ -159,7 +164,8 @@ struct tp_turn_stroke {
     int drum;
     double impact_s;
     int scored;
-    int roll; /* a roll's stroke: both hands play its drum in turn */
+    int roll;      /* a roll's stroke: both hands play its drum in turn */
+    int stop_drum; /* in a double stop, the other hand's drum; else -1 */
 };
 
 /* The torso's yaw for stroke s between the strokes before and after it (of
@@ -175,6 +181,17 @@ double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
 
 /* The time a turn of turn_rad needs, s. */
 double tp_planner_turn_time_s(double turn_rad);
+
+/* A double stop on two drums: the torso faces between them and each arm
+ * turns about the vertical through its shoulder to its own drum (planner.c).
+ * The larger of the two arms' turns for these strokes (one per hand, each
+ * on its drum), rad, and the largest an arm makes (beyond it the stroke no
+ * longer lands where and when planned; a double stop on the adjacent drums
+ * of the standard four turns each arm 50-70 deg). */
+double tp_planner_double_stop_reach_rad(const struct tp_planner *planner,
+                                        const struct tp_stroke *left,
+                                        const struct tp_stroke *right);
+#define TP_PLANNER_SWING_MAX_RAD 1.3962634015954636 /* 80 deg */
 
 /* The earliest impact at or after t_s for a stroke of hand on drum that the
  * torso can turn to from the planned stroke whose impact is last before it,

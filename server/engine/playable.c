@@ -59,7 +59,13 @@ static int check_player(const struct tp_score_note *n, const struct tp_score_not
 static struct tp_turn_stroke turn_note(const struct tp_score *score, int i)
 {
     const struct tp_score_note *n = &score->notes[i];
-    return (struct tp_turn_stroke){n->hand, n->drum, n->onset_s, 1, n->variation == TP_ROLL};
+    int stop_drum = -1;
+    for (int k = i - 1; k <= i + 1; k += 2)
+        if (k >= 0 && k < score->note_count && score->notes[k].index == n->index &&
+            score->notes[k].hand != n->hand)
+            stop_drum = score->notes[k].drum;
+    return (struct tp_turn_stroke){n->hand, n->drum, n->onset_s, 1, n->variation == TP_ROLL,
+                                   stop_drum};
 }
 
 /* The torso's yaw for note i, between its neighbours (the planner's rule). */
@@ -75,27 +81,41 @@ static double note_yaw_rad(const struct tp_score *score, int i,
                                      i + 1 < score->note_count ? &after : NULL);
 }
 
+/* A double stop on two drums (left's entry, then right's): each arm turns
+ * about its shoulder to its drum no further than it can. */
+static int check_double_stop(const struct tp_score_note *left, const struct tp_score_note *right,
+                             const struct tp_planner *planner, const struct tp_gesture_db *db,
+                             const char *filename, struct tp_error *err)
+{
+    struct tp_stroke l = note_stroke(left, db), r = note_stroke(right, db);
+    double reach = tp_planner_double_stop_reach_rad(planner, &l, &r);
+    if (reach <= TP_PLANNER_SWING_MAX_RAD)
+        return 0;
+    return tp_error_set(err, filename, left->line, left->col,
+                        "note %d: a double stop on drums %d and %d turns an arm %.0f deg about "
+                        "its shoulder, and an arm turns at most %.0f deg: play it on two "
+                        "drums side by side, or as two notes",
+                        left->index, left->drum + 1, right->drum + 1, reach * 180.0 / M_PI,
+                        TP_PLANNER_SWING_MAX_RAD * 180.0 / M_PI);
+}
+
 /* The torso can turn from the note before (of either hand) to note i's yaw
- * in the time between their onsets, at its fastest turn. */
+ * in the time between their onsets, at its fastest turn; a double stop's
+ * arms reach its two drums. */
 static int check_turn(const struct tp_score *score, int i, const struct tp_planner *planner,
-                      const char *filename, struct tp_error *err)
+                      const struct tp_gesture_db *db, const char *filename,
+                      struct tp_error *err)
 {
     if (i == 0)
         return 0;
     const struct tp_score_note *n = &score->notes[i], *before = &score->notes[i - 1];
+    if (before->index == n->index && before->drum != n->drum)
+        return check_double_stop(before, n, planner, db, filename, err);
     double turn_rad = note_yaw_rad(score, i, planner) - note_yaw_rad(score, i - 1, planner);
     double need_s = tp_planner_turn_time_s(turn_rad);
     double gap_s = n->onset_s - before->onset_s;
     if (need_s <= gap_s + 1e-9)
         return 0;
-    if (gap_s < 1e-9 && n->drum != before->drum)
-        return tp_error_set(err, filename, n->line, n->col,
-                            "note %d: a double stop on drums %d and %d asks the torso to face "
-                            "two ways at once (%.0f deg apart), and the arms do not reach "
-                            "that far apart: play it on one drum, or as two notes %.3f s "
-                            "apart",
-                            n->index, before->drum + 1, n->drum + 1,
-                            fabs(turn_rad) * 180.0 / M_PI, need_s);
     return tp_error_set(err, filename, n->line, n->col,
                         "note %d: the torso turns %.0f deg from the %s hand's drum %d (note "
                         "%d) to the %s hand's drum %d in %.3f s, and needs %.3f s (it turns "
@@ -170,7 +190,7 @@ static int check_notes(const struct tp_score *score, const struct tp_gesture_db 
         const struct tp_score_note *n = &score->notes[i];
         if (check_unit(n, db, filename, err) != 0 ||
             check_player(n, &score->notes[0], db, filename, err) != 0 ||
-            check_turn(score, i, planner, filename, err) != 0 ||
+            check_turn(score, i, planner, db, filename, err) != 0 ||
             check_gap(n, last[n->hand], planner, db, filename, err) != 0)
             return -1;
         last[n->hand] = n;

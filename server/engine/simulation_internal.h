@@ -100,6 +100,10 @@ struct engine {
     double time_s, step_s;
     double previous_target[TP_HAND_COUNT][TP_ARM_DOF];   /* the last servo target, rad */
     double previous_velocity[TP_HAND_COUNT][TP_ARM_DOF]; /* and its velocity, rad/s */
+    /* The last target's velocity in the frame the arm is driven in (the
+     * shoulder's swung frame, tp_body_set_swing), and that frame's rate. */
+    double servo_velocity[TP_HAND_COUNT][TP_ARM_DOF];
+    double swing_rps[TP_HAND_COUNT];
     /* A hand over from a target the plan no longer gives (after a replan or
      * a reset) to the plan: from handover_q moving at handover_v at
      * handover_from_s, slowing down, blended into the plan over HANDOVER_S. */

@@ -75,6 +75,9 @@ static void engine_hold_ready(struct engine *e)
         memcpy(e->previous_target[h], e->ready_q[h], sizeof e->ready_q[h]);
         memset(e->handover_v[h], 0, sizeof e->handover_v[h]);
         memset(e->previous_velocity[h], 0, sizeof e->previous_velocity[h]);
+        memset(e->servo_velocity[h], 0, sizeof e->servo_velocity[h]);
+        e->swing_rps[h] = 0.0;
+        tp_body_set_swing(e->body, (enum tp_hand)h, 0.0, 0.0, 0.0);
         e->contact_stroke[h] = -1;
         e->handover_from_s[h] = e->time_s;
     }
@@ -168,6 +171,26 @@ static double smooth_step(double x, double *slope)
     return x * x * (3.0 - 2.0 * x);
 }
 
+/* A hand's target angles and velocities (its own convention) as the frame
+ * its shoulder is driven in sees them: the arm's swing (right arm's
+ * convention) taken out, so that the servos drive the stroke itself in the
+ * swung frame (tp_body_set_swing). */
+static void swung_target(enum tp_hand hand, double swing_rad, double swing_rps,
+                         struct tp_arm_target_step *out)
+{
+    if (swing_rad == 0.0 && swing_rps == 0.0)
+        return;
+    if (hand == TP_LEFT) {
+        tp_arm_mirror(out->angle_rad, out->angle_rad);
+        tp_arm_mirror(out->velocity_rps, out->velocity_rps);
+    }
+    tp_arm_swing_rates(out->angle_rad, out->velocity_rps, -swing_rad, -swing_rps);
+    if (hand == TP_LEFT) {
+        tp_arm_mirror(out->angle_rad, out->angle_rad);
+        tp_arm_mirror(out->velocity_rps, out->velocity_rps);
+    }
+}
+
 /* The servo targets of a hand for t_s, the end of a step of h_s: the plan,
  * blended in after a handover from the held target, which goes on moving
  * as it moved and slows down (HANDOVER_DECAY_S). Returns whether the plan
@@ -188,11 +211,17 @@ static int engine_target(struct engine *e, enum tp_hand hand, double t_s, double
         out->angle_rad[d] = held + w * difference;
         out->velocity_rps[d] =
             held_velocity + w * (plan.velocity_rps[d] - held_velocity) + rate * difference;
-        out->acceleration_rps2[d] =
-            (out->velocity_rps[d] - e->previous_velocity[hand][d]) / h_s;
         e->previous_velocity[hand][d] = out->velocity_rps[d];
         e->previous_target[hand][d] = out->angle_rad[d];
     }
+    swung_target(hand, plan.swing_rad, plan.swing_rps, out);
+    for (int d = 0; d < TP_ARM_DOF; d++) {
+        out->acceleration_rps2[d] = (out->velocity_rps[d] - e->servo_velocity[hand][d]) / h_s;
+        e->servo_velocity[hand][d] = out->velocity_rps[d];
+    }
+    tp_body_set_swing(e->body, hand, plan.swing_rad, plan.swing_rps,
+                      (plan.swing_rps - e->swing_rps[hand]) / h_s);
+    e->swing_rps[hand] = plan.swing_rps;
     return plan.striking;
 }
 

@@ -247,6 +247,49 @@ void tp_turn_about_axis(const double axis_m[2], double yaw_rad, double p_m[2])
     p_m[1] = axis_m[1] + s * dx + c * dy;
 }
 
+/* x plus the multiple of 2 pi that brings it nearest to near. */
+static double nearest_turn(double x, double near)
+{
+    return x + 2.0 * M_PI * round((near - x) / (2.0 * M_PI));
+}
+
+void tp_arm_swing(const double in[TP_ARM_DOF], double yaw_rad, double out[TP_ARM_DOF])
+{
+    if (out != in)
+        memcpy(out, in, TP_ARM_DOF * sizeof out[0]);
+    if (yaw_rad == 0.0)
+        return;
+    static const int shoulder_axes[3] = {1, 2, 0}; /* Y, Z, X */
+    double r[9], turn[9];
+    tp_rot_axis(2, yaw_rad, r);
+    for (int k = 0; k < 3; k++) {
+        tp_rot_axis(shoulder_axes[k], in[TP_SHOULDER_Y + k], turn);
+        tp_rot_mul(r, turn, r);
+    }
+    double a[3];
+    tp_rot_euler(r, shoulder_axes, a);
+    out[TP_SHOULDER_Y] = nearest_turn(a[0], in[TP_SHOULDER_Y]);
+    out[TP_SHOULDER_Z] = a[1];
+    out[TP_SHOULDER_X] = nearest_turn(a[2], in[TP_SHOULDER_X]);
+}
+
+/* The step of the forward difference that gives a swung arm's rates, s. */
+#define SWING_RATE_STEP_S 1e-4
+
+void tp_arm_swing_rates(double q[TP_ARM_DOF], double dq[TP_ARM_DOF], double yaw_rad,
+                        double yaw_rps)
+{
+    if (yaw_rad == 0.0 && yaw_rps == 0.0)
+        return;
+    double ahead[TP_ARM_DOF];
+    for (int j = 0; j < TP_ARM_DOF; j++)
+        ahead[j] = q[j] + SWING_RATE_STEP_S * dq[j];
+    tp_arm_swing(ahead, yaw_rad + SWING_RATE_STEP_S * yaw_rps, ahead);
+    tp_arm_swing(q, yaw_rad, q);
+    for (int j = TP_SHOULDER_Y; j <= TP_SHOULDER_X; j++)
+        dq[j] = (ahead[j] - q[j]) / SWING_RATE_STEP_S;
+}
+
 void tp_arm_mirror(const double in[TP_ARM_DOF], double out[TP_ARM_DOF])
 {
     for (int i = 0; i < TP_ARM_DOF; i++)

@@ -147,6 +147,18 @@ void tp_arm_mirror(const double in[TP_ARM_DOF], double out[TP_ARM_DOF]);
  * the torso has turned by yaw_rad about the spine. */
 void tp_turn_about_axis(const double axis_m[2], double yaw_rad, double p_m[2]);
 
+/* The angles of an arm (right arm's convention) turned as a whole by yaw_rad
+ * about the vertical axis through its shoulder (+ turns the hand from the
+ * front towards the left, as tp_turn_about_axis): the shoulder's three
+ * angles re-composed, the other joints as they are; every point of the arm
+ * keeps its height. in and out may be the same array. */
+void tp_arm_swing(const double in[TP_ARM_DOF], double yaw_rad, double out[TP_ARM_DOF]);
+
+/* Angles q and their rates dq (rad/s) of a moving arm swung in place by
+ * yaw_rad, itself turning at yaw_rps: the swung angles and their rates. */
+void tp_arm_swing_rates(double q[TP_ARM_DOF], double dq[TP_ARM_DOF], double yaw_rad,
+                        double yaw_rps);
+
 /* Inverse kinematics on the mallet tip: moves q (in/out, rad) so that the tip
  * reaches target_m, by weighted damped least squares. mobility[i] >= 0 says
  * how freely joint i moves (0: held); rest[i] is the posture the solution is

@@ -6,7 +6,8 @@
 # alternating, each on the drums of its side), and a roll on each drum.
 # Checks: every primary impact on the scored drum and hand, its r/a within
 # 0.05 of the location's (one_third, 0.667), onsets within 2 ms RMS and 5 ms
-# at worst, no watchdog reset; each roll's inter-onset and force CV within
+# at worst, no watchdog reset, the passage's forces even (CV within 5 %: a
+# mf stroke on a side drum strikes as hard as on the one in front); each roll's inter-onset and force CV within
 # 8 %, no second contact within 30 ms of a roll stroke. The figures are
 # printed ("# ..."). The two arms on one torso (the daemon's simulation) are
 # checked by the unit test "the torso carries every performer's strokes to
@@ -40,7 +41,7 @@ passage() {
     done
 }
 
-# figures NOTES CSV: "missing wrong_drum wrong_hand worst_r rms_ms max_ms" of
+# figures NOTES CSV: "missing wrong_drum wrong_hand worst_r rms_ms max_ms force_cv" of
 # the primaries against check -v's notes (index onset hand ... drum)
 figures() {
     awk -F, 'NR == FNR { split($0, a, " "); on[a[1]] = a[2]; hand[a[1]] = a[3]; drum[a[1]] = a[4]; n++; next }
@@ -49,8 +50,11 @@ figures() {
             k = $c["note"]; got[k] = 1; m++
             e = $c["time"] - on[k]; ss += e * e; if (e < 0) e = -e; if (e > mx) mx = e
             wd += $c["drum"] != drum[k]; wh += $c["hand"] != hand[k]
-            r = $c["r"] - 0.667; if (r < 0) r = -r; if (r > mr) mr = r }
-        END { printf "%d %d %d %.3f %.2f %.2f\n", n - m, wd, wh, mr, m ? 1000 * sqrt(ss / m) : 0, 1000 * mx }' "$1" "$2"
+            r = $c["r"] - 0.667; if (r < 0) r = -r; if (r > mr) mr = r
+            f = $c["force"]; fs += f; fss += f * f }
+        END { fm = m ? fs / m : 0
+              printf "%d %d %d %.3f %.2f %.2f %.2f\n", n - m, wd, wh, mr, m ? 1000 * sqrt(ss / m) : 0, 1000 * mx,
+                     fm ? 100 * sqrt(fss / m - fm * fm) / fm : 0 }' "$1" "$2"
 }
 
 for who in $performers; do
@@ -65,10 +69,10 @@ for who in $performers; do
                     awk '$1 ~ /^[0-9]+$/ && NF >= 10 { print $1, $2, $3, $9 }' >"$work/$name.notes"
                 "$daemon" render "$work/$name.score" --events "$work/$name.csv" 2>"$work/$name.err"
                 status=$?
-                read -r missing wrong_drum wrong_hand worst_r rms_ms max_ms \
+                read -r missing wrong_drum wrong_hand worst_r rms_ms max_ms force_cv \
                     < <(figures "$work/$name.notes" "$work/$name.csv")
                 echo "# $name: $missing missing, $wrong_drum on another drum, r/a error" \
-                    "$worst_r at worst, onsets $rms_ms ms RMS, $max_ms ms at worst"
+                    "$worst_r at worst, onsets $rms_ms ms RMS, $max_ms ms at worst, force CV $force_cv %"
                 check "$name: rendered without a reset" \
                     bash -c "[ $status -eq 0 ] && ! grep -q 'reset' '$work/$name.err'"
                 check "$name: every primary on its drum and hand" \
@@ -76,6 +80,8 @@ for who in $performers; do
                 check "$name: r/a within 0.05, onsets within 2 ms RMS and 5 ms" \
                     awk -v r="$worst_r" -v s="$rms_ms" -v m="$max_ms" \
                     'BEGIN { exit !(r <= 0.05 && s <= 2 && m <= 5) }'
+                check "$name: every stroke (mf, on whichever drum) at one force, CV within 5 %" \
+                    awk -v f="$force_cv" 'BEGIN { exit !(f <= 5) }'
             done
         done
     done

@@ -123,8 +123,8 @@ check "four-drums: every note at its MIDI pitch" cmp -s \
 check "a chord of two is a both" bash -c \
     "grep -qx 'both legato one_third 1 C3+E3' '$work/chord.score'"
 out=$("$daemon" check -v "$work/chord.score" 2>&1)
-check "check refuses the double stop on two drums, saying why" \
-    grep -qF 'a double stop on drums 1 and 2 asks the torso to face two ways at once' <<<"$out"
+check "check plays the double stop on two drums side by side, a hand on each" \
+    grep -qx 'left 1 right 2 ' <(awk '$NF == "both" { print $3, $9 }' <<<"$out" | tr '\n' ' ')
 
 # errors naming the bar and beat
 refused_part() {

@@ -3,8 +3,9 @@
 # and every note is struck; `auto` on the standard four never crosses the
 # arms and puts every note on its drum; `both` strikes with both hands at once, the two
 # primary impacts within 2 ms of each other for every performer and grip
-# (the spreads are printed). A double stop on two drums (F2+C3) is refused:
-# the torso cannot face two ways, and the arms do not reach that far apart.
+# (the spreads are printed). A double stop on two drums side by side (F2+C3)
+# strikes each with one hand, at once and at a single stroke's force; one on
+# drums further apart is refused.
 # The chooser's rules are tested
 # without physics in tests/unit/test_sticking.cpp.
 set -u
@@ -82,13 +83,51 @@ primaries "$work/anna-german.csv" | awk '{ print $1, $2 }' | tr '\n' ' ' >"$work
 check "the events give both primaries the double stop's note number" \
     grep -qx '0 left 0 right 1 left 1 right 2 left 2 right ' "$work/both.notes"
 
-# ---- both on two drums: refused, saying why --------------------------------
-printf 'drums 29:F2 26:C3 23:F3\nboth legato one_third f F2+C3\n' >"$work/two-drums.score"
-"$daemon" check "$work/two-drums.score" >"$work/two-drums.check" 2>&1
+# ---- both on two drums side by side: the issue's F2+C3, every performer and grip --
+# each hand on its drum, the two within 2 ms of each other and of the onset,
+# r/a within 0.05, each stroke within 12 % of the force of the same hand's
+# single stroke on that drum (the torso faces between the drums, each arm
+# turns about its shoulder to its own)
+for performer in $(ls data/gestures | sed -n 's/^\([a-z]*\)-\(french\|german\)-.*/\1/p' | sort -u); do
+    for grip in german french; do
+        name=$performer-$grip-two-drums
+        printf 'drums 29:F2 26:C3 23:F3\ngrip %s\nperformer %s\ntempo 60\n' "$grip" "$performer" >"$work/$name.score"
+        printf 'both legato one_third f F2+C3\nL legato one_third f F2\nR legato one_third f C3\nboth legato one_third p F2+C3\nL legato one_third p F2\nR legato one_third p C3\n' \
+            >>"$work/$name.score"
+        "$daemon" render "$work/$name.score" --events "$work/$name.csv" 2>"$work/$name.err"
+        check "render $name's double stops without a reset" \
+            bash -c "[ $? -eq 0 ] && ! grep -q reset '$work/$name.err'"
+        awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+            $c["primary"] == 1 && !(($c["note"], $c["hand"]) in t) {
+                k = $c["note"] SUBSEP $c["hand"]; t[k] = $c["time"]; d[k] = $c["drum"]; f[k] = $c["force"]
+                r = $c["r"] - 0.667; if (r < 0) r = -r; if (r > mr) mr = r }
+            END { bad = 0; worst = 0; fw = 0
+                  for (s = 0; s <= 3; s += 3) {
+                      l = s SUBSEP "left"; rr = s SUBSEP "right"
+                      bad += d[l] != 1 || d[rr] != 2
+                      gap = t[l] - t[rr]; if (gap < 0) gap = -gap; if (gap > worst) worst = gap
+                      onset = 1 + s
+                      for (h = 0; h < 2; h++) {
+                          k = h ? rr : l; e = t[k] - onset; if (e < 0) e = -e; if (e > 0.002) bad++
+                          a = f[(s + 1 + h) SUBSEP (h ? "right" : "left")]; x = f[k] / a - 1; if (x < 0) x = -x; if (x > fw) fw = x }
+                  }
+                  printf "%d %.2f %.3f %.1f\n", bad, 1000 * worst, mr, 100 * fw }' "$work/$name.csv" >"$work/$name.figures"
+        read -r bad apart worst_r force <"$work/$name.figures"
+        echo "# both F2+C3, $name: the two primaries $apart ms apart at most, r/a error $worst_r," \
+            "forces within $force % of single strokes"
+        check "$name: each hand on its drum, within 2 ms of the onset" test "$bad" -eq 0
+        check "$name: the hands within 2 ms, r/a within 0.05, forces within 12 %" \
+            awk -v a="$apart" -v r="$worst_r" -v f="$force" 'BEGIN { exit !(a <= 2 && r <= 0.05 && f <= 12) }'
+    done
+done
+
+# ---- both on drums too far apart: refused, saying why ------------------------
+printf 'drums 29:F2 26:C3 23:F3\nboth legato one_third f F2+F3\n' >"$work/far-drums.score"
+"$daemon" check "$work/far-drums.score" >"$work/far-drums.check" 2>&1
 status=$?
-check "both F2+C3 on two drums: check exits 2, naming the line" \
-    bash -c "[ $status -eq 2 ] && grep -q '^$work/two-drums.score:2:1: error: ' '$work/two-drums.check'"
-check "both F2+C3: the torso cannot face two ways at once" \
-    grep -qF 'a double stop on drums 1 and 2 asks the torso to face two ways at once' "$work/two-drums.check"
+check "both F2+F3 two drums apart: check exits 2, naming the line" \
+    bash -c "[ $status -eq 2 ] && grep -q '^$work/far-drums.score:2:1: error: ' '$work/far-drums.check'"
+check "both F2+F3: the arms would turn too far about the shoulders" \
+    grep -qE 'a double stop on drums 1 and 3 turns an arm [0-9]+ deg about its shoulder, and an arm turns at most 80 deg' "$work/far-drums.check"
 
 exit $((failures > 0))

@@ -9,10 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <ode/ode.h>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <map>
 #include <vector>
 
 extern "C" {
@@ -1556,6 +1558,83 @@ static void check_four_drums(const char *who, tp_grip grip)
 TEST_CASE("the torso carries every performer's strokes to every drum of the standard four")
 {
     for_each_player([](const char *who, tp_grip grip) { check_four_drums(who, grip); });
+}
+
+/* Double stops on each pair of adjacent drums of the standard four, each
+ * followed by the two hands' single strokes on the same drums, at 60 bpm,
+ * in both setups: both arms on one torso (the daemon's simulation). Every
+ * entry's primary on its drum and hand, r/a within 0.05 of the location's,
+ * onsets within 2 ms, the two hands of a double stop within 2 ms of each
+ * other, and each of its strokes within 10 % of the force of the same
+ * hand's single stroke on that drum at that dynamic; no reset. */
+static void check_double_stops(const char *who, tp_grip grip, double *worst_apart_s,
+                               double *worst_force, double *worst_r)
+{
+    for (const char *setup : {"american", "german"}) {
+        const bool german = std::string(setup) == "german";
+        std::string text = std::string("performer ") + who + "\ngrip " + tp_grip_name(grip) +
+                           "\ndrums 32:D2 29:F2 26:A2 23:D3\nsetup " + setup + "\ntempo 60\n";
+        for (int left = 1; left <= 3; left++)
+            for (const char *dynamic : {"f", "p"}) {
+                int l = german ? 5 - left : left, r = german ? 4 - left : left + 1;
+                text += std::string("both legato one_third ") + dynamic + " @" +
+                        std::to_string(l) + "+@" + std::to_string(r) + "\n";
+                text += std::string("L legato one_third ") + dynamic + " @" + std::to_string(l) +
+                        "\nR legato one_third " + dynamic + " @" + std::to_string(r) + "\n";
+            }
+        score_text passage(text);
+        tp_simulation *sim = new_simulation();
+        run_result run = play(sim, passage.score);
+        tp_simulation_free(sim);
+        INFO(who << " " << tp_grip_name(grip) << " " << setup);
+        CHECK(run.watchdogs == 0);
+        /* the primary of each entry: by note and hand */
+        std::map<std::pair<int, int>, tp_impact> hit;
+        for (const tp_impact &c : run.contacts)
+            if (c.primary && c.note >= 0 && !hit.count({c.note, c.hand}))
+                hit[{c.note, c.hand}] = c;
+        const tp_score &score = passage.score;
+        for (int i = 0; i < score.note_count; i++) {
+            const tp_score_note &n = score.notes[i];
+            INFO("note " << n.index << " " << tp_hand_name(n.hand));
+            auto found = hit.find({n.index, n.hand});
+            REQUIRE(found != hit.end());
+            const tp_impact &c = found->second;
+            CHECK(c.drum == n.drum + 1);
+            CHECK(std::fabs(c.time_s - n.onset_s) <= 0.002);
+            double off_r = std::fabs(c.r - tp_location_radius(n.location));
+            CHECK(off_r <= 0.05);
+            *worst_r = std::max(*worst_r, off_r);
+        }
+        /* notes come in threes (four entries): the double stop, then L and R alone */
+        for (int k = 0; k + 2 < score.note_count; k += 4) {
+            int stop = score.notes[k].index;
+            REQUIRE(score.notes[k + 1].index == stop);
+            const tp_impact &l = hit[{stop, TP_LEFT}], &r = hit[{stop, TP_RIGHT}];
+            double apart_s = std::fabs(l.time_s - r.time_s);
+            CHECK(apart_s <= 0.002);
+            *worst_apart_s = std::max(*worst_apart_s, apart_s);
+            for (int h = 0; h < TP_HAND_COUNT; h++) {
+                const tp_impact &alone = hit[{stop + 1 + h, h}], &both = h ? r : l;
+                REQUIRE(alone.drum == both.drum);
+                double force = std::fabs(both.force_n / alone.force_n - 1);
+                CHECK(force <= 0.10);
+                *worst_force = std::max(*worst_force, force);
+            }
+        }
+    }
+}
+
+TEST_CASE("a double stop on two drums strikes both at once, each hand on its drum, at the "
+          "force of a single stroke")
+{
+    double apart_s = 0, force = 0, off_r = 0;
+    for_each_player([&](const char *who, tp_grip grip) {
+        check_double_stops(who, grip, &apart_s, &force, &off_r);
+    });
+    WARN("double stops on adjacent drums of the standard four: the two hands at most "
+         << 1000 * apart_s << " ms apart, forces within " << 100 * force
+         << " % of single strokes, r/a within " << off_r);
 }
 
 /* Steps sim until until_s; the primary contacts and the right tip's lowest
