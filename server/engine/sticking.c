@@ -26,13 +26,23 @@ static int group_end(const struct tp_score *score, int i)
     return j;
 }
 
+/* Where a drum stands around the player, rad: 0 in front, negative to the
+ * left (the player's left is -y). Drums are ordered around the arc by it,
+ * not by y: a five-drum set's outer drums stand past the player's sides,
+ * where the arc turns back towards y = 0. */
+static double azimuth_rad(const struct tp_drum_place *place)
+{
+    return atan2(-place->towards_player[1], place->towards_player[0]);
+}
+
 /* The hand on the side of drum seen from drum other: left when it stands
- * further left (the player's left is -y), -1 for the same drum. */
+ * further left around the arc, -1 for the same drum. */
 static int side_hand(const struct sticker *s, int drum, int other)
 {
-    if (drum == other || s->place[drum].y_m == s->place[other].y_m)
+    double a = azimuth_rad(&s->place[drum]), b = azimuth_rad(&s->place[other]);
+    if (drum == other || a == b)
         return -1;
-    return s->place[drum].y_m < s->place[other].y_m ? TP_LEFT : TP_RIGHT;
+    return a < b ? TP_LEFT : TP_RIGHT;
 }
 
 /* How long hand h's previous stroke is before note, and how long it must be. */
@@ -176,7 +186,7 @@ int tp_sticking_further_left(const struct tp_drum_set *set, int a, int b)
 {
     struct tp_drum_place place[TP_DRUM_SET_MAX];
     tp_drum_set_place(set, TP_STICKING_PLAYER_X_M, place);
-    return place[a].y_m < place[b].y_m - 1e-9;
+    return azimuth_rad(&place[a]) < azimuth_rad(&place[b]) - 1e-9;
 }
 
 int tp_sticking_choose(struct tp_score *score, tp_gap_need_fn need_s, const void *context,

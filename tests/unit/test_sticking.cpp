@@ -155,6 +155,38 @@ TEST_CASE("both is one score note: an entry for each hand at one onset, the left
     CHECK(plain.score.notes[2].index == 1);
 }
 
+/* A five-drum set's outer drums stand past the player's sides (the arc
+ * turns back towards the middle there): left and right go by the place
+ * around the arc, not by the distance to the side. */
+TEST_CASE("on a five-drum set the hands keep to the order around the arc: both and auto")
+{
+    const char *five = "drums 32:D2 29:F2 26:A2 23:D3 20:G3\n";
+    for (const char *setup : {"american", "german"}) {
+        INFO(setup);
+        const bool german = std::string(setup) == "german";
+        std::string text = std::string(five) + "setup " + setup + "\n";
+        for (int k = 1; k <= 4; k++)
+            text += "both legato one_third f @" + std::to_string(k) + "+@" +
+                    std::to_string(k + 1) + "\n";
+        parsed s(text);
+        REQUIRE(s.status == 0);
+        REQUIRE(s.score.note_count == 8);
+        for (int k = 0; k < 4; k++) {
+            /* american: the lower place on the left; german mirrored */
+            CHECK(s.score.notes[2 * k].drum == (german ? k + 1 : k));
+            CHECK(s.score.notes[2 * k + 1].drum == (german ? k : k + 1));
+        }
+        for (int a = 0; a < 5; a++)
+            for (int b = 0; b < 5; b++)
+                CHECK(tp_sticking_further_left(&s.score.set, a, b) == (german ? a > b : a < b));
+    }
+    /* alternating between the two leftmost drums, the left hand on the outer */
+    std::string passage = std::string("tempo 240\n") + note("D2") + note("F2") + note("D2") +
+                          note("F2");
+    parsed american(std::string(five) + passage);
+    CHECK(hands(american) == "LRLR");
+}
+
 TEST_CASE("both refuses a roll, an unnamed drum in a set of tunings, and pitches not in the "
           "set, at the line and column")
 {
