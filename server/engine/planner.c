@@ -159,6 +159,8 @@ struct planned_stroke {
     int stop_drum;    /* in a double stop, the other hand's drum; else -1 */
     double swing_rad; /* the arm's turn about its shoulder at impact (right arm's
                          convention): on a set, its reach to the drum's spot */
+    int unswung;      /* aimed by the location offset alone (the ready stance,
+                         which no drum of a set is known for) */
 };
 
 struct stroke_list {
@@ -652,7 +654,7 @@ static void solve_location_offset(const struct tp_planner *planner, struct plann
      * frame: the target turned back (the drum in front from a still torso is
      * played as the one drum) */
     ps->swing_rad = 0.0;
-    if (drum->yaw_rad != 0.0 || ps->yaw_rad != 0.0) {
+    if (!ps->unswung && (drum->yaw_rad != 0.0 || ps->yaw_rad != 0.0)) {
         ps->swing_rad = swing_to_rad(&planner->skeleton, impact, target);
         tp_turn_about_axis(planner->skeleton.shoulder_m[TP_RIGHT], -ps->swing_rad, target);
     }
@@ -1512,6 +1514,8 @@ int tp_planner_set_stance(struct tp_planner *planner, enum tp_hand hand,
     ps.stroke = *stance;
     ps.stroke.from_top = 1;
     ps.stroke.impact_s = ps.plan_impact_s = 0.0;
+    ps.stop_drum = -1;
+    ps.unswung = 1;
     struct unit_profile scratch;
     ps.profile = *unit_profile_of(planner, stance->unit, 0, &scratch);
     one.items = &ps;
