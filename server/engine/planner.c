@@ -156,11 +156,13 @@ struct planned_stroke {
     double blend_from_s, blend_to_s; /* cross-fade towards what follows */
     int via_ready;                   /* the next stroke starts after the cross-fade to ready */
     double yaw_rad;                  /* the torso's yaw from its downstroke to its rebound */
-    int stop_drum;    /* in a double stop, the other hand's drum; else -1 */
-    double swing_rad; /* the arm's turn about its shoulder at impact (right arm's
-                         convention): on a set, its reach to the drum's spot */
-    int unswung;      /* aimed by the location offset alone (the ready stance,
-                         which no drum of a set is known for) */
+    int stop_drum;                   /* in a double stop, the other hand's drum; else -1 */
+    /* the arm's turn about its shoulder at impact (right arm's convention):
+     * on a set, its reach to the drum's spot */
+    double swing_rad;
+    /* aimed by the location offset alone (the ready stance, which no drum
+     * of a set is known for) */
+    int unswung;
 };
 
 struct stroke_list {
@@ -971,9 +973,12 @@ double tp_planner_stroke_yaw_rad(const struct tp_planner *planner,
 static struct tp_turn_stroke turn_stroke(const struct planned_stroke *ps)
 {
     const struct tp_gesture_unit *unit = ps->stroke.unit;
-    return (struct tp_turn_stroke){ps->stroke.hand,     ps->stroke.drum,
-                                   ps->plan_impact_s,   ps->stroke.note >= 0,
-                                   unit && unit->variation == TP_ROLL, ps->stop_drum};
+    return (struct tp_turn_stroke){ps->stroke.hand,
+                                   ps->stroke.drum,
+                                   ps->plan_impact_s,
+                                   ps->stroke.note >= 0,
+                                   unit && unit->variation == TP_ROLL,
+                                   ps->stop_drum};
 }
 
 static double wanted_yaw_rad(const struct tp_planner *planner,
@@ -991,7 +996,8 @@ static double wanted_yaw_rad(const struct tp_planner *planner,
 
 /* The other hand's drum when ps and the stroke before or after it in time
  * are one score note's (a double stop), else -1. */
-static int double_stop_drum(const struct planned_stroke *ps, const struct planned_stroke *before,
+static int double_stop_drum(const struct planned_stroke *ps,
+                            const struct planned_stroke *before,
                             const struct planned_stroke *after)
 {
     const struct planned_stroke *other[2] = {before, after};
@@ -1169,7 +1175,6 @@ void tp_planner_use_set(struct tp_planner *planner, const struct tp_drum_set *se
         }
     plan_torso(planner);
 }
-
 
 int tp_planner_add_stroke(struct tp_planner *planner, const struct tp_stroke *stroke,
                           struct tp_error *err)

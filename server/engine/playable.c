@@ -64,7 +64,7 @@ static struct tp_turn_stroke turn_note(const struct tp_score *score, int i)
         if (k >= 0 && k < score->note_count && score->notes[k].index == n->index &&
             score->notes[k].hand != n->hand)
             stop_drum = score->notes[k].drum;
-    return (struct tp_turn_stroke){n->hand, n->drum, n->onset_s, 1, n->variation == TP_ROLL,
+    return (struct tp_turn_stroke){n->hand,  n->drum, n->onset_s, 1, n->variation == TP_ROLL,
                                    stop_drum};
 }
 
@@ -83,7 +83,8 @@ static double note_yaw_rad(const struct tp_score *score, int i,
 
 /* A double stop on two drums (left's entry, then right's): each arm turns
  * about its shoulder to its drum no further than it can. */
-static int check_double_stop(const struct tp_score_note *left, const struct tp_score_note *right,
+static int check_double_stop(const struct tp_score_note *left,
+                             const struct tp_score_note *right,
                              const struct tp_planner *planner, const struct tp_gesture_db *db,
                              const char *filename, struct tp_error *err)
 {

@@ -1579,8 +1579,9 @@ static void check_double_stops(const char *who, tp_grip grip, double *worst_apar
                 int l = german ? 5 - left : left, r = german ? 4 - left : left + 1;
                 text += std::string("both legato one_third ") + dynamic + " @" +
                         std::to_string(l) + "+@" + std::to_string(r) + "\n";
-                text += std::string("L legato one_third ") + dynamic + " @" + std::to_string(l) +
-                        "\nR legato one_third " + dynamic + " @" + std::to_string(r) + "\n";
+                text += std::string("L legato one_third ") + dynamic + " @" +
+                        std::to_string(l) + "\nR legato one_third " + dynamic + " @" +
+                        std::to_string(r) + "\n";
             }
         score_text passage(text);
         tp_simulation *sim = new_simulation();

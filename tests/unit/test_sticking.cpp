@@ -181,8 +181,8 @@ TEST_CASE("on a five-drum set the hands keep to the order around the arc: both a
                 CHECK(tp_sticking_further_left(&s.score.set, a, b) == (german ? a > b : a < b));
     }
     /* alternating between the two leftmost drums, the left hand on the outer */
-    std::string passage = std::string("tempo 240\n") + note("D2") + note("F2") + note("D2") +
-                          note("F2");
+    std::string passage =
+        std::string("tempo 240\n") + note("D2") + note("F2") + note("D2") + note("F2");
     parsed american(std::string(five) + passage);
     CHECK(hands(american) == "LRLR");
 }
