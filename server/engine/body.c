@@ -60,6 +60,8 @@ struct tp_body {
     /* each hand's shoulder frame turned about its shoulder (right arm's
      * space): angle, rate and acceleration (tp_body_set_swing) */
     double swing_rad[TP_HAND_COUNT], swing_rps[TP_HAND_COUNT], swing_rps2[TP_HAND_COUNT];
+    double swing_turn[TP_HAND_COUNT][9]; /* Rz(-swing): torso frame to swung frame */
+    int swung[TP_HAND_COUNT];            /* the frame turns or is turned */
     int free_mallet;
     struct tp_skeleton sk;
 };
@@ -470,13 +472,10 @@ static void point_in_torso(const struct tp_body *body, const double rt[9], const
 }
 
 /* The turn from the right-arm-space torso frame into a hand's swung frame
- * (Rz(-swing)); 0 when it is not swung. */
-static int swing_rotation(const struct tp_body *body, enum tp_hand hand, double r[9])
+ * (Rz(-swing)); NULL when it is not swung. */
+static const double *swing_rotation(const struct tp_body *body, enum tp_hand hand)
 {
-    if (body->swing_rad[hand] == 0.0 && body->swing_rps[hand] == 0.0)
-        return 0;
-    tp_rot_axis(2, -body->swing_rad[hand], r);
-    return 1;
+    return body->swung[hand] ? body->swing_turn[hand] : NULL;
 }
 
 /* A point of the right arm's space turned by r about the vertical through
@@ -542,8 +541,8 @@ static void read_frames(const struct tp_body *body, enum tp_hand hand,
             mirror_pseudovector(f[s].angular_rps);
         }
     }
-    double swing[9];
-    if (swing_rotation(body, hand, swing))
+    const double *swing = swing_rotation(body, hand);
+    if (swing)
         for (int s = 0; s < TP_SEGMENT_COUNT; s++)
             swing_segment(body, swing, body->swing_rps[hand], &f[s]);
 }
@@ -780,16 +779,16 @@ void tp_body_read_angles(const struct tp_body *body, enum tp_hand hand,
                          double angle_rad[TP_ARM_DOF])
 {
     struct frame f[TP_SEGMENT_COUNT];
-    double r[9], rt[9], swing[9];
+    double r[9], rt[9];
     torso_rotation(body, r, rt);
-    int swung = swing_rotation(body, hand, swing);
+    const double *swing = swing_rotation(body, hand);
     for (int s = 0; s < TP_SEGMENT_COUNT; s++) {
         double world[9];
         from_ode_rotation(dBodyGetRotation(body->arm[hand].segment[s]), world);
         tp_rot_mul(rt, world, f[s].rotation);
         if (hand == TP_LEFT)
             mirror_matrix(f[s].rotation);
-        if (swung)
+        if (swing)
             tp_rot_mul(swing, f[s].rotation, f[s].rotation);
     }
     decompose(f, angle_rad);
@@ -820,8 +819,8 @@ void tp_body_read(const struct tp_body *body, enum tp_hand hand, struct tp_arm_s
     }
     copy3(base.axes_rps, base.angular_rps);
     copy3(base.axes_rps2, base.acceleration_rps2);
-    double swing[9];
-    if (swing_rotation(body, hand, swing)) {
+    const double *swing = swing_rotation(body, hand);
+    if (swing) {
         swing_point(body, swing, base.axis_m);
         base.axes_rps[2] += body->swing_rps[hand];
         base.axes_rps2[2] += body->swing_rps2[hand];
@@ -876,11 +875,13 @@ void tp_body_apply(struct tp_body *body, enum tp_hand hand, const struct tp_arm_
     if (hand == TP_LEFT)
         tp_arm_mirror(torque, torque);
     joint_torques((const double(*)[3])state->axis, torque, tau);
-    double swing[9];
-    if (swing_rotation(body, hand, swing)) {
+    const double *swing = swing_rotation(body, hand);
+    if (swing) {
         /* back from the swung frame: its transpose, Rz(+swing) */
         double back[9];
-        tp_rot_axis(2, body->swing_rad[hand], back);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                back[i * 3 + j] = swing[j * 3 + i];
         for (int s = 0; s < TP_SEGMENT_COUNT; s++)
             tp_rot_apply(back, tau[s], tau[s]);
     }
@@ -1014,6 +1015,9 @@ void tp_body_set_swing(struct tp_body *body, enum tp_hand hand, double yaw_rad, 
     body->swing_rad[hand] = yaw_rad;
     body->swing_rps[hand] = rate_rps;
     body->swing_rps2[hand] = acceleration_rps2;
+    body->swung[hand] = yaw_rad != 0.0 || rate_rps != 0.0;
+    if (body->swung[hand])
+        tp_rot_axis(2, -yaw_rad, body->swing_turn[hand]);
 }
 
 void tp_body_apply_torso(struct tp_body *body, double torque_nm)

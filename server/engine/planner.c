@@ -1433,10 +1433,14 @@ void tp_planner_sample(const struct tp_planner *planner, enum tp_hand hand, doub
         ready_window(&list->items[k + 1], &from, &to);
         fade(planner, list, -1, k + 1, from, to, t_s, out);
     }
+    memcpy(out->stroke_angle_rad, out->angle_rad, sizeof out->stroke_angle_rad);
+    memcpy(out->stroke_velocity_rps, out->velocity_rps, sizeof out->stroke_velocity_rps);
     tp_arm_swing_rates(out->angle_rad, out->velocity_rps, out->swing_rad, out->swing_rps);
     if (hand == TP_LEFT) {
         tp_arm_mirror(out->angle_rad, out->angle_rad);
         tp_arm_mirror(out->velocity_rps, out->velocity_rps);
+        tp_arm_mirror(out->stroke_angle_rad, out->stroke_angle_rad);
+        tp_arm_mirror(out->stroke_velocity_rps, out->stroke_velocity_rps);
     }
 }
 

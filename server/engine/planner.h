@@ -39,6 +39,11 @@ struct tp_arm_target {
      * the drum's spot), rad, and its rate, rad/s, in the right arm's
      * convention for either hand; 0 on the one drum. */
     double swing_rad, swing_rps;
+    /* The angles and rates before that turn (the hand's own convention):
+     * the stroke the body drives in the arm's turned frame
+     * (tp_body_set_swing); the same as angle_rad and velocity_rps on the one
+     * drum. */
+    double stroke_angle_rad[TP_ARM_DOF], stroke_velocity_rps[TP_ARM_DOF];
 };
 
 struct tp_stroke {

@@ -178,8 +178,6 @@ static double smooth_step(double x, double *slope)
 static void swung_target(enum tp_hand hand, double swing_rad, double swing_rps,
                          struct tp_arm_target_step *out)
 {
-    if (swing_rad == 0.0 && swing_rps == 0.0)
-        return;
     if (hand == TP_LEFT) {
         tp_arm_mirror(out->angle_rad, out->angle_rad);
         tp_arm_mirror(out->velocity_rps, out->velocity_rps);
@@ -214,7 +212,16 @@ static int engine_target(struct engine *e, enum tp_hand hand, double t_s, double
         e->previous_velocity[hand][d] = out->velocity_rps[d];
         e->previous_target[hand][d] = out->angle_rad[d];
     }
-    swung_target(hand, plan.swing_rad, plan.swing_rps, out);
+    /* in the swung frame: the plan's own unswung stroke once the handover
+     * is done; the blend with the held target unswung while it lasts */
+    if (plan.swing_rad != 0.0 || plan.swing_rps != 0.0) {
+        if (w >= 1.0) {
+            memcpy(out->angle_rad, plan.stroke_angle_rad, sizeof out->angle_rad);
+            memcpy(out->velocity_rps, plan.stroke_velocity_rps, sizeof out->velocity_rps);
+        } else {
+            swung_target(hand, plan.swing_rad, plan.swing_rps, out);
+        }
+    }
     for (int d = 0; d < TP_ARM_DOF; d++) {
         out->acceleration_rps2[d] = (out->velocity_rps[d] - e->servo_velocity[hand][d]) / h_s;
         e->servo_velocity[hand][d] = out->velocity_rps[d];
