@@ -28,8 +28,10 @@
  * it, and of them /hit commands (each plans a stroke: tens of us). */
 #define TP_OSC_COMMANDS_PER_STEP 32
 #define TP_OSC_HITS_PER_STEP 4
-/* A command that holds the loop longer than this is logged (the simulation
- * plans a score or rebuilds the body in it; the clock then skips ahead). */
+/* A command whose own work (the CPU time of the loop's thread, not the
+ * time the system gave other threads meanwhile) holds the loop longer than
+ * this is logged: the simulation plans a score or rebuilds the body in it,
+ * and the clock then skips ahead. */
 #define TP_OSC_SLOW_COMMAND_S 0.01
 /* A looping score's next round is planned this long before its first
  * onset: more than a stroke's preparation (about 0.66 s, /status). */
@@ -824,6 +826,14 @@ static void loop_tips(struct tp_osc_daemon *daemon, long tip_every_steps)
     tp_osc_push_outgoing(daemon, &record);
 }
 
+/* The CPU time this thread has used, ns. */
+static int64_t thread_cpu_ns(void)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return (int64_t)now.tv_sec * 1000000000 + now.tv_nsec;
+}
+
 /* Applies the commands waiting, a bounded number, until a stop is asked. */
 static void loop_commands(struct tp_osc_daemon *daemon)
 {
@@ -835,26 +845,21 @@ static void loop_commands(struct tp_osc_daemon *daemon)
             break;
         tp_queue_pop(daemon->commands, &command);
         int64_t start_ns = tp_monotonic_ns();
+        int64_t start_cpu_ns = thread_cpu_ns();
         atomic_store_explicit(&daemon->busy_command, (int)command.osc.kind,
                               memory_order_relaxed);
         loop_command(daemon, &command);
         atomic_store_explicit(&daemon->busy_command, -1, memory_order_relaxed);
-        double took_s = (double)(tp_monotonic_ns() - start_ns) * 1e-9;
-        if (took_s <= TP_OSC_SLOW_COMMAND_S)
+        double own_s = (double)(thread_cpu_ns() - start_cpu_ns) * 1e-9;
+        if (own_s <= TP_OSC_SLOW_COMMAND_S)
             continue;
+        double took_s = (double)(tp_monotonic_ns() - start_ns) * 1e-9;
         struct tp_osc_outgoing record = {.kind = TP_OSC_OUT_LOG};
-        snprintf(record.u.text, sizeof record.u.text, "%s held the step loop for %.0f ms",
-                 tp_osc_address(command.osc.kind), took_s * 1e3);
+        snprintf(record.u.text, sizeof record.u.text,
+                 "%s held the step loop for %.0f ms (%.0f ms of its own work)",
+                 tp_osc_address(command.osc.kind), took_s * 1e3, own_s * 1e3);
         tp_osc_push_outgoing(daemon, &record);
     }
-}
-
-/* The CPU time this thread has used, ns. */
-static int64_t thread_cpu_ns(void)
-{
-    struct timespec now;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-    return (int64_t)now.tv_sec * 1000000000 + now.tv_nsec;
 }
 
 /* Waits for the next step. own_backlog_ns is how late the loop's own work
