@@ -139,6 +139,14 @@ void tp_render_trajectory_row(FILE *file, double t_s, const double left_m[3],
 int tp_render_physics(const struct tp_render_options *opt, const struct tp_gesture_db *db,
                       const struct tp_score *score);
 
+/* ---- render_report.c */
+
+/* Warns on stderr of each score note that did not play as scored: a stroke
+ * that never struck, roll strokes that met the head again within 30 ms of
+ * their impact. Returns the number of notes warned of, or -1 without memory. */
+int tp_render_report_playing(const struct tp_contact_log *contacts,
+                             const struct tp_score *score);
+
 /* ---- render_audio.c */
 
 /* Every contact rendered by the chosen sound feedback into opt->audio, each

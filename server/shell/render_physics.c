@@ -240,7 +240,7 @@ static int write_outputs(const struct tp_render_options *opt, const struct tp_ge
         fprintf(stderr, "timpanistd render: out of memory for the contacts\n");
         return 1;
     }
-    int status = 0;
+    int status = tp_render_report_playing(&contacts, score) < 0;
     if (opt->trajectory)
         status |= write_trajectory(runs, opt->trajectory);
     if (opt->events)

@@ -278,4 +278,24 @@ check "--humanize 8 spreads the primaries' onsets by about 8 ms, each note struc
 run render "$work/sixteen.score" --kinematic --humanize 21
 check "a --humanize over 20 ms is bad usage (exit 2)" test $? -eq 2
 
+# ---- what did not play as scored is said -------------------------------------
+# A German pp roll at 12 strokes/s by boris is one the simulated player cannot
+# keep off the head (each stroke meets it again within 30 ms); at 10 strokes/s
+# the same roll plays cleanly. render writes its files and warns of the first.
+for rate in 10 12; do
+    printf 'performer boris\ngrip german\ntempo 60\nrate %s\nR roll one_third pp 4\n' \
+        "$rate" >"$work/roll-$rate.score"
+    run render "$work/roll-$rate.score" --events "$work/roll-$rate.csv"
+    cp "$work/stderr" "$work/roll-$rate.err"
+done
+check "a roll whose strokes buzz is rendered, with a warning at its line and column" \
+    grep -q "^timpanistd render: warning: line 5, column 1: note 0: [0-9]* of its 48 strokes met the head again within 30 ms of their impact (a buzz)$" \
+    "$work/roll-12.err"
+check "the warning counts the strokes the events show meeting the head again within 30 ms" \
+    awk -F, -v said="$(sed -n 's/.*note 0: \([0-9]*\) of its.*/\1/p' "$work/roll-12.err")" '
+        NR == 1 { next } $4 == 1 { last[$2] = $1; next }
+        $1 - last[$2] < 0.030 && !seen[$2, last[$2]]++ { n++ }
+        END { print "# " n " buzzed, " said " said"; exit !(n == said && n > 0) }' "$work/roll-12.csv"
+check "a roll played cleanly is rendered without a word" test ! -s "$work/roll-10.err"
+
 exit $((failures > 0))
