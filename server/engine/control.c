@@ -63,6 +63,21 @@ void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
     }
 }
 
+static enum tp_arm_dof fulcrum_axis(enum tp_grip grip)
+{
+    return grip == TP_FRENCH ? TP_GRIP_Z : TP_GRIP_Y;
+}
+
+void tp_control_roll_grip(struct tp_arm_gains *gains, enum tp_grip grip)
+{
+    enum tp_arm_dof d = fulcrum_axis(grip);
+    if (gains->hand_tuned[d])
+        return;
+    double w = TP_CONTROL_ROLL_FULCRUM_RPS, inertia = gains->inertia_kgm2[d];
+    gains->ks[d] = inertia * w * w;
+    gains->kd[d] = 2.0 * inertia * w;
+}
+
 void tp_control_set_ranges(struct tp_arm_gains *gains, const struct tp_skeleton *sk,
                            enum tp_hand hand, enum tp_grip grip)
 {

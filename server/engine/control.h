@@ -37,11 +37,30 @@ struct tp_arm_gains {
     double range_ks[TP_ARM_DOF], range_kd[TP_ARM_DOF];
 };
 
-/* The natural frequency chosen for a degree of freedom, rad/s: shoulder 20,
+/* The natural frequency chosen for a degree of freedom, rad/s: shoulder 25,
  * elbow 32, forearm roll 40, wrist 50 (estimated ranges: shoulder 15-25,
  * elbow 25-40, wrist 40-60); the grip's fulcrum axis (Y for the German grip,
  * Z for the French) soft at 30, its other axis stiff at 60. */
 double tp_control_natural_frequency(enum tp_arm_dof dof, enum tp_grip grip);
+
+/* The grip's fulcrum axis while a roll's stroke rebounds and lifts (from
+ * the contact to the top of the lift), rad/s: the fingers let the stick
+ * rebound off the head instead of holding it onto it, and hold it firmly
+ * again, at tp_control_natural_frequency's 30, through the next preparation
+ * and downstroke (estimate. Rolls of both grips, the three performers, the
+ * standard four drums, pp to ff at 6, 9 and 12 strokes/s, 360 in all: held
+ * firmly throughout, 40 of them met the head again within 30 ms, 836
+ * strokes in all, the German grip's pp and p rolls at 12 strokes/s after
+ * nearly every stroke and up to 80 ms off time; loosened to 20 rad/s for
+ * the whole roll, 9 did (35 strokes), the loud ones softer and French rolls
+ * at 12 strokes/s 8 ms late; loosened only in the rebound and lift, none
+ * did, within 5 ms of time; at 15 rad/s the German ff rolls fell apart). */
+#define TP_CONTROL_ROLL_FULCRUM_RPS 20.0
+
+/* The fulcrum axis of gains (tp_control_auto_gains') loosened to
+ * TP_CONTROL_ROLL_FULCRUM_RPS, for a roll's stroke in its rebound and
+ * lift; an axis whose gains were set by hand is left as it is. */
+void tp_control_roll_grip(struct tp_arm_gains *gains, enum tp_grip grip);
 
 /* Critically damped gains from the effective inertia of each axis in the
  * given state (normally the ready pose), with no range springs. */

@@ -571,6 +571,8 @@ static void stroke_eval(const struct planned_stroke *ps, double t_s, struct tp_a
     double scale = scale_at(ps, u, &pivot);
     double rate, w = offset_weight(ps, t_s, &rate);
     out->striking = u >= ps->profile.contact_u_s && u <= ps->profile.impact_u_s;
+    out->rolling =
+        ps->profile.quick_lift && u >= ps->profile.contact_u_s && u <= ps->profile.lift_u_s;
     out->swing_rad = w * ps->swing_rad;
     out->swing_rps = rate * ps->swing_rad;
     for (int j = 0; j < TP_ARM_DOF; j++) {
@@ -1363,6 +1365,7 @@ static void ready_target(const struct tp_planner *planner, const struct stroke_l
     memcpy(out->angle_rad, planner->rest_q[list - planner->hand], sizeof out->angle_rad);
     memset(out->velocity_rps, 0, sizeof out->velocity_rps);
     out->striking = 0;
+    out->rolling = 0;
     out->swing_rad = out->swing_rps = 0.0;
 }
 
@@ -1404,6 +1407,7 @@ static void fade(const struct tp_planner *planner, const struct stroke_list *lis
     element_eval(planner, list, a, t_s, out);
     element_eval(planner, list, b, t_s, &next);
     out->striking |= next.striking;
+    out->rolling &= next.rolling;
     double slope, c = smooth_step((t_s - from) / (to - from), &slope);
     double rate = slope / (to - from);
     for (int j = 0; j < TP_ARM_DOF; j++) {

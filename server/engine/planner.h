@@ -34,6 +34,10 @@ struct tp_arm_target {
     double velocity_rps[TP_ARM_DOF];
     int striking; /* 1 from the planned contact to the lowest point: the
                      head, not the arm, brakes the stick there */
+    int rolling;  /* 1 while a roll's stroke rebounds and lifts, from its
+                     contact to the top of its lift, unless it is fading into
+                     the next stroke: the fingers let the stick rebound
+                     (tp_control_roll_grip) */
     /* The arm's turn about the vertical through its shoulder that the
      * angles include (tp_arm_swing: on a set of drums, the arm's reach to
      * the drum's spot), rad, and its rate, rad/s, in the right arm's

@@ -192,9 +192,10 @@ static void swung_target(enum tp_hand hand, double swing_rad, double swing_rps,
 /* The servo targets of a hand for t_s, the end of a step of h_s: the plan,
  * blended in after a handover from the held target, which goes on moving
  * as it moved and slows down (HANDOVER_DECAY_S). Returns whether the plan
- * is in a stroke's strike (planner.h). */
+ * is in a stroke's strike, and in *rolling whether in a roll's stroke
+ * (planner.h). */
 static int engine_target(struct engine *e, enum tp_hand hand, double t_s, double h_s,
-                         struct tp_arm_target_step *out)
+                         struct tp_arm_target_step *out, int *rolling)
 {
     struct tp_arm_target plan;
     tp_planner_sample(e->planner, hand, t_s, &plan);
@@ -229,6 +230,7 @@ static int engine_target(struct engine *e, enum tp_hand hand, double t_s, double
     tp_body_set_swing(e->body, hand, plan.swing_rad, plan.swing_rps,
                       (plan.swing_rps - e->swing_rps[hand]) / h_s);
     e->swing_rps[hand] = plan.swing_rps;
+    *rolling = plan.rolling;
     return plan.striking;
 }
 
@@ -318,11 +320,20 @@ static void engine_substep(struct engine *e, double h_s)
         double torque[TP_ARM_DOF];
         if (!tp_engine_simulates(e, h))
             continue;
-        int striking = engine_target(e, (enum tp_hand)h, e->time_s + h_s, h_s, &target);
+        int rolling;
+        int striking =
+            engine_target(e, (enum tp_hand)h, e->time_s + h_s, h_s, &target, &rolling);
         if (striking || tp_drum_penetration_m(e->drum, (enum tp_hand)h) > 0)
             memset(target.acceleration_rps2, 0, sizeof target.acceleration_rps2);
         tp_body_read(e->body, (enum tp_hand)h, &state);
-        tp_control_torques(&e->gains[h], &state, &target, h_s, torque);
+        struct tp_arm_gains roll_gains;
+        const struct tp_arm_gains *gains = &e->gains[h];
+        if (rolling) {
+            roll_gains = e->gains[h];
+            tp_control_roll_grip(&roll_gains, e->grip);
+            gains = &roll_gains;
+        }
+        tp_control_torques(gains, &state, &target, h_s, torque);
         if (!torques_sane(torque)) {
             engine_reset_body(e, "a servo torque is not finite or beyond any muscle's");
             return;

@@ -59,7 +59,8 @@ static void tally(const struct tp_contact_log *contacts, const struct tp_score *
     }
 }
 
-int tp_render_report_playing(const struct tp_contact_log *contacts, const struct tp_score *score)
+int tp_render_report_playing(const struct tp_contact_log *contacts,
+                             const struct tp_score *score)
 {
     if (score->note_count <= 0)
         return 0;
@@ -87,7 +88,9 @@ int tp_render_report_playing(const struct tp_contact_log *contacts, const struct
             fprintf(stderr, " %d of its %d strokes never struck the head%s",
                     t->strokes - t->struck, t->strokes, t->buzzed ? ";" : "");
         if (t->strokes > 1 && t->buzzed > 0)
-            fprintf(stderr, " %d of its %d strokes met the head again within 30 ms of their impact (a buzz)",
+            fprintf(stderr,
+                    " %d of its %d strokes met the head again within 30 ms of their impact (a "
+                    "buzz)",
                     t->buzzed, t->strokes);
         fputc('\n', stderr);
         warnings++;

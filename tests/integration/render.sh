@@ -279,23 +279,32 @@ run render "$work/sixteen.score" --kinematic --humanize 21
 check "a --humanize over 20 ms is bad usage (exit 2)" test $? -eq 2
 
 # ---- what did not play as scored is said -------------------------------------
-# A German pp roll at 12 strokes/s by boris is one the simulated player cannot
-# keep off the head (each stroke meets it again within 30 ms); at 10 strokes/s
-# the same roll plays cleanly. render writes its files and warns of the first.
-for rate in 10 12; do
-    printf 'performer boris\ngrip german\ntempo 60\nrate %s\nR roll one_third pp 4\n' \
-        "$rate" >"$work/roll-$rate.score"
-    run render "$work/roll-$rate.score" --events "$work/roll-$rate.csv"
-    cp "$work/stderr" "$work/roll-$rate.err"
+# A mf roll of 16 strokes with the automatic gains plays cleanly; an undamped
+# fulcrum (--gains grip_y:3:0) lets each stick bounce back onto the head; one
+# far too weak to hold the stick (grip_y:0.2:0.002) leaves strokes unstruck.
+# render writes its files and warns of the last two.
+printf 'tempo 60\nrate 8\nR roll one_third mf 2\n' >"$work/roll.score"
+for case in "clean" "bouncing grip_y:3:0" "limp grip_y:0.2:0.002"; do
+    read -r name gains <<<"$case"
+    run render "$work/roll.score" --events "$work/roll-$name.csv" ${gains:+--gains "$gains"}
+    echo "$?" >"$work/roll-$name.status"
+    cp "$work/stderr" "$work/roll-$name.err"
 done
-check "a roll whose strokes buzz is rendered, with a warning at its line and column" \
-    grep -q "^timpanistd render: warning: line 5, column 1: note 0: [0-9]* of its 48 strokes met the head again within 30 ms of their impact (a buzz)$" \
-    "$work/roll-12.err"
+said() { sed -n "s/.*note 0: \([0-9]*\) of its 16 strokes $1.*/\1/p" "$2"; }
+check "a roll whose strokes buzz is rendered (exit 0), with a warning at its line and column" \
+    bash -c "test \"\$(cat '$work/roll-bouncing.status')\" = 0 &&
+             grep -q '^timpanistd render: warning: line 3, column 1: note 0: [0-9]* of its 16 strokes met the head again within 30 ms of their impact (a buzz)\$' '$work/roll-bouncing.err'"
 check "the warning counts the strokes the events show meeting the head again within 30 ms" \
-    awk -F, -v said="$(sed -n 's/.*note 0: \([0-9]*\) of its.*/\1/p' "$work/roll-12.err")" '
+    awk -F, -v said="$(said "met the head again" "$work/roll-bouncing.err")" '
         NR == 1 { next } $4 == 1 { last[$2] = $1; next }
-        $1 - last[$2] < 0.030 && !seen[$2, last[$2]]++ { n++ }
-        END { print "# " n " buzzed, " said " said"; exit !(n == said && n > 0) }' "$work/roll-12.csv"
-check "a roll played cleanly is rendered without a word" test ! -s "$work/roll-10.err"
+        $2 in last && $1 - last[$2] < 0.030 && !seen[$2, last[$2]]++ { n++ }
+        END { print "# " n " buzzed, " said " said"; exit !(n == said && n > 0) }' \
+    "$work/roll-bouncing.csv"
+check "a roll with strokes never struck is rendered, the warning counting the events' primaries" \
+    awk -F, -v said="$(said "never struck" "$work/roll-limp.err")" '
+        NR == 1 { next } $4 == 1 && $3 == 0 { n++ }
+        END { print "# " 16 - n " unstruck, " said " said"; exit !(said > 0 && 16 - n == said) }' \
+    "$work/roll-limp.csv"
+check "a roll played cleanly is rendered without a word" test ! -s "$work/roll-clean.err"
 
 exit $((failures > 0))

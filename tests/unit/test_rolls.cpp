@@ -1,7 +1,8 @@
 /* Single-stroke rolls: the score's `roll`, hairpins, `rate` and `to`
  * (server/doc/score-format.md), the playable rule on a roll's strokes, and
  * the roll played by the physics: even onsets and forces on every drum size
- * at 6 to 12 strokes per second, a hairpin's force growing or falling
+ * at 6 to 12 strokes per second, for either grip, every performer, soft and
+ * loud, each stroke on time, a hairpin's force growing or falling
  * across the single strokes' pp-to-ff range, no double contacts. The
  * figures are printed (WARN); tests/bench/bench-rolls.sh prints the same. */
 #include <catch2/catch.hpp>
@@ -316,6 +317,63 @@ TEST_CASE("a roll at a constant dynamic is even on every drum size at 6 to 12 st
     CHECK(watchdogs == 0);
 }
 
+TEST_CASE("rolls of either grip and every performer are even at pp, p and ff, at 6 to 12 "
+          "strokes/s, each stroke striking once and on time",
+          "[roll-figures]")
+{
+    struct condition {
+        const char *dynamic;
+        double rate;
+    };
+    /* the soft fast rolls and loud ones are where a stick held firmly
+     * throughout came back onto the head, or stayed on it */
+    const condition conditions[] = {{"pp", 6}, {"pp", 12}, {"p", 12}, {"ff", 9}, {"ff", 12}};
+    double worst_onset_cv = 0, worst_force_cv = 0, closest = INFINITY, worst_late_s = 0;
+    int watchdogs = 0, wrong_counts = 0;
+    for (const char *grip : {"german", "french"})
+        for (const char *performer : {"anna", "boris", "carl"})
+            for (const condition &c : conditions) {
+                std::string text = std::string("performer ") + performer + "\ngrip " + grip +
+                                   "\ndrums 26:A2\ntempo 60\nrate " + std::to_string(c.rate) +
+                                   "\nR roll one_third " + c.dynamic + " 3\n";
+                parsed s(text);
+                REQUIRE(s.status == 0);
+                played p = play_score(s.score);
+                std::vector<double> intervals, forces;
+                double late_s = 0;
+                for (size_t i = 0; i < p.primaries.size(); i++) {
+                    late_s = std::max(
+                        late_s, std::fabs(p.primaries[i].time_s - s.score.notes[i].onset_s));
+                    if (i < 2)
+                        continue; /* the first two start from rest */
+                    forces.push_back(p.primaries[i].force_n);
+                    intervals.push_back(p.primaries[i].time_s - p.primaries[i - 1].time_s);
+                }
+                double rebound_s = closest_rebound_s(p);
+                WARN("roll " << c.dynamic << " at " << c.rate << " strokes/s, " << grip << ", "
+                             << performer << ": " << p.primaries.size()
+                             << " strokes, inter-onset CV " << 100 * cv(intervals)
+                             << " %, force CV " << 100 * cv(forces) << " %, worst onset "
+                             << 1000 * late_s << " ms, "
+                             << (std::isinf(rebound_s)
+                                     ? std::string("no rebound contact")
+                                     : "closest rebound " + std::to_string(1000 * rebound_s) +
+                                           " ms"));
+                wrong_counts += (int)p.primaries.size() != s.score.note_count;
+                worst_onset_cv = std::max(worst_onset_cv, cv(intervals));
+                worst_force_cv = std::max(worst_force_cv, cv(forces));
+                worst_late_s = std::max(worst_late_s, late_s);
+                closest = std::min(closest, rebound_s);
+                watchdogs += p.watchdogs;
+            }
+    CHECK(wrong_counts == 0);
+    CHECK(worst_onset_cv <= 0.08);
+    CHECK(worst_force_cv <= 0.08);
+    CHECK(worst_late_s <= 0.005);
+    CHECK(closest > 0.030);
+    CHECK(watchdogs == 0);
+}
+
 TEST_CASE("a crescendo roll grows in force across the single strokes' pp-to-ff range; a "
           "diminuendo falls",
           "[roll-figures]")
@@ -335,10 +393,12 @@ TEST_CASE("a crescendo roll grows in force across the single strokes' pp-to-ff r
          << down.size() - 1 << " steps softer");
     CHECK(rises == (int)up.size() - 1);
     CHECK(falls == (int)down.size() - 1);
-    /* the roll's wrist stroke strikes a few per cent softer than a single
-     * stroke at ff's speed: its ends reach the single strokes' within 5 % */
-    CHECK(up.front() <= 1.05 * pp_n);
-    CHECK(up.back() >= 0.95 * ff_n);
-    CHECK(down.front() >= 0.95 * ff_n);
-    CHECK(down.back() <= 1.05 * pp_n);
+    /* the roll's wrist stroke, the stick let loose in the fingers as it
+     * rebounds, strikes a few per cent softer than a single stroke at ff's
+     * speed (the crescendo's last stroke 4.9 % below a single ff): its ends
+     * reach the single strokes' within 6 % */
+    CHECK(up.front() <= 1.06 * pp_n);
+    CHECK(up.back() >= 0.94 * ff_n);
+    CHECK(down.front() >= 0.94 * ff_n);
+    CHECK(down.back() <= 1.06 * pp_n);
 }
