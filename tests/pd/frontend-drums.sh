@@ -48,7 +48,11 @@ send /drum iffff 3 26 110 0.05 0.33
 send /drum iffff 4 23 146.83 -0.15 0.95
 sleep 0.3
 send /impact sffffffiif left 0.1 -0.02 0.667 -0.05 4.0 52.0 5 2 0
-sleep 1.5
+# drum 4 is heard 18 dB softer on the right, where drum 2 rings 4 dB louder:
+# 3 s for drum 2 to die away (after 1.5 s its tail was in drum 4's
+# right-channel peak, which a loaded machine moved by up to 0.55 dB); the
+# last note's second of measurement still ends within the 13 s recorded
+sleep 3
 send /impact sffffffiif left 0.1 -0.02 0.667 -0.05 4.0 52.0 6 4 155.56
 wait "$pd_pid"
 pd_status=$?
