@@ -47,6 +47,13 @@ double tp_control_natural_frequency(enum tp_arm_dof dof, enum tp_grip grip)
     }
 }
 
+/* A critically damped spring and damper of natural frequency w on inertia. */
+static void critically_damped(double inertia, double w, double *ks, double *kd)
+{
+    *ks = inertia * w * w;
+    *kd = 2.0 * inertia * w;
+}
+
 void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
                            struct tp_arm_gains *out)
 {
@@ -54,8 +61,7 @@ void tp_control_auto_gains(const struct tp_arm_state *state, enum tp_grip grip,
         double w = tp_control_natural_frequency((enum tp_arm_dof)d, grip);
         double inertia = state->inertia_kgm2[d];
         out->inertia_kgm2[d] = inertia;
-        out->ks[d] = inertia * w * w; /* critically damped servo */
-        out->kd[d] = 2.0 * inertia * w;
+        critically_damped(inertia, w, &out->ks[d], &out->kd[d]);
         out->hand_tuned[d] = 0;
         out->range_min_rad[d] = -INFINITY;
         out->range_max_rad[d] = INFINITY;
@@ -73,9 +79,8 @@ void tp_control_roll_grip(struct tp_arm_gains *gains, enum tp_grip grip)
     enum tp_arm_dof d = fulcrum_axis(grip);
     if (gains->hand_tuned[d])
         return;
-    double w = TP_CONTROL_ROLL_FULCRUM_RPS, inertia = gains->inertia_kgm2[d];
-    gains->ks[d] = inertia * w * w;
-    gains->kd[d] = 2.0 * inertia * w;
+    critically_damped(gains->inertia_kgm2[d], TP_CONTROL_ROLL_FULCRUM_RPS, &gains->ks[d],
+                      &gains->kd[d]);
 }
 
 void tp_control_set_ranges(struct tp_arm_gains *gains, const struct tp_skeleton *sk,
@@ -99,8 +104,7 @@ void tp_control_set_ranges(struct tp_arm_gains *gains, const struct tp_skeleton 
                    tp_control_natural_frequency((enum tp_arm_dof)d, grip);
         gains->range_min_rad[d] = lo[d];
         gains->range_max_rad[d] = hi[d];
-        gains->range_ks[d] = gains->inertia_kgm2[d] * w * w;
-        gains->range_kd[d] = 2.0 * gains->inertia_kgm2[d] * w;
+        critically_damped(gains->inertia_kgm2[d], w, &gains->range_ks[d], &gains->range_kd[d]);
     }
 }
 

@@ -13,10 +13,16 @@
 
 /* A contact of the same hand this soon after a roll stroke's impact is
  * heard with it, as a buzz (the roll's evenness requires none within 30 ms). */
-#define TP_RENDER_BUZZ_S 0.030 /* said as "30 ms" below */
+#define TP_RENDER_BUZZ_S 0.030
 
 struct note_tally {
+    const struct tp_score_note *first; /* its first entry: line and column */
     int strokes, struck, buzzed;
+};
+
+/* What each score entry (a stroke) did. */
+struct entry_flags {
+    char struck, buzzed;
 };
 
 /* The score entry of stroke (note, stroke, hand), or -1. Score entries are
@@ -32,31 +38,58 @@ static int entry_of(const struct tp_score *score, int note, int stroke, enum tp_
 }
 
 static void tally(const struct tp_contact_log *contacts, const struct tp_score *score,
-                  struct note_tally *notes, char *struck)
+                  struct note_tally *notes, struct entry_flags *flags)
 {
     double last_primary_s[TP_HAND_COUNT] = {-1e9, -1e9};
     int last_entry[TP_HAND_COUNT] = {-1, -1};
-    char *buzzed = struck + score->note_count;
     for (int c = 0; c < contacts->count; c++) {
         const struct tp_impact *i = &contacts->rows[c];
         int h = i->hand;
         if (i->primary && i->note >= 0) {
             int e = entry_of(score, i->note, i->stroke, i->hand);
             if (e >= 0)
-                struck[e] = 1;
+                flags[e].struck = 1;
             last_primary_s[h] = i->time_s;
             last_entry[h] = e;
         } else if (last_entry[h] >= 0 && score->notes[last_entry[h]].variation == TP_ROLL &&
                    i->time_s - last_primary_s[h] < TP_RENDER_BUZZ_S) {
-            buzzed[last_entry[h]] = 1;
+            flags[last_entry[h]].buzzed = 1;
         }
     }
     for (int e = 0; e < score->note_count; e++) {
         struct note_tally *t = &notes[score->notes[e].index];
+        if (!t->first)
+            t->first = &score->notes[e];
         t->strokes++;
-        t->struck += struck[e];
-        t->buzzed += buzzed[e];
+        t->struck += flags[e].struck;
+        t->buzzed += flags[e].buzzed;
     }
+}
+
+/* The warning of one note that did not play as scored. */
+static void warn_note(const struct note_tally *t)
+{
+    fprintf(stderr, "timpanistd render: warning: line %d, column %d: note %d:", t->first->line,
+            t->first->col, t->first->index);
+    const double buzz_ms = TP_RENDER_BUZZ_S * 1e3;
+    if (t->strokes == 1) {
+        if (!t->struck)
+            fprintf(stderr, " its stroke never struck the head");
+        else
+            fprintf(stderr,
+                    " its stroke met the head again within %.0f ms of its impact (a buzz)",
+                    buzz_ms);
+    } else {
+        if (t->struck < t->strokes)
+            fprintf(stderr, " %d of its %d strokes never struck the head%s",
+                    t->strokes - t->struck, t->strokes, t->buzzed ? ";" : "");
+        if (t->buzzed > 0)
+            fprintf(stderr,
+                    " %d of its %d strokes met the head again within %.0f ms of their impact "
+                    "(a buzz)",
+                    t->buzzed, t->strokes, buzz_ms);
+    }
+    fputc('\n', stderr);
 }
 
 int tp_render_report_playing(const struct tp_contact_log *contacts,
@@ -66,7 +99,7 @@ int tp_render_report_playing(const struct tp_contact_log *contacts,
         return 0;
     int note_count = score->notes[score->note_count - 1].index + 1;
     struct note_tally *notes = calloc((size_t)note_count, sizeof *notes);
-    char *flags = calloc(2 * (size_t)score->note_count, 1);
+    struct entry_flags *flags = calloc((size_t)score->note_count, sizeof *flags);
     if (!notes || !flags) {
         free(notes);
         free(flags);
@@ -75,26 +108,12 @@ int tp_render_report_playing(const struct tp_contact_log *contacts,
     }
     tally(contacts, score, notes, flags);
     int warnings = 0;
-    for (int e = 0; e < score->note_count; e++) {
-        const struct tp_score_note *n = &score->notes[e];
-        struct note_tally *t = &notes[n->index];
-        if (t->strokes == 0 || (t->struck == t->strokes && t->buzzed == 0))
-            continue;
-        fprintf(stderr, "timpanistd render: warning: line %d, column %d: note %d:", n->line,
-                n->col, n->index);
-        if (t->strokes == 1)
-            fprintf(stderr, " its stroke never struck the head");
-        if (t->strokes > 1 && t->struck < t->strokes)
-            fprintf(stderr, " %d of its %d strokes never struck the head%s",
-                    t->strokes - t->struck, t->strokes, t->buzzed ? ";" : "");
-        if (t->strokes > 1 && t->buzzed > 0)
-            fprintf(stderr,
-                    " %d of its %d strokes met the head again within 30 ms of their impact (a "
-                    "buzz)",
-                    t->buzzed, t->strokes);
-        fputc('\n', stderr);
-        warnings++;
-        t->strokes = 0; /* said once per note */
+    for (int n = 0; n < note_count; n++) {
+        const struct note_tally *t = &notes[n];
+        if (t->strokes > 0 && (t->struck < t->strokes || t->buzzed > 0)) {
+            warn_note(t);
+            warnings++;
+        }
     }
     free(notes);
     free(flags);
