@@ -715,10 +715,11 @@ struct stroke_room {
 };
 
 /* The striking speed and the preparation height a stroke asks for (its
- * variation, dynamic, a hairpin's step and tempo), m/s and m. */
+ * variation, dynamic, a hairpin's step, speed trim and tempo), m/s and m. */
 static double stroke_speed_mps(const struct tp_stroke *stroke)
 {
-    return tp_stroke_striking_speed_step_mps(stroke->unit->variation, stroke->dynamic,
+    return (1.0 + stroke->speed_trim) *
+           tp_stroke_striking_speed_step_mps(stroke->unit->variation, stroke->dynamic,
                                              stroke->dynamic_step);
 }
 

@@ -67,6 +67,10 @@ struct tp_stroke {
     int from_top;        /* played from the top of its preparation, where the hand
                             is held in the ready stance (tp_planner_set_stance):
                             only the downstroke, strike, lift and back up */
+    double speed_trim;   /* the striking speed is (1 + speed_trim) times the one
+                            its variation and dynamic ask for (0: as asked); a
+                            roll stroke's is found by the physics so that it
+                            strikes as hard as a single stroke of its dynamic */
 };
 
 /* The stroke that plays one entry of a score's notes with unit (every

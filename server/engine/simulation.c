@@ -226,6 +226,9 @@ int tp_simulation_play_score(struct tp_simulation *sim, const struct tp_score *s
         return tp_error_set(err, "", 0, 0, "out of memory for %d notes", score->note_count);
     int status = tp_sim_score_strokes(sim, score, offset_s, records, err);
     if (status == 0)
+        status = tp_sim_match_rolls(&sim->config, e, records, score->note_count, e->time_s,
+                                    NULL, err);
+    if (status == 0)
         status = tp_sim_calibrate_leads(&sim->config, e, records, score->note_count, e->time_s,
                                         tp_sim_last_onset_s(records, score->note_count) + 0.5,
                                         sim->config.lead_passes, NULL, err);
@@ -260,6 +263,14 @@ void tp_simulation_stop_score(struct tp_simulation *sim)
 double tp_simulation_score_end_s(const struct tp_simulation *sim)
 {
     return sim->score_end_s;
+}
+
+double tp_simulation_stroke_target_n(const struct tp_simulation *sim, int entry)
+{
+    const struct engine *e = sim->engine;
+    if (sim->score_end_s < 0 || entry < 0 || entry >= e->stroke_count)
+        return 0.0;
+    return e->strokes[entry].target_force_n;
 }
 
 int tp_simulation_prepare_live(struct tp_simulation *sim, struct tp_error *err)

@@ -47,6 +47,12 @@ struct tp_impact {
                                   towards the player, +y to the player's right) */
 };
 
+/* A contact of a hand this soon after its roll stroke's primary contact is
+ * heard with it as a buzz, a double stroke (a roll's strokes must have none:
+ * the planner's roll strokes are matched without one, simulation_rolls.c,
+ * and render warns of those that still do), s. */
+#define TP_BUZZ_S 0.030
+
 enum tp_event_kind {
     TP_EVENT_IMPACT,      /* the contact's peak force is known (a few ms after onset) */
     TP_EVENT_CONTACT_END, /* the contact ended: contact_ms and impulse_ns are final */
@@ -133,6 +139,14 @@ void tp_simulation_stop_score(struct tp_simulation *sim);
 
 /* When the score being played ends (its last motion), s; <0 when none. */
 double tp_simulation_score_end_s(const struct tp_simulation *sim);
+
+/* The force the striking speed of the score's entry was matched to, N: a
+ * roll stroke's, that of a single legato stroke of its dynamic on its drum
+ * and spot (its speed is raised or lowered until it strikes so, unless
+ * that makes its roll buzz, miss or go uneven); 0 for any other stroke, a
+ * hand not simulated, or an entry not of the score being played (entries
+ * number a score's notes, a roll's strokes one each, as tp_score has them). */
+double tp_simulation_stroke_target_n(const struct tp_simulation *sim, int entry);
 
 struct tp_hit {
     enum tp_hand hand;

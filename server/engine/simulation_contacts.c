@@ -92,7 +92,11 @@ void tp_engine_contact(struct engine *e, const struct tp_contact_report *c)
         if (e->contact_primary[h]) {
             near->struck = 1;
             near->struck_s = c->onset_s;
+            near->struck_force_n = c->force_n;
         }
+        struct stroke_record *of = tp_engine_record(e, ref);
+        if (of && !e->contact_primary[h] && of->struck && !(of->rebound_s > 0))
+            of->rebound_s = c->onset_s - of->struck_s;
         event.kind = TP_EVENT_IMPACT;
     } else {
         event.kind = TP_EVENT_CONTACT_END;

@@ -9,6 +9,8 @@
  *                         belongs to
  *  simulation_leads.c     the strokes' lead times, calibrated by playing
  *                         them in a shadow engine
+ *  simulation_rolls.c     a roll's striking speeds, matched in a shadow
+ *                         engine to the force of single strokes
  *  simulation_prepared.c  the slow part of playing a score or changing the
  *                         grip, done off the real-time thread and swapped in
  */
@@ -54,9 +56,14 @@ struct live_leads {
 
 struct stroke_record {
     struct tp_stroke stroke;
-    double onset_s;  /* when the impact is due (= stroke.impact_s) */
-    int struck;      /* its primary contact happened */
-    double struck_s; /* that contact's onset */
+    double onset_s;        /* when the impact is due (= stroke.impact_s) */
+    int struck;            /* its primary contact happened */
+    double struck_s;       /* that contact's onset */
+    double struck_force_n; /* and its peak force */
+    double rebound_s;      /* how soon after it a later contact of it came, s; 0
+                              for none */
+    double target_force_n; /* a roll stroke's force to match (simulation_rolls.c);
+                              0 for any other stroke */
 };
 
 enum live_state { LIVE_FREE, LIVE_WAITING, LIVE_PLANNED, LIVE_DONE };
@@ -234,6 +241,18 @@ void tp_engine_contact(struct engine *e, const struct tp_contact_report *c);
 
 /* ---- simulation_leads.c */
 
+/* A shadow engine like model (its grip, performer, gains and set) with room
+ * for count score strokes, polling cancel (may be NULL); NULL with err. */
+struct engine *tp_sim_shadow_new(const struct tp_simulation_config *config,
+                                 const struct engine *model, int count,
+                                 const struct tp_cancel *cancel, struct tp_error *err);
+
+/* Plays records in shadow from the ready pose at start_s until end_s; the
+ * strokes as played (struck, struck_s, struck_force_n) are then in
+ * shadow->strokes. Returns 0, or -1 with err (a plan refused, cancelled). */
+int tp_sim_shadow_play(struct engine *shadow, const struct stroke_record *records, int count,
+                       double start_s, double end_s, struct tp_error *err);
+
 /* Finds the leads of the strokes in records: from the plan's kinematics,
  * then by playing them `passes` times in a shadow engine like model from
  * the ready pose at start_s until end_s. cancel may be NULL. */
@@ -253,6 +272,16 @@ int tp_sim_measure_live_leads(const struct tp_simulation_config *config, const s
 /* The lead of a live stroke at tempo_bpm. */
 double tp_sim_live_lead_s(const struct live_leads *leads, enum tp_variation variation,
                           enum tp_dynamic dynamic, double tempo_bpm);
+
+/* ---- simulation_rolls.c */
+
+/* Sets the speed trim of each roll stroke in records (played by a shadow
+ * engine like model from the ready pose at start_s) so that it strikes as
+ * hard as a single legato stroke of its dynamic, hand, drum and spot; a
+ * score without rolls is left as it is. Leaves the leads alone. */
+int tp_sim_match_rolls(const struct tp_simulation_config *config, const struct engine *model,
+                       struct stroke_record *records, int count, double start_s,
+                       const struct tp_cancel *cancel, struct tp_error *err);
 
 /* ---- simulation.c */
 

@@ -89,6 +89,36 @@ static int kinematic_leads(struct engine *shadow, struct stroke_record *records,
     return 0;
 }
 
+struct engine *tp_sim_shadow_new(const struct tp_simulation_config *config,
+                                 const struct engine *model, int count,
+                                 const struct tp_cancel *cancel, struct tp_error *err)
+{
+    struct engine *shadow = tp_engine_new(config, model->grip, model->performer);
+    if (!shadow || tp_engine_reserve(shadow, count, err) != 0) {
+        tp_engine_free(shadow);
+        tp_error_set(err, "", 0, 0, "out of memory calibrating the strokes");
+        return NULL;
+    }
+    memcpy(shadow->gains, model->gains, sizeof shadow->gains);
+    tp_engine_use_set(shadow, &model->set);
+    shadow->cancel = cancel;
+    return shadow;
+}
+
+int tp_sim_shadow_play(struct engine *shadow, const struct stroke_record *records, int count,
+                       double start_s, double end_s, struct tp_error *err)
+{
+    tp_engine_restart(shadow, start_s);
+    memcpy(shadow->strokes, records, count * sizeof *records);
+    shadow->stroke_count = count;
+    if (tp_engine_replan(shadow, err) != 0)
+        return -1;
+    tp_engine_run_until(shadow, end_s);
+    if (shadow->cancelled)
+        return tp_error_set(err, "", 0, 0, "the stroke calibration was cancelled");
+    return 0;
+}
+
 /* Finds the leads of the strokes in records: from the plan's kinematics,
  * then by playing them in a shadow engine from the ready pose at start_s
  * (see the header comment). */
@@ -97,30 +127,15 @@ int tp_sim_calibrate_leads(const struct tp_simulation_config *config,
                            double start_s, double end_s, int passes,
                            const struct tp_cancel *cancel, struct tp_error *err)
 {
-    struct engine *shadow = tp_engine_new(config, model->grip, model->performer);
-    if (!shadow || tp_engine_reserve(shadow, count, err) != 0) {
-        tp_engine_free(shadow);
-        return tp_error_set(err, "", 0, 0, "out of memory calibrating the strokes");
-    }
-    memcpy(shadow->gains, model->gains, sizeof shadow->gains);
-    tp_engine_use_set(shadow, &model->set);
-    shadow->cancel = cancel;
+    struct engine *shadow = tp_sim_shadow_new(config, model, count, cancel, err);
+    if (!shadow)
+        return -1;
     tp_engine_restart(shadow, start_s);
     int status = kinematic_leads(shadow, records, count, err);
     for (int pass = 0; pass < passes && status == 0; pass++) {
-        tp_engine_restart(shadow, start_s);
-        memcpy(shadow->strokes, records, count * sizeof *records);
-        shadow->stroke_count = count;
-        status = tp_engine_replan(shadow, err);
-        if (status == 0) {
-            tp_engine_run_until(shadow, end_s);
-            if (shadow->cancelled) {
-                status = tp_error_set(err, "", 0, 0, "the stroke calibration was cancelled");
-                break;
-            }
-            if (correct_leads(shadow, records, count) < CALIBRATION_TOLERANCE_S)
-                break;
-        }
+        status = tp_sim_shadow_play(shadow, records, count, start_s, end_s, err);
+        if (status == 0 && correct_leads(shadow, records, count) < CALIBRATION_TOLERANCE_S)
+            break;
     }
     tp_engine_free(shadow);
     return status;

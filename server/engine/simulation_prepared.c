@@ -142,6 +142,8 @@ static int prepare_records(const struct tp_simulation_config *config,
         status = tp_sim_score_strokes(&view, p->score, 0.0, p->records, err);
     }
     if (status == 0)
+        status = tp_sim_match_rolls(config, model, p->records, p->count, 0.0, cancel, err);
+    if (status == 0)
         status = tp_sim_calibrate_leads(config, model, p->records, p->count, 0.0,
                                         tp_sim_last_onset_s(p->records, p->count) + 0.5,
                                         config->lead_passes, cancel, err);

@@ -143,9 +143,13 @@ int tp_render_physics(const struct tp_render_options *opt, const struct tp_gestu
 
 /* Warns on stderr of each score note that did not play as scored: a stroke
  * that never struck, roll strokes that met the head again within 30 ms of
- * their impact. Returns the number of notes warned of, or -1 without memory. */
+ * their impact, roll strokes that struck on average more than
+ * TP_RENDER_ROLL_SHORT softer than target_n (per score entry: the force
+ * each was matched to, tp_simulation_stroke_target_n; 0 for none; NULL:
+ * not checked). Returns the number of notes warned of, or -1 without memory. */
+#define TP_RENDER_ROLL_SHORT 0.03
 int tp_render_report_playing(const struct tp_contact_log *contacts,
-                             const struct tp_score *score);
+                             const struct tp_score *score, const double *target_n);
 
 /* ---- render_audio.c */
 

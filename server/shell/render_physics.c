@@ -240,7 +240,12 @@ static int write_outputs(const struct tp_render_options *opt, const struct tp_ge
         fprintf(stderr, "timpanistd render: out of memory for the contacts\n");
         return 1;
     }
-    int status = tp_render_report_playing(&contacts, score) < 0;
+    double *target_n = calloc(score->note_count > 0 ? score->note_count : 1, sizeof *target_n);
+    for (int e = 0; target_n && e < score->note_count; e++)
+        for (int h = 0; h < TP_HAND_COUNT; h++)
+            target_n[e] = fmax(target_n[e], tp_simulation_stroke_target_n(runs[h].sim, e));
+    int status = !target_n || tp_render_report_playing(&contacts, score, target_n) < 0;
+    free(target_n);
     if (opt->trajectory)
         status |= write_trajectory(runs, opt->trajectory);
     if (opt->events)

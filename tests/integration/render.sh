@@ -293,7 +293,7 @@ done
 said() { sed -n "s/.*note 0: \([0-9]*\) of its 16 strokes $1.*/\1/p" "$2"; }
 check "a roll whose strokes buzz is rendered (exit 0), with a warning at its line and column" \
     bash -c "test \"\$(cat '$work/roll-bouncing.status')\" = 0 &&
-             grep -q '^timpanistd render: warning: line 3, column 1: note 0: [0-9]* of its 16 strokes met the head again within 30 ms of their impact (a buzz)\$' '$work/roll-bouncing.err'"
+             grep -q '^timpanistd render: warning: line 3, column 1: note 0: [0-9]* of its 16 strokes met the head again within 30 ms of their impact (a buzz)\(; its strokes struck [0-9]* % softer on average than single strokes of their dynamic (struck harder, they buzzed, missed or went uneven)\)\?\$' '$work/roll-bouncing.err'"
 check "the warning counts the strokes the events show meeting the head again within 30 ms" \
     awk -F, -v said="$(said "met the head again" "$work/roll-bouncing.err")" '
         NR == 1 { next } $4 == 1 { last[$2] = $1; next }
@@ -306,5 +306,25 @@ check "a roll with strokes never struck is rendered, the warning counting the ev
         END { print "# " 16 - n " unstruck, " said " said"; exit !(said > 0 && 16 - n == said) }' \
     "$work/roll-limp.csv"
 check "a roll played cleanly is rendered without a word" test ! -s "$work/roll-clean.err"
+
+# A roll's strokes are matched to single strokes' force; a loud German roll
+# at 9 strokes/s struck that hard buzzes, so it is played softer, and said.
+printf 'performer boris\ndrums 26:A2\ntempo 60\nrate 9\nR roll one_third ff 4\n' >"$work/loud.score"
+printf 'performer boris\ndrums 26:A2\ntempo 60\nR legato one_third ff 2\n' >"$work/single.score"
+run render "$work/loud.score" --events "$work/loud.csv"
+loud_status=$?
+cp "$work/stderr" "$work/loud.err"
+run render "$work/single.score" --events "$work/single.csv"
+softer=$(sed -n 's/^timpanistd render: warning: line 5, column 1: note 0: its strokes struck \([0-9]*\) % softer on average than single strokes of their dynamic (struck harder, they buzzed, missed or went uneven)$/\1/p' "$work/loud.err")
+check "a roll too loud for its rate is rendered (exit 0), said to be softer at its line" \
+    test "$loud_status" = 0 -a -n "$softer"
+check "the roll is as much softer as the events show against a single ff stroke (±1 %)" \
+    awk -F, -v said="$softer" -v single="$(awk -F, '$4 == 1 { print $10; exit }' "$work/single.csv")" '
+        NR == 1 { next } $4 == 1 { n++; sum += $10 }
+        END { short = 100 * (1 - sum / n / single); print "# " short " % softer, " said " said"
+              exit !(n > 30 && short - said <= 1 && said - short <= 1) }' "$work/loud.csv"
+check "the roll so played does not buzz" \
+    awk -F, 'NR == 1 { next } $4 == 1 { last[$2] = $1; next }
+        $2 in last && $1 - last[$2] < 0.030 { n++ } END { exit n > 0 }' "$work/loud.csv"
 
 exit $((failures > 0))

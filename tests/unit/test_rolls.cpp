@@ -393,12 +393,38 @@ TEST_CASE("a crescendo roll grows in force across the single strokes' pp-to-ff r
          << down.size() - 1 << " steps softer");
     CHECK(rises == (int)up.size() - 1);
     CHECK(falls == (int)down.size() - 1);
-    /* the roll's wrist stroke, the stick let loose in the fingers as it
-     * rebounds, strikes a few per cent softer than a single stroke at ff's
-     * speed (the crescendo's last stroke 4.9 % below a single ff): its ends
-     * reach the single strokes' within 6 % */
-    CHECK(up.front() <= 1.06 * pp_n);
-    CHECK(up.back() >= 0.94 * ff_n);
-    CHECK(down.front() >= 0.94 * ff_n);
-    CHECK(down.back() <= 1.06 * pp_n);
+    /* the roll strokes' speeds matched by the physics to the single
+     * strokes' forces (simulation_rolls.c): its ends at the single strokes'
+     * within 1 % (4.9 % short at ff before) */
+    CHECK(up.front() <= 1.01 * pp_n);
+    CHECK(up.back() >= 0.99 * ff_n);
+    CHECK(down.front() >= 0.99 * ff_n);
+    CHECK(down.back() <= 1.01 * pp_n);
+}
+
+TEST_CASE("a roll at a steady dynamic strikes as hard as single strokes of it, at 6 to 12 "
+          "strokes/s",
+          "[roll-figures]")
+{
+    double worst = 0;
+    for (const char *dynamic : {"pp", "mf", "ff"}) {
+        double single_n = single_force_n(dynamic);
+        for (int rate : {6, 9, 12}) {
+            parsed s("drums 26:A2\ntempo 60\nrate " + std::to_string(rate) +
+                     "\nR roll one_third " + dynamic + " 3\n");
+            REQUIRE(s.status == 0);
+            played p = play_score(s.score);
+            REQUIRE(p.primaries.size() > 3);
+            double mean = 0;
+            for (const tp_impact &i : p.primaries)
+                mean += i.force_n / p.primaries.size();
+            WARN("roll " << dynamic << " at " << rate << " strokes/s: mean " << mean
+                         << " N; single legato " << single_n << " N");
+            worst = std::max(worst, std::fabs(mean / single_n - 1));
+        }
+    }
+    /* before the match the roll's mean fell 2-12 % short at ff; the ff roll
+     * at 9 strokes/s, which struck harder comes back onto the head within
+     * 35 ms, keeps 3.1 % of it */
+    CHECK(worst <= 0.04);
 }
