@@ -94,15 +94,15 @@ void tp_engine_contact(struct engine *e, const struct tp_contact_report *c)
             near->struck_s = c->onset_s;
             near->struck_force_n = c->force_n;
         }
-        struct stroke_record *of = tp_engine_record(e, ref);
-        if (of && !e->contact_primary[h] && of->struck && !(of->rebound_s > 0))
-            of->rebound_s = c->onset_s - of->struck_s;
         event.kind = TP_EVENT_IMPACT;
     } else {
         event.kind = TP_EVENT_CONTACT_END;
     }
     int ref = e->contact_stroke[h];
-    const struct stroke_record *r = tp_engine_record(e, ref);
+    struct stroke_record *r = tp_engine_record(e, ref);
+    if (c->kind == TP_CONTACT_PEAK && r && !e->contact_primary[h] && r->struck &&
+        !(r->rebound_s > 0))
+        r->rebound_s = c->onset_s - r->struck_s;
     fill_impact(c, r ? r->stroke.note : -1, r ? tp_engine_record_id(e, ref) : -1,
                 e->contact_primary[h], &event.impact);
     event.impact.pitch_hz = contact_pitch_hz(e, c, r);

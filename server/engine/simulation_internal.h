@@ -247,6 +247,12 @@ struct engine *tp_sim_shadow_new(const struct tp_simulation_config *config,
                                  const struct engine *model, int count,
                                  const struct tp_cancel *cancel, struct tp_error *err);
 
+/* Adds to each record's lead how far before its onset its planned tip
+ * first reaches the head, planned in shadow from the ready pose at start_s
+ * (the first estimate of tp_sim_calibrate_leads). Returns 0, or -1 with err. */
+int tp_sim_kinematic_leads(struct engine *shadow, struct stroke_record *records, int count,
+                           double start_s, struct tp_error *err);
+
 /* Plays records in shadow from the ready pose at start_s until end_s; the
  * strokes as played (struck, struck_s, struck_force_n) are then in
  * shadow->strokes. Returns 0, or -1 with err (a plan refused, cancelled). */

@@ -119,6 +119,13 @@ int tp_sim_shadow_play(struct engine *shadow, const struct stroke_record *record
     return 0;
 }
 
+int tp_sim_kinematic_leads(struct engine *shadow, struct stroke_record *records, int count,
+                           double start_s, struct tp_error *err)
+{
+    tp_engine_restart(shadow, start_s);
+    return kinematic_leads(shadow, records, count, err);
+}
+
 /* Finds the leads of the strokes in records: from the plan's kinematics,
  * then by playing them in a shadow engine from the ready pose at start_s
  * (see the header comment). */
@@ -130,8 +137,7 @@ int tp_sim_calibrate_leads(const struct tp_simulation_config *config,
     struct engine *shadow = tp_sim_shadow_new(config, model, count, cancel, err);
     if (!shadow)
         return -1;
-    tp_engine_restart(shadow, start_s);
-    int status = kinematic_leads(shadow, records, count, err);
+    int status = tp_sim_kinematic_leads(shadow, records, count, start_s, err);
     for (int pass = 0; pass < passes && status == 0; pass++) {
         status = tp_sim_shadow_play(shadow, records, count, start_s, end_s, err);
         if (status == 0 && correct_leads(shadow, records, count) < CALIBRATION_TOLERANCE_S)

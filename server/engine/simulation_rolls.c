@@ -148,12 +148,12 @@ static int play_references(const struct tp_simulation_config *config,
         r->onset_s = r->stroke.impact_s;
         next_s[ref->hand] += REFERENCE_GAP_S;
     }
-    if (status == 0)
-        status = tp_sim_calibrate_leads(config, model, records, n, 0.0, 0.0, 0, cancel, err);
     struct engine *shadow =
         status == 0 ? tp_sim_shadow_new(config, model, n, cancel, err) : NULL;
     if (status == 0 && !shadow)
         status = -1;
+    if (status == 0)
+        status = tp_sim_kinematic_leads(shadow, records, n, 0.0, err);
     if (status == 0)
         status = tp_sim_shadow_play(shadow, records, n, 0.0,
                                     tp_sim_last_onset_s(records, n) + MATCH_TAIL_S, err);
@@ -203,9 +203,9 @@ static int same_run(const struct place *a, const struct place *b)
     return a->note == b->note && a->hand == b->hand;
 }
 
-/* The local line through the wanted trims of the strokes within SMOOTH_HALF
- * of place k of the run [first, last) of order (those struck), at k; the
- * stroke's current trim when none was struck. */
+/* The local line through the wanted trims (by place) of the strokes within
+ * SMOOTH_HALF of place k of the run [first, last) of order (those struck),
+ * at k; the stroke's current trim when none was struck. */
 static double smoothed_trim(const struct stroke_record *records, const struct place *order,
                             const double *wanted, int first, int last, int k)
 {
@@ -213,8 +213,8 @@ static double smoothed_trim(const struct stroke_record *records, const struct pl
     int from = k - SMOOTH_HALF < first ? first : k - SMOOTH_HALF;
     int to = k + SMOOTH_HALF + 1 > last ? last : k + SMOOTH_HALF + 1;
     for (int m = from; m < to; m++)
-        if (!isnan(wanted[order[m].index])) {
-            double x = m - k, y = wanted[order[m].index];
+        if (!isnan(wanted[m])) {
+            double x = m - k, y = wanted[m];
             n++;
             sx += x;
             sy += y;
@@ -233,11 +233,11 @@ static double smoothed_trim(const struct stroke_record *records, const struct pl
 struct matcher {
     struct place *order;
     int rolled;
-    double *wanted, *smoothed;
-    double *cap;     /* at a run's first place: the most its trims may be */
-    double *good;    /* the trims it last played without a fault */
-    double *spread0; /* at a run's first place: its spread with no trim */
-    int *faulty;     /* ... and whether it had a fault on the latest pass */
+    double *wanted, *smoothed; /* by place */
+    double *cap;               /* at a run's first place: the most its trims may be */
+    double *good;              /* the trims it last played without a fault */
+    double *spread0;           /* at a run's first place: its spread with no trim */
+    int *faulty;               /* ... and whether it had a fault on the latest pass */
 };
 
 /* The end of the run that starts at place first. */
@@ -252,15 +252,14 @@ static int run_end(const struct matcher *m, int first)
 /* How unevenly a run struck: the standard deviation of its strokes' log
  * force errors, leaving out its first stroke (the roll's first two start
  * from rest); 0 for fewer than three strokes. */
-static double run_spread(const struct matcher *m, const struct rolls *rolls,
-                         const struct engine *shadow, const struct stroke_record *records,
-                         int first, int last)
+static double run_spread(const struct matcher *m, const struct engine *shadow,
+                         const struct stroke_record *records, int first, int last)
 {
     double n = 0, sum = 0, squares = 0;
     for (int k = first + 1; k < last; k++) {
         int i = m->order[k].index;
         const struct stroke_record *played = &shadow->strokes[i];
-        double target = target_force_n(rolls, &records[i], i);
+        double target = records[i].target_force_n;
         if (!played->struck || !(played->struck_force_n > 0) || !(target > 0))
             continue;
         double e = log(played->struck_force_n / target);
@@ -277,13 +276,13 @@ static double run_spread(const struct matcher *m, const struct rolls *rolls,
  * spread is kept), to half its largest trim (or to that trim, when it is
  * not above 0): one cap for all the run's strokes, which keeps them even.
  * Returns how many runs did. */
-static int cap_faults(struct matcher *m, const struct rolls *rolls, const struct engine *shadow,
+static int cap_faults(struct matcher *m, const struct engine *shadow,
                       const struct stroke_record *records, int pass)
 {
     int faults = 0;
     for (int first = 0, last; first < m->rolled; first = last) {
         last = run_end(m, first);
-        double spread = run_spread(m, rolls, shadow, records, first, last);
+        double spread = run_spread(m, shadow, records, first, last);
         if (pass == 0)
             m->spread0[first] = spread;
         int faulty = spread > UNEVEN_GROWTH * m->spread0[first] + UNEVEN_MARGIN;
@@ -324,17 +323,16 @@ static void give_up_faults(struct matcher *m, struct stroke_record *records)
  * roll by a local line (see the header comment), kept under the caps of
  * the strokes it was smoothed with, and not raised on the last pass, which
  * is not played again. Returns the largest change of a trim. */
-static double correct_speeds(struct matcher *m, const struct rolls *rolls,
-                             const struct engine *shadow, struct stroke_record *records,
-                             int last_pass)
+static double correct_speeds(struct matcher *m, const struct engine *shadow,
+                             struct stroke_record *records, int last_pass)
 {
     for (int k = 0; k < m->rolled; k++) {
         int i = m->order[k].index;
         const struct stroke_record *played = &shadow->strokes[i];
-        double target = target_force_n(rolls, &records[i], i);
-        m->wanted[i] = NAN;
+        double target = records[i].target_force_n;
+        m->wanted[k] = NAN;
         if (target > 0 && played->struck && played->struck_force_n > 0)
-            m->wanted[i] =
+            m->wanted[k] =
                 (1.0 + records[i].stroke.speed_trim) * target / played->struck_force_n - 1.0;
     }
     for (int first = 0, last; first < m->rolled; first = last) {
@@ -356,56 +354,61 @@ static double correct_speeds(struct matcher *m, const struct rolls *rolls,
 }
 
 /* The last roll stroke's impact, s. */
-static double last_roll_s(const struct rolls *rolls, const struct stroke_record *records,
-                          int count)
+static double last_roll_s(const struct place *order, int rolled)
 {
     double last = -INFINITY;
-    for (int i = 0; i < count; i++)
-        if (rolls->lower[i] >= 0)
-            last = fmax(last, records[i].onset_s);
+    for (int k = 0; k < rolled; k++)
+        last = fmax(last, order[k].onset_s);
     return last;
 }
 
+/* The roll strokes of records in the order of note, hand and impact, as
+ * many as rolled; NULL when out of memory. */
+static struct place *roll_order(const struct rolls *rolls, const struct stroke_record *records,
+                                int count, int rolled)
+{
+    struct place *order = malloc(rolled * sizeof *order);
+    if (!order)
+        return NULL;
+    for (int i = 0, k = 0; i < count; i++)
+        if (rolls->lower[i] >= 0)
+            order[k++] = (struct place){i, records[i].stroke.note, records[i].stroke.hand,
+                                        records[i].onset_s};
+    qsort(order, rolled, sizeof *order, by_note_hand_onset);
+    return order;
+}
+
 static int match_passes(const struct tp_simulation_config *config, const struct engine *model,
-                        const struct rolls *rolls, int rolled, struct stroke_record *records,
+                        struct place *order, int rolled, struct stroke_record *records,
                         int count, double start_s, const struct tp_cancel *cancel,
                         struct tp_error *err)
 {
-    struct matcher m = {.order = malloc(rolled * sizeof *m.order),
+    struct matcher m = {.order = order,
                         .rolled = rolled,
-                        .wanted = malloc(count * sizeof *m.wanted),
+                        .wanted = malloc(rolled * sizeof *m.wanted),
                         .smoothed = malloc(rolled * sizeof *m.smoothed),
                         .cap = malloc(rolled * sizeof *m.cap),
                         .good = calloc(rolled, sizeof *m.good),
                         .spread0 = malloc(rolled * sizeof *m.spread0),
                         .faulty = calloc(rolled, sizeof *m.faulty)};
     struct stroke_record *planned = malloc(count * sizeof *planned);
-    int ready = m.order && m.wanted && m.smoothed && m.cap && m.good && m.spread0 && m.faulty &&
-                planned;
+    int ready = m.wanted && m.smoothed && m.cap && m.good && m.spread0 && m.faulty && planned;
     struct engine *shadow = ready ? tp_sim_shadow_new(config, model, count, cancel, err) : NULL;
     int status = shadow ? 0 : ready ? -1 : tp_error_set(err, "", 0, 0, "out of memory");
-    if (status == 0) {
-        for (int i = 0, k = 0; i < count; i++)
-            if (rolls->lower[i] >= 0)
-                m.order[k++] = (struct place){i, records[i].stroke.note, records[i].stroke.hand,
-                                              records[i].onset_s};
-        qsort(m.order, rolled, sizeof *m.order, by_note_hand_onset);
-        for (int k = 0; k < rolled; k++)
-            m.cap[k] = MAX_TRIM;
-    }
-    double end_s = last_roll_s(rolls, records, count) + MATCH_TAIL_S;
+    for (int k = 0; k < rolled && status == 0; k++)
+        m.cap[k] = MAX_TRIM;
+    double end_s = last_roll_s(order, rolled) + MATCH_TAIL_S;
     for (int pass = 0; pass < MATCH_PASSES && status == 0; pass++) {
         memcpy(planned, records, count * sizeof *planned);
-        status = tp_sim_calibrate_leads(config, model, planned, count, start_s, end_s, 0,
-                                        cancel, err);
+        status = tp_sim_kinematic_leads(shadow, planned, count, start_s, err);
         if (status == 0)
             status = tp_sim_shadow_play(shadow, planned, count, start_s, end_s, err);
         if (status != 0)
             break;
-        int faults = cap_faults(&m, rolls, shadow, records, pass);
+        int faults = cap_faults(&m, shadow, records, pass);
         if (pass >= RAISE_PASSES && faults == 0)
             break;
-        double change = correct_speeds(&m, rolls, shadow, records, pass >= RAISE_PASSES - 1);
+        double change = correct_speeds(&m, shadow, records, pass >= RAISE_PASSES - 1);
         if (faults == 0 && change < TRIM_TOLERANCE)
             break;
         if (pass == MATCH_PASSES - 1)
@@ -413,7 +416,6 @@ static int match_passes(const struct tp_simulation_config *config, const struct 
     }
     tp_engine_free(shadow);
     free(planned);
-    free(m.order);
     free(m.wanted);
     free(m.smoothed);
     free(m.cap);
@@ -428,17 +430,21 @@ int tp_sim_match_rolls(const struct tp_simulation_config *config, const struct e
                        const struct tp_cancel *cancel, struct tp_error *err)
 {
     struct rolls rolls = {0};
+    struct place *order = NULL;
     int rolled = find_references(model, records, count, &rolls);
     int status =
         rolled < 0 ? tp_error_set(err, "", 0, 0, "out of memory matching the rolls") : 0;
     if (rolled > 0)
         status = play_references(config, model, &rolls, cancel, err);
-    if (rolled > 0 && status == 0)
-        status =
-            match_passes(config, model, &rolls, rolled, records, count, start_s, cancel, err);
     for (int i = 0; i < count && rolled > 0 && status == 0; i++)
         if (rolls.lower[i] >= 0)
             records[i].target_force_n = target_force_n(&rolls, &records[i], i);
+    if (rolled > 0 && status == 0 && !(order = roll_order(&rolls, records, count, rolled)))
+        status = tp_error_set(err, "", 0, 0, "out of memory matching the rolls");
+    if (rolled > 0 && status == 0)
+        status =
+            match_passes(config, model, order, rolled, records, count, start_s, cancel, err);
+    free(order);
     free(rolls.refs);
     free(rolls.lower);
     free(rolls.upper);
